@@ -140,24 +140,6 @@ static int consistent_vectors(ks_sim *s, double t, ks_error *err) {
 /* The ordering option's value of a name; -1 if unknown. */
 int ks_ordering_parse_name(const char *name) { return ks_ordering_parse(name); }
 
-/* "auto", "maximal", "joint". */
-const char *ks_formulation_name(int f) {
-  return f == KS_FORMULATION_JOINT ? "joint" : f == KS_FORMULATION_MAXIMAL ? "maximal" : "auto";
-}
-
-/* The formulation auto picks: the joint-coordinate path wherever it applies
- * (trees: two states per degree of freedom instead of ~24 unknowns per body),
- * the maximal path otherwise. */
-int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
-  char reason[160];
-  if (ks_joint_engine_supports(m, reason, sizeof reason)) {
-    snprintf(why, (size_t)nwhy, "the joint-coordinate path applies (no loop closures)");
-    return KS_FORMULATION_JOINT;
-  }
-  snprintf(why, (size_t)nwhy, "joint-coordinate path declines: %s", reason);
-  return KS_FORMULATION_MAXIMAL;
-}
-
 /* Create a simulation at the model's initial state. */
 int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_error *err) {
   *out = NULL;
