@@ -44,7 +44,7 @@
 #define MAXQ 8     /* tracked quantities per case */
 #define MAXOUT 2001 /* output times per case */
 
-enum { REF_RHOMBIC, REF_PENDULUM, REF_LAGRANGE, REF_TESTSET, REF_TIGHT, REF_TIGHT_JOINT };
+enum { REF_RHOMBIC, REF_PENDULUM, REF_LAGRANGE, REF_TESTSET, REF_TIGHT, REF_TIGHT_JOINT, REF_FOURBARS };
 
 /* One benchmark case. */
 typedef struct {
@@ -226,6 +226,39 @@ static void lagrange_run(int n, double t_end, double dt_out, int nsub, track *tr
   }
 }
 
+/* The row of N parallelogram four-bars (gen fourbars: N + 1 cranks and N
+ * couplers, uniform 1 kg, 1 m rods, cranks pinned at (k, 0)) keeps every crank
+ * at the same absolute angle α and translates the couplers: one degree of
+ * freedom, J α̈ = −9.81 cos α ((N + 1)/2 + N), J = (N + 1)/3 + N. y = (α, α̇). */
+static void fourbars_rhs(int n, const double *y, double *dy) {
+  double J = (n + 1) / 3.0 + n;
+  dy[0] = y[1];
+  dy[1] = -9.81 * cos(y[0]) * ((n + 1) / 2.0 + n) / J;
+}
+
+/* RK4 of that ODE from α = π/2, α̇ = −1 (the generator's start), nsub steps
+ * per output interval; α at each output time into every tracked column. */
+static void fourbars_run(int n, double t_end, double dt_out, int nsub, int nq, track *tr) {
+  double y[2] = {1.5707963267948966, -1.0}, k1[2], k2[2], k3[2], k4[2], w[2], h = dt_out / nsub;
+  int nout = (int)lround(t_end / dt_out) + 1;
+  tr->nout = nout;
+  tr->nq = nq;
+  for (int k = 0; k < nout; k++) {
+    if (k > 0)
+      for (int s = 0; s < nsub; s++) {
+        fourbars_rhs(n, y, k1);
+        for (int i = 0; i < 2; i++) w[i] = y[i] + 0.5 * h * k1[i];
+        fourbars_rhs(n, w, k2);
+        for (int i = 0; i < 2; i++) w[i] = y[i] + 0.5 * h * k2[i];
+        fourbars_rhs(n, w, k3);
+        for (int i = 0; i < 2; i++) w[i] = y[i] + h * k3[i];
+        fourbars_rhs(n, w, k4);
+        for (int i = 0; i < 2; i++) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+      }
+    for (int q = 0; q < nq; q++) tr->v[k][q] = y[0];
+  }
+}
+
 /* ---------------------------------------------------------------- driver */
 
 /* Load and compile a scene file, or a generated one. */
@@ -273,6 +306,24 @@ static void print_not_ok(const pcase *c, int form, double rtol, const outcome *o
   fflush(stdout);
 }
 
+/* Compare the reference with the tightest run of formulation f that succeeds
+ * (rtol 1e-12, 1e-11, .. 1e-8, atol rtol / 100); one line. */
+static void cross_check(const pcase *c, const ks_model *m, int f, int limit, const track *ref, track *tmp,
+                        const char *refname) {
+  outcome oc;
+  for (double r = 1e-12; r <= 1.1e-8; r *= 10) {
+    run_once(c, m, r, r * 1e-2, f, limit * 5, tmp, &oc);
+    if (oc.status == 0) {
+      printf("bench=precision_check case=%s reference=%s against=%s rtol=%.0e atol=%.0e diff=%.3e\n", c->name,
+             refname, ks_formulation_name(f), r, r * 1e-2, track_error(c, tmp, ref));
+      return;
+    }
+    printf("bench=precision_check case=%s against=%s rtol=%.0e status=%s reason=\"%s\"\n", c->name,
+           ks_formulation_name(f), r, oc.status == 2 ? "declined" : "failed", oc.reason);
+    if (oc.status == 2) return;
+  }
+}
+
 /* Build the reference of case c into ref; prints how. Returns 0 or -1. */
 static int make_reference(const pcase *c, const ks_model *m, int limit, track *ref, track *tmp) {
   int nout = (int)lround(c->t_end / c->dt_out) + 1;
@@ -303,30 +354,28 @@ static int make_reference(const pcase *c, const ks_model *m, int limit, track *r
     printf("bench=precision_ref case=%s kind=testset_soln\n", c->name);
     return 0;
   }
-  if (c->ref == REF_LAGRANGE) {
+  if (c->ref == REF_LAGRANGE || c->ref == REF_FOURBARS) {
     static track half;
-    int nsub = 256;
-    lagrange_run(c->chain_n, c->t_end, c->dt_out, nsub, tmp);
-    lagrange_run(c->chain_n, c->t_end, c->dt_out, 2 * nsub, &half);
+    int nsub = c->ref == REF_LAGRANGE ? 256 : 64;
+    if (c->ref == REF_LAGRANGE) {
+      lagrange_run(c->chain_n, c->t_end, c->dt_out, nsub, tmp);
+      lagrange_run(c->chain_n, c->t_end, c->dt_out, 2 * nsub, &half);
+    } else {
+      fourbars_run(c->fourbars_n, c->t_end, c->dt_out, nsub, c->nq, tmp);
+      fourbars_run(c->fourbars_n, c->t_end, c->dt_out, 2 * nsub, c->nq, &half);
+    }
     double est = 0;
     for (int k = 0; k < nout; k++)
-      for (int q = 0; q < 2; q++) {
+      for (int q = 0; q < c->nq; q++) {
         double d = (half.v[k][q] - tmp->v[k][q]) / 15; /* error of the h/2 run, RK4 */
         ref->v[k][q] = half.v[k][q] + d;                /* Richardson extrapolation */
         est = fmax(est, fabs(d));
       }
-    printf("bench=precision_ref case=%s kind=lagrange_rk4_richardson h=%.3e richardson_est_h2=%.3e\n", c->name,
-           c->dt_out / (2 * nsub), est);
+    printf("bench=precision_ref case=%s kind=%s h=%.3e richardson_est_h2=%.3e\n", c->name,
+           c->ref == REF_LAGRANGE ? "lagrange_rk4_richardson" : "one_dof_ode_rk4_richardson", c->dt_out / (2 * nsub),
+           est);
     /* checks: tight runs of both formulations */
-    for (int f = KS_FORMULATION_MAXIMAL; f <= KS_FORMULATION_JOINT; f++) {
-      run_once(c, m, 1e-12, 1e-14, f, limit, tmp, &oc);
-      if (oc.status == 0)
-        printf("bench=precision_check case=%s reference=lagrange against=%s rtol=1e-12 atol=1e-14 diff=%.3e\n",
-               c->name, ks_formulation_name(f), track_error(c, tmp, ref));
-      else
-        printf("bench=precision_check case=%s against=%s status=%s reason=\"%s\"\n", c->name,
-               ks_formulation_name(f), oc.status == 2 ? "declined" : "failed", oc.reason);
-    }
+    for (int f = KS_FORMULATION_MAXIMAL; f <= KS_FORMULATION_JOINT; f++) cross_check(c, m, f, limit, ref, tmp, "ode");
     return 0;
   }
   /* tight runs */
@@ -345,13 +394,7 @@ static int make_reference(const pcase *c, const ks_model *m, int limit, track *r
   if (rt == 0) return -1;
   printf("bench=precision_ref case=%s kind=tight_run formulation=%s rtol=%.0e atol=%.0e steps=%ld wall_s=%.3f\n",
          c->name, ks_formulation_name(first), rt, rt * 1e-2, oc.st.steps, oc.st.wall_s);
-  run_once(c, m, rt, rt * 1e-2, other, limit * 5, tmp, &oc);
-  if (oc.status == 0)
-    printf("bench=precision_check case=%s reference=%s against=%s rtol=%.0e diff=%.3e\n", c->name,
-           ks_formulation_name(first), ks_formulation_name(other), rt, track_error(c, tmp, ref));
-  else
-    printf("bench=precision_check case=%s against=%s status=%s reason=\"%s\"\n", c->name, ks_formulation_name(other),
-           oc.status == 2 ? "declined" : "failed", oc.reason);
+  cross_check(c, m, other, limit, ref, tmp, ks_formulation_name(first));
   return 0;
 }
 
@@ -383,8 +426,8 @@ int main(int argc, char **argv) {
       {"andrews", "iftomm_andrews.json", 0, 0, 0.03, 0.001, 7, {"O.q", "R.q", "B.q", "F.q", "A5.q", "G.q", "A7.q"},
        REF_TESTSET, 1},
       {"bricard", "iftomm_bricard.json", 0, 0, 10.0, 0.01, 3, {"link3.x", "link3.y", "link3.z"}, REF_TIGHT, 0},
-      {"flyball", "iftomm_flyball_governor.json", 0, 0, 10.0, 0.01, 1, {"s.q"}, REF_TIGHT, 0},
-      {"fourbars40", NULL, 0, 40, 20.0, 0.01, 3, {"ground0.q", "ground20.q", "ground40.q"}, REF_TIGHT, 0},
+      {"flyball", "iftomm_flyball_governor.json", 0, 0, 10.0, 0.01, 1, {"s.q"}, REF_TIGHT_JOINT, 0},
+      {"fourbars40", NULL, 0, 40, 20.0, 0.01, 3, {"ground0.q", "ground20.q", "ground40.q"}, REF_FOURBARS, 0},
   };
   FILE *tf = table ? fopen(table, "w") : NULL;
   if (tf) {
