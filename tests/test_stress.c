@@ -1,0 +1,560 @@
+/* Stress tests (issue #5, "Stress tests"): redundant constraints, ill-conditioning,
+ * a long run, PUTD numerics on mechanism matrices, and failure modes.
+ *
+ *   test_stress CASE SCENE_DIR STRESS_SCENE_DIR [KANESIM WORKDIR]
+ *
+ * Each CASE is one ctest entry (tests/stress.cmake says which are slow). Every
+ * bound says where it comes from; the measured value is printed beside it. */
+#define _POSIX_C_SOURCE 200809L
+#include "testutil.h"
+
+#include <float.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "block_columns.h"
+#include "joint_rows.h"
+#include "kanesim/exact.h"
+#include "kanesim/putd.h"
+#include "kinematics.h"
+#include "sim_internal.h"
+#include "spatial.h"
+
+static const char *g_scenes = ".", *g_stress = ".", *g_cli = NULL, *g_work = ".";
+static const double G = 9.81;
+
+/* ------------------------------------------------------------------ helpers */
+
+/* Read a whole file (caller frees); NULL on failure. */
+static char *slurp(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *buf = malloc((size_t)n + 1);
+  if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) n = 0;
+  if (buf) buf[n] = 0;
+  fclose(f);
+  return buf;
+}
+
+/* Path of an app scene or of a stress scene into buf. */
+static const char *scene_path(char *buf, size_t n, int stress, const char *name) {
+  snprintf(buf, n, "%s/%s", stress ? g_stress : g_scenes, name);
+  return buf;
+}
+
+/* A planar chain as JSON text (caller frees): n uniform rods along their body x,
+ * revolute about z, rod k of mass mass[k] and length len[k] (inertia m L²/12
+ * transverse, 1e-4 m L² axial), pinned end to end from the origin, gravity 9.81
+ * in -y, joint k at q0[k] (relative), at rest. */
+static char *chain_text(int n, const double *mass, const double *len, const double *q0) {
+  char *buf = NULL;
+  size_t sz = 0;
+  FILE *f = open_memstream(&buf, &sz);
+  if (!f) return NULL;
+  fprintf(f, "{\"name\": \"stress chain\", \"gravity\": [0, -9.81, 0], \"bodies\": [\n");
+  for (int k = 0; k < n; k++) {
+    double m = mass[k], L = len[k];
+    fprintf(f, "  {\"name\": \"rod%d\", \"mass\": %.17g, \"inertia\": [%.17g, %.17g, %.17g]}%s\n", k + 1, m,
+            1e-4 * m * L * L, m * L * L / 12, m * L * L / 12, k + 1 < n ? "," : "");
+  }
+  fprintf(f, "], \"joints\": [\n");
+  for (int k = 0; k < n; k++) {
+    fprintf(f,
+            "  {\"name\": \"pin%d\", \"type\": \"revolute\", \"parent\": \"%s%.0d\", \"child\": \"rod%d\",\n"
+            "   \"parent_frame\": {\"position\": [%.17g, 0, 0]}, \"child_frame\": {\"position\": [%.17g, 0, 0]},\n"
+            "   \"q0\": %.17g, \"u0\": 0}%s\n",
+            k + 1, k ? "rod" : "ground", k, k + 1, k ? 0.5 * len[k - 1] : 0.0, -0.5 * len[k], q0[k],
+            k + 1 < n ? "," : "");
+  }
+  fprintf(f, "], \"forces\": []}\n");
+  fclose(f);
+  return buf;
+}
+
+/* Largest |φ| and |B v| of all rows (dependent ones included) at the current state. */
+static void violation_now(tu_run *r, double *pos, double *vel) {
+  ks_maximal_violation(&r->sim->eng, ks_sim_q(r->sim), ks_sim_v(r->sim), pos, vel);
+}
+
+/* Largest |q| entry of the position coordinates (mass-centre positions and quaternions). */
+static double qmax_now(const tu_run *r) {
+  double q = 1.0;
+  for (int i = 0; i < r->model->nq; i++) q = fmax(q, fabs(ks_sim_q(r->sim)[i]));
+  return q;
+}
+
+/* Largest mass-centre speed at the current state. */
+static double vmax_now(const tu_run *r) {
+  double v = 0;
+  for (int b = 0; b < r->model->nbody; b++) v = fmax(v, ks_vec3_norm(ks_sim_v(r->sim) + r->model->body_vadr[b]));
+  return v;
+}
+
+/* A joint's load (F, M world; parent on child) from the current row. */
+static void load_of(const tu_run *r, const char *joint, double F[3], double M[3]) {
+  static const char *lc[6] = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
+  char name[256];
+  for (int i = 0; i < 6; i++) {
+    snprintf(name, sizeof name, "%s.%s", joint, lc[i]);
+    (i < 3 ? F : M)[i % 3] = tu_get(r, name);
+  }
+}
+
+/* `kanesim check`-level counts of a compiled model against the expected ones. */
+static void check_counts(const char *label, const ks_model *m, int constraints, int redundant, int dof,
+                         int blocks) {
+  printf("%s: constraints %d, redundant %d, dof %d, loop blocks %d\n", label, m->nrow, m->nrow - m->nrow_active,
+         m->ndof, m->nblock);
+  CHECK(m->nrow == constraints, "%s: %d constraints, expected %d", label, m->nrow, constraints);
+  CHECK(m->nrow - m->nrow_active == redundant, "%s: %d redundant rows, expected %d", label,
+        m->nrow - m->nrow_active, redundant);
+  CHECK(m->ndof == dof, "%s: dof %d, expected %d", label, m->ndof, dof);
+  CHECK(m->nblock == blocks, "%s: %d loop blocks, expected %d", label, m->nblock, blocks);
+}
+
+/* Solve the n x n system A x = b in place by Gaussian elimination with partial pivoting
+ * (A row-major, destroyed). Returns 0, or -1 if singular. */
+static int gauss_solve(double *A, double *b, int n) {
+  for (int k = 0; k < n; k++) {
+    int p = k;
+    for (int i = k + 1; i < n; i++)
+      if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
+    if (A[p * n + k] == 0) return -1;
+    if (p != k) {
+      for (int j = 0; j < n; j++) {
+        double t = A[k * n + j];
+        A[k * n + j] = A[p * n + j];
+        A[p * n + j] = t;
+      }
+      double t = b[k];
+      b[k] = b[p];
+      b[p] = t;
+    }
+    for (int i = k + 1; i < n; i++) {
+      double f = A[i * n + k] / A[k * n + k];
+      for (int j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
+      b[i] -= f * b[k];
+    }
+  }
+  for (int k = n - 1; k >= 0; k--) {
+    for (int j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
+    b[k] /= A[k * n + k];
+  }
+  return 0;
+}
+
+/* Minimum-norm solution of the under-determined E x = e (ne x nx, row-major, full row
+ * rank): x = Eᵀ (E Eᵀ)⁻¹ e. Returns 0 or -1. */
+static int min_norm_solve(const double *E, const double *e, int ne, int nx, double *x) {
+  double *EEt = calloc((size_t)ne * ne, sizeof(double)), *y = malloc(sizeof(double) * (size_t)ne);
+  for (int i = 0; i < ne; i++) {
+    y[i] = e[i];
+    for (int j = 0; j < ne; j++)
+      for (int k = 0; k < nx; k++) EEt[i * ne + j] += E[i * nx + k] * E[j * nx + k];
+  }
+  int rc = gauss_solve(EEt, y, ne);
+  for (int k = 0; k < nx; k++) {
+    x[k] = 0;
+    for (int i = 0; i < ne; i++) x[k] += E[i * nx + k] * y[i];
+  }
+  free(EEt);
+  free(y);
+  return rc;
+}
+
+/* Energy and constraint bookkeeping over a run sampled at fixed times. */
+typedef struct {
+  double E0, maxT, drift, maxpos, maxvel, vmax, qmax;
+  double pos_ratio, vel_ratio; /* worst violation / its Newton-tolerance scale */
+} run_book;
+
+/* Start the bookkeeping at the current (initial) state. */
+static void book_start(run_book *bk, tu_run *r) {
+  memset(bk, 0, sizeof *bk);
+  double T, V;
+  ks_sim_energy(r->sim, &T, &V);
+  bk->E0 = T + V;
+  bk->maxT = T;
+}
+
+/* Sample energy and constraint violations at the current state. The position rows
+ * are lengths: IDA's Newton test holds the correction to ~ rtol |q| + atol in the
+ * weighted RMS norm, so |φ| is measured against tol_pos = rtol max|q| + atol; the
+ * velocity rows against rtol max|v| + atol. */
+static void book_sample(run_book *bk, tu_run *r, double rtol, double atol) {
+  double T, V, p, v;
+  ks_sim_energy(r->sim, &T, &V);
+  bk->maxT = fmax(bk->maxT, T);
+  bk->drift = fmax(bk->drift, fabs(T + V - bk->E0));
+  violation_now(r, &p, &v);
+  double vm = vmax_now(r), qm = qmax_now(r);
+  bk->vmax = fmax(bk->vmax, vm);
+  bk->qmax = fmax(bk->qmax, qm);
+  bk->maxpos = fmax(bk->maxpos, p);
+  bk->maxvel = fmax(bk->maxvel, v);
+  bk->pos_ratio = fmax(bk->pos_ratio, p / (rtol * qm + atol));
+  bk->vel_ratio = fmax(bk->vel_ratio, v / (rtol * vm + atol));
+}
+
+/* The common verdicts of a conservative run: energy drift within steps x rtol x the
+ * energy scale (each accepted step changes the state by at most its local error,
+ * ~rtol |y| in IDA's weighted norm, hence the energy by ~rtol x its scale; the
+ * worst case adds them up), and violations at the Newton tolerance (sampled, and
+ * IDA's own maximum over every step). VIOL_FACTOR: the WRMS norm of n unknowns
+ * allows one component up to sqrt(n) x the tolerance; 10 x covers sqrt(ny) for
+ * these small scenes (ny <= 100). */
+#define VIOL_FACTOR 10.0
+static void book_verdict(const char *label, const run_book *bk, tu_run *r, double rtol, double atol) {
+  ks_sim_stats st;
+  ks_sim_get_stats(r->sim, &st);
+  double Escale = fmax(bk->maxT, 1e-300);
+  double ebound = (double)st.steps * rtol * Escale;
+  printf("%s: max |E - E0| = %.3g J = %.3g x max T (%.4g J) = %.3g x rtol x max T; bound steps x rtol x max T "
+         "= %.3g J (%ld steps)\n",
+         label, bk->drift, bk->drift / Escale, Escale, bk->drift / (rtol * Escale), ebound, st.steps);
+  printf("%s: sampled violations %.3g m (%.3g x tol), %.3g m/s (%.3g x tol); IDA max over steps %.3g m, "
+         "%.3g m/s\n",
+         label, bk->maxpos, bk->pos_ratio, bk->maxvel, bk->vel_ratio, st.max_position_violation,
+         st.max_velocity_violation);
+  CHECK(bk->drift <= ebound, "%s: energy drift %.3g > %.3g", label, bk->drift, ebound);
+  CHECK(bk->pos_ratio <= VIOL_FACTOR, "%s: position violation %.3g x (rtol |q| + atol)", label, bk->pos_ratio);
+  CHECK(bk->vel_ratio <= VIOL_FACTOR, "%s: velocity violation %.3g x (rtol |v| + atol)", label, bk->vel_ratio);
+  CHECK(st.max_position_violation <= VIOL_FACTOR * (rtol * bk->qmax + atol),
+        "%s: IDA step violation %.3g m", label, st.max_position_violation);
+  CHECK(st.max_velocity_violation <= VIOL_FACTOR * (rtol * fmax(bk->vmax, 1.0) + atol),
+        "%s: IDA step velocity violation %.3g m/s", label, st.max_velocity_violation);
+}
+
+/* Total linear momentum Σ m v of all bodies at the current state. */
+static void momentum(const tu_run *r, double P[3]) {
+  P[0] = P[1] = P[2] = 0;
+  for (int b = 0; b < r->model->nbody; b++)
+    for (int i = 0; i < 3; i++) P[i] += r->model->body_mass[b] * ks_sim_v(r->sim)[r->model->body_vadr[b] + i];
+}
+
+/* ------------------------------------------------------------ redundant constraints */
+
+static const double RTOL = 1e-8, ATOL = 1e-10;
+
+/* The paper's rhombic linkage of 3-D revolute joints: 20 rows, 3 redundant, dof 1.
+ * θ (pin1.q) against eq. (83); the total ground load (pin1 + pin4) against the
+ * momentum balance written with θ: rods 1 and 3 swing about the ground pins, rod 2
+ * translates with their tips, so the mass centres sum to Σ m r = (sin θ, -cos θ)
+ * x (0.25 + 0.5 + 0.25) kg m + const and Σ F_ground = d²/dt² Σ m r - Σ m g; the
+ * out-of-plane components (Fz, Mx, My) are indeterminate with no out-of-plane load,
+ * so their min-norm value is 0, and Mz is 0 (the axis is free). */
+static void case_rhombic(void) {
+  char path[4096];
+  ks_sim_options o = tu_options(RTOL, ATOL);
+  o.t_stop = 2.0;
+  tu_run r;
+  if (tu_open(&r, scene_path(path, sizeof path, 0, "rhombic_linkage.json"), 1, &o)) return;
+  check_counts("rhombic", r.model, 20, 3, 1, 1);
+  const double theta0 = 0.3490658503988659, omega = sqrt(6 * G / (5 * 0.5));
+  run_book bk;
+  book_start(&bk, &r);
+  double eth = 0, eload = 0, eout = 0;
+  for (int k = 0; k <= 200; k++) {
+    if (k && tu_advance(&r, 0.01 * k)) break;
+    book_sample(&bk, &r, RTOL, ATOL);
+    double th, thd, thdd;
+    ks_exact_pendulum(theta0, omega, 0.01 * k, &th, &thd, &thdd);
+    double q = tu_get(&r, "pin1.q"), u = tu_get(&r, "pin1.u"), a = tu_get(&r, "pin1.a");
+    eth = fmax(eth, fabs(q - th));
+    double F1[3], M1[3], F4[3], M4[3];
+    load_of(&r, "pin1", F1, M1);
+    load_of(&r, "pin4", F4, M4);
+    double Fx = cos(q) * a - sin(q) * u * u, Fy = cos(q) * u * u + sin(q) * a + 3 * G;
+    eload = fmax(eload, fmax(fabs(F1[0] + F4[0] - Fx), fabs(F1[1] + F4[1] - Fy)));
+    static const char *pins[4] = {"pin1", "pin2", "pin3", "pin4"};
+    for (int j = 0; j < 4; j++) {
+      double F[3], M[3];
+      load_of(&r, pins[j], F, M);
+      eout = fmax(eout, fmax(fabs(F[2]), fmax(fabs(M[0]), fmax(fabs(M[1]), fabs(M[2]) / 0.5))));
+    }
+  }
+  book_verdict("rhombic", &bk, &r, RTOL, ATOL);
+  printf("rhombic: |theta - eq. (83)| <= %.3g rad over 2 s; ground load vs momentum balance %.3g N (of weight "
+         "%.4g N); out-of-plane loads %.3g\n", eth, eload, 3 * G, eout);
+  /* θ: the global error of a BDF run is a small multiple of rtol per unit time
+   * (here ~1e-8 x ω t, ω t ≈ 10): 1e-6 rad leaves two decades of margin and still
+   * fails on any modelling error (the paper's Table 1 differs by 1e-4). */
+  CHECK(eth < 1e-6, "rhombic: theta error %.3g", eth);
+  /* loads: one direct (KLU) solve at each sampled state, round-off ~1e-13 relative;
+   * 1e-9 x the weight allows cond ~1e4 of the acceleration system */
+  CHECK(eload < 1e-9 * 3 * G, "rhombic: ground load %.3g off the momentum balance", eload);
+  CHECK(eout < 1e-9 * 3 * G, "rhombic: out-of-plane loads %.3g, min-norm gives 0", eout);
+  tu_close(&r);
+}
+
+/* 2-D cross product of (a x b)·z. */
+static double cross2(const double a[2], const double b[2]) { return a[0] * b[1] - a[1] * b[0]; }
+
+/* The planar four-bar of 3-D revolute joints (apps/scenes/four_bar.json): 20 rows,
+ * 3 redundant, dof 1. The in-plane pin forces are statically determinate: planar
+ * Newton-Euler of the three bars (9 equations, 8 unknown pin forces) with the bars'
+ * accelerations written from the joint columns (crank θ1 = crank_pin.q, coupler
+ * θ1 + coupler_pin.q, rocker rocker_pin.q; a point at r along a bar accelerates by
+ * α k×r − ω² r), solved by least squares; out-of-plane loads min-norm 0. */
+static void case_four_bar(void) {
+  char path[4096];
+  ks_sim_options o = tu_options(RTOL, ATOL);
+  o.t_stop = 2.0;
+  tu_run r;
+  if (tu_open(&r, scene_path(path, sizeof path, 0, "four_bar.json"), 1, &o)) return;
+  check_counts("four_bar", r.model, 20, 3, 1, 1);
+  const double m1 = 0.4, m2 = 1.0, m3 = 0.8, I1 = 0.005333333333333335, I2 = 0.08333333333333333,
+               I3 = 0.04266666666666668;
+  static const char *pins[4] = {"crank_pin", "coupler_pin", "rocker_pin", "loop_pin"};
+  run_book bk;
+  book_start(&bk, &r);
+  double eload = 0, eres = 0, eout = 0, Fmax = 0, wmax = 0;
+  for (int k = 0; k <= 200; k++) {
+    if (k && tu_advance(&r, 0.01 * k)) break;
+    book_sample(&bk, &r, RTOL, ATOL);
+    double th[3] = {tu_get(&r, "crank_pin.q"), 0, tu_get(&r, "rocker_pin.q")};
+    double w[3] = {tu_get(&r, "crank_pin.u"), 0, tu_get(&r, "rocker_pin.u")};
+    double al[3] = {tu_get(&r, "crank_pin.a"), 0, tu_get(&r, "rocker_pin.a")};
+    th[1] = th[0] + tu_get(&r, "coupler_pin.q");
+    w[1] = w[0] + tu_get(&r, "coupler_pin.u");
+    al[1] = al[0] + tu_get(&r, "coupler_pin.a");
+    for (int i = 0; i < 3; i++) wmax = fmax(wmax, fabs(w[i]));
+    double e[3][2], n[3][2];
+    for (int i = 0; i < 3; i++) {
+      e[i][0] = cos(th[i]), e[i][1] = sin(th[i]);
+      n[i][0] = -e[i][1], n[i][1] = e[i][0];
+    }
+    /* points and mass-centre accelerations */
+    double O[2] = {0, 0}, R0[2] = {1, 0}, c1[2], P[2], c2[2], Q[2], c3[2], a1[2], aP[2], a2[2], a3[2];
+    for (int i = 0; i < 2; i++) {
+      c1[i] = 0.2 * e[0][i];
+      P[i] = 0.4 * e[0][i];
+      c2[i] = P[i] + 0.5 * e[1][i];
+      Q[i] = P[i] + e[1][i];
+      c3[i] = R0[i] + 0.4 * e[2][i];
+      a1[i] = 0.2 * (al[0] * n[0][i] - w[0] * w[0] * e[0][i]);
+      aP[i] = 2 * a1[i];
+      a2[i] = aP[i] + 0.5 * (al[1] * n[1][i] - w[1] * w[1] * e[1][i]);
+      a3[i] = 0.4 * (al[2] * n[2][i] - w[2] * w[2] * e[2][i]);
+    }
+    /* unknowns x = [F_crank(2), F_coupler(2), F_rocker(2), F_loop(2)], parent on child */
+    double E[9][8] = {{0}}, rhs[9];
+    double g[2] = {0, -G};
+    for (int i = 0; i < 2; i++) { /* forces */
+      E[i][0 + i] = 1, E[i][2 + i] = -1;
+      rhs[i] = m1 * (a1[i] - g[i]);
+      E[3 + i][2 + i] = 1, E[3 + i][6 + i] = -1;
+      rhs[3 + i] = m2 * (a2[i] - g[i]);
+      E[6 + i][4 + i] = 1, E[6 + i][6 + i] = 1;
+      rhs[6 + i] = m3 * (a3[i] - g[i]);
+    }
+    double d[2];
+    /* moments about each mass centre: Σ (p − c) × F = I α */
+    d[0] = O[0] - c1[0], d[1] = O[1] - c1[1];
+    E[2][0] = -d[1], E[2][1] = d[0];
+    d[0] = P[0] - c1[0], d[1] = P[1] - c1[1];
+    E[2][2] = d[1], E[2][3] = -d[0];
+    rhs[2] = I1 * al[0];
+    d[0] = P[0] - c2[0], d[1] = P[1] - c2[1];
+    E[5][2] = -d[1], E[5][3] = d[0];
+    d[0] = Q[0] - c2[0], d[1] = Q[1] - c2[1];
+    E[5][6] = d[1], E[5][7] = -d[0];
+    rhs[5] = I2 * al[1];
+    d[0] = R0[0] - c3[0], d[1] = R0[1] - c3[1];
+    E[8][4] = -d[1], E[8][5] = d[0];
+    d[0] = Q[0] - c3[0], d[1] = Q[1] - c3[1];
+    E[8][6] = -d[1], E[8][7] = d[0];
+    rhs[8] = I3 * al[2];
+    (void)cross2;
+    /* least squares: (EᵀE) x = Eᵀ rhs */
+    double N[64] = {0}, x[8] = {0};
+    for (int i = 0; i < 8; i++) {
+      for (int j = 0; j < 8; j++)
+        for (int k2 = 0; k2 < 9; k2++) N[i * 8 + j] += E[k2][i] * E[k2][j];
+      for (int k2 = 0; k2 < 9; k2++) x[i] += E[k2][i] * rhs[k2];
+    }
+    if (gauss_solve(N, x, 8)) {
+      CHECK(0, "four_bar: planar Newton-Euler singular at t = %g", 0.01 * k);
+      break;
+    }
+    for (int k2 = 0; k2 < 9; k2++) { /* consistency of the 9 equations (the kinematics are right) */
+      double s = -rhs[k2];
+      for (int j = 0; j < 8; j++) s += E[k2][j] * x[j];
+      eres = fmax(eres, fabs(s));
+    }
+    for (int j = 0; j < 4; j++) {
+      double F[3], M[3];
+      load_of(&r, pins[j], F, M);
+      Fmax = fmax(Fmax, hypot(F[0], F[1]));
+      eload = fmax(eload, fmax(fabs(F[0] - x[2 * j]), fabs(F[1] - x[2 * j + 1])));
+      eout = fmax(eout, fmax(fabs(F[2]), fmax(fabs(M[0]), fmax(fabs(M[1]), fabs(M[2])))));
+    }
+  }
+  book_verdict("four_bar", &bk, &r, RTOL, ATOL);
+  double W = (m1 + m2 + m3) * G;
+  printf("four_bar: in-plane pin forces vs planar Newton-Euler %.3g N (largest pin force %.4g N, weight %.4g N; "
+         "equation residual %.3g); out-of-plane loads %.3g\n", eload, Fmax, W, eres, eout);
+  /* The 9 x 8 system is consistent only if the joint columns are one rigid motion of
+   * the closed loop. The state is off the velocity constraints by δv (IDA's Newton
+   * tolerance, bk.maxvel), which changes the centripetal terms the acceleration solve
+   * sees by ~2 ω δv, hence forces by ~Σm 2 ω δv; the loads solve itself adds round-off
+   * (1e-9 W, see rhombic). Bound: 10 x that. */
+  double lbound = 10 * (2 * (m1 + m2 + m3) * wmax * bk.maxvel + 1e-9 * W);
+  printf("four_bar: bound %.3g N (max rate %.3g rad/s, velocity violation %.3g m/s)\n", lbound, wmax, bk.maxvel);
+  CHECK(eres < lbound, "four_bar: planar equations inconsistent by %.3g", eres);
+  CHECK(eload < lbound, "four_bar: in-plane loads differ by %.3g N", eload);
+  CHECK(eout < 1e-9 * W, "four_bar: out-of-plane loads %.3g, min-norm gives 0", eout);
+  tu_close(&r);
+}
+
+/* Bricard's mechanism (apps/scenes/iftomm_bricard.json): 30 rows, 1 redundant, dof 1
+ * (Grübler says 0). The determinate resultant of the ground loads (pin1 + pin6)
+ * against the momentum balance over [0, T]: ∫ Σ F dt = ΔP − M g T, the integral by
+ * Simpson's rule on the 0.01 s samples, P = Σ m v from the state. */
+static void case_bricard(void) {
+  char path[4096];
+  ks_sim_options o = tu_options(RTOL, ATOL);
+  const double T = 2.0, h = 0.01;
+  o.t_stop = T;
+  tu_run r;
+  if (tu_open(&r, scene_path(path, sizeof path, 0, "iftomm_bricard.json"), 1, &o)) return;
+  check_counts("bricard", r.model, 30, 1, 1, 1);
+  run_book bk;
+  book_start(&bk, &r);
+  double P0[3], P1[3], I[3] = {0, 0, 0}, Fmax = 0;
+  momentum(&r, P0);
+  int nk = (int)lround(T / h);
+  for (int k = 0; k <= nk; k++) {
+    if (k && tu_advance(&r, h * k)) break;
+    book_sample(&bk, &r, RTOL, ATOL);
+    double F1[3], M1[3], F6[3], M6[3];
+    load_of(&r, "pin1", F1, M1);
+    load_of(&r, "pin6", F6, M6);
+    double wgt = (k == 0 || k == nk) ? 1 : (k % 2 ? 4 : 2);
+    for (int i = 0; i < 3; i++) I[i] += wgt * h / 3 * (F1[i] + F6[i]);
+    Fmax = fmax(Fmax, ks_vec3_norm(F1) + ks_vec3_norm(F6));
+  }
+  momentum(&r, P1);
+  double M = 5.0, err = 0;
+  for (int i = 0; i < 3; i++) err = fmax(err, fabs(I[i] - (P1[i] - P0[i] - M * r.model->gravity[i] * T)));
+  book_verdict("bricard", &bk, &r, RTOL, ATOL);
+  printf("bricard: |∫ ground loads dt - (ΔP - M g T)| = %.3g N s over %.1f s (M g T = %.4g N s, largest "
+         "ground load %.4g N)\n", err, T, M * G * T, Fmax);
+  /* Simpson's error T h⁴ max|F''''| / 180: the loads change on the scale of the
+   * swing, ω ~ 3/s, so |F''''| ~ 100 x 50 N and the error ~ 3e-8 N s; the state's
+   * integration error adds ~ rtol x P. 1e-7 x M g T (1e-5 N s) keeps a decade. */
+  CHECK(err < 1e-7 * M * G * T, "bricard: ground impulse off the momentum balance by %.3g N s", err);
+  tu_close(&r);
+}
+
+/* A door on two collinear hinges (tests/scenes/stress/door.json): 10 rows, 5 redundant,
+ * dof 1. It spins at ω = 2 rad/s about the vertical hinge axis (gravity along the axis,
+ * so ω stays constant): q = ω t; the total vertical load = weight; each hinge's axial
+ * load is indeterminate and min-norm splits it equally (weight / 2); the total
+ * horizontal force = m a (centripetal, −m ω² c); and the whole split is the
+ * minimum-norm solution (norm |F|² + |M / L|², L the model's length scale) of the
+ * door's Newton-Euler equations: Σ F = m (a − g), Σ (p_i × F_i + M_i) about the axis
+ * origin = c × Σ F (the door's angular momentum about its mass centre, I_yy ω along
+ * the principal axis y, is constant), no moment along the hinge axis. */
+static void case_door(void) {
+  char path[4096];
+  ks_sim_options o = tu_options(RTOL, ATOL);
+  const double T = 5.0, omega = 2.0, m = 20.0, cw = 0.4, yh[2] = {0.5, -0.5};
+  o.t_stop = T;
+  tu_run r;
+  if (tu_open(&r, scene_path(path, sizeof path, 1, "door.json"), 1, &o)) return;
+  check_counts("door", r.model, 10, 5, 1, 1);
+  const double L = r.model->length_scale;
+  run_book bk;
+  book_start(&bk, &r);
+  double eq = 0, eaxial = 0, esplit = 0, etot = 0, emn = 0;
+  for (int k = 0; k <= 100; k++) {
+    double t = 0.05 * k;
+    if (k && tu_advance(&r, t)) break;
+    book_sample(&bk, &r, RTOL, ATOL);
+    eq = fmax(eq, fmax(fabs(tu_get(&r, "upper.q") - omega * t), fabs(tu_get(&r, "lower.q") - omega * t)));
+    double q = tu_get(&r, "upper.q"), u = tu_get(&r, "upper.u");
+    double c[3] = {cw * cos(q), 0, -cw * sin(q)}; /* rotation about world y by q */
+    double Ftot[3] = {-m * u * u * c[0], m * G, -m * u * u * c[2]}, Mtot[3]; /* at the run's own rate */
+    ks_vec3_cross(Mtot, c, Ftot);
+    double F[2][3], Mm[2][3];
+    load_of(&r, "upper", F[0], Mm[0]);
+    load_of(&r, "lower", F[1], Mm[1]);
+    eaxial = fmax(eaxial, fabs(F[0][1] + F[1][1] - m * G));
+    esplit = fmax(esplit, fmax(fabs(F[0][1] - m * G / 2), fabs(F[1][1] - m * G / 2)));
+    for (int i = 0; i < 3; i++) etot = fmax(etot, fabs(F[0][i] + F[1][i] - Ftot[i]));
+    /* min-norm: x = [F1, M1/L (x,z), F2, M2/L (x,z)] (10), equations: ΣF (3), moment x, z (2) */
+    double E[5][10] = {{0}}, e5[5] = {Ftot[0], Ftot[1], Ftot[2], Mtot[0], Mtot[2]}, x[10];
+    for (int h = 0; h < 2; h++) {
+      int o5 = 5 * h;
+      for (int i = 0; i < 3; i++) E[i][o5 + i] = 1;
+      /* (0, y, 0) × F = (y Fz, 0, −y Fx) */
+      E[3][o5 + 2] = yh[h];
+      E[4][o5 + 0] = -yh[h];
+      E[3][o5 + 3] = L;
+      E[4][o5 + 4] = L;
+    }
+    if (min_norm_solve(&E[0][0], e5, 5, 10, x)) {
+      CHECK(0, "door: min-norm system singular");
+      break;
+    }
+    for (int h = 0; h < 2; h++) {
+      for (int i = 0; i < 3; i++) emn = fmax(emn, fabs(F[h][i] - x[5 * h + i]));
+      emn = fmax(emn, fabs(Mm[h][0] / L - x[5 * h + 3]));
+      emn = fmax(emn, fabs(Mm[h][2] / L - x[5 * h + 4]));
+      emn = fmax(emn, fabs(Mm[h][1] / L)); /* the free axis carries no moment */
+    }
+  }
+  book_verdict("door", &bk, &r, RTOL, ATOL);
+  printf("door: |q - omega t| <= %.3g rad over %.0f s; total vertical load - weight %.3g N; each hinge - "
+         "weight/2 %.3g N; total force - m a %.3g N; split vs min-norm %.3g N (length scale %.4g m)\n",
+         eq, T, eaxial, esplit, etot, emn, L);
+  /* q: each step adds at most its local error, ~rtol |q| (|q| <= ω T = 10 rad), so
+   * steps x rtol x ω T bounds the worst-case accumulation. (Measured: the rate creeps
+   * up steadily, +2.9e-7 relative over 5 s at rtol 1e-8, ~100 rtol per 10 rad; the
+   * rhombic linkage drifts ten times less, see the report.) Loads: one direct solve,
+   * round-off (see rhombic), at the run's own rate u. */
+  ks_sim_stats st;
+  ks_sim_get_stats(r.sim, &st);
+  CHECK(eq < (double)st.steps * RTOL * omega * T, "door: rotation off omega t by %.3g", eq);
+  CHECK(eaxial < 1e-9 * m * G, "door: total vertical load off the weight by %.3g N", eaxial);
+  CHECK(esplit < 1e-9 * m * G, "door: axial split off weight/2 by %.3g N", esplit);
+  CHECK(etot < 1e-9 * m * G, "door: total hinge force off m (a - g) by %.3g N", etot);
+  CHECK(emn < 1e-9 * m * G, "door: hinge loads are not the min-norm split (%.3g N)", emn);
+  tu_close(&r);
+}
+
+/* ------------------------------------------------------------------ main */
+
+typedef struct {
+  const char *name;
+  void (*fn)(void);
+} stress_case;
+
+static const stress_case g_cases[] = {
+    {"redundant_rhombic", case_rhombic}, {"redundant_four_bar", case_four_bar},
+    {"redundant_bricard", case_bricard}, {"redundant_door", case_door},
+};
+
+int main(int argc, char **argv) {
+  if (argc < 4) {
+    fprintf(stderr, "usage: test_stress CASE SCENE_DIR STRESS_SCENE_DIR [KANESIM WORKDIR]\n");
+    return 2;
+  }
+  g_scenes = argv[2];
+  g_stress = argv[3];
+  if (argc >= 6) {
+    g_cli = argv[4];
+    g_work = argv[5];
+  }
+  for (size_t k = 0; k < sizeof g_cases / sizeof g_cases[0]; k++) {
+    if (strcmp(argv[1], g_cases[k].name)) continue;
+    g_cases[k].fn();
+    return tu_result(argv[1]);
+  }
+  fprintf(stderr, "unknown case '%s'\n", argv[1]);
+  return 2;
+}
