@@ -3,6 +3,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_sparse.h>
@@ -18,6 +19,13 @@ typedef struct {
 
 #define CONTENT(S) ((klu_content *)(S)->content)
 
+/* Monotonic wall clock in seconds (for the counters; no allocation). */
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 /* A direct solver. */
 static SUNLinearSolver_Type gettype(SUNLinearSolver S) { return SUNLINEARSOLVER_DIRECT; }
 
@@ -29,26 +37,34 @@ static int setup(SUNLinearSolver S, SUNMatrix A) {
   klu_content *c = CONTENT(S);
   int64_t *cp = SUNSparseMatrix_IndexPointers(A), *ri = SUNSparseMatrix_IndexValues(A);
   double *val = SUNSparseMatrix_Data(A);
+  double t0 = now_s();
   if (!c->sym) {
     c->sym = klu_l_analyze(c->n, cp, ri, &c->common);
     c->counts.analyses++;
+    c->counts.analyse_s += now_s() - t0;
+    t0 = now_s();
     if (!c->sym) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_UNREC);
   }
   if (c->num) {
     int ok = klu_l_refactor(cp, ri, val, c->sym, c->num, &c->common);
     if (ok) ok = klu_l_rcond(c->sym, c->num, &c->common) && c->common.rcond > 1e-13;
+    c->counts.refactor_s += now_s() - t0;
+    t0 = now_s();
     if (ok) {
       c->counts.refactors++;
       return (int)(c->last_flag = SUNLS_SUCCESS);
     }
+    c->counts.rejected++;
     klu_l_free_numeric(&c->num, &c->common);
   }
   c->num = klu_l_factor(cp, ri, val, c->sym, &c->common);
   c->counts.factors++;
+  c->counts.factor_s += now_s() - t0;
   if (!c->num || c->common.status == KLU_SINGULAR) {
     if (c->num) klu_l_free_numeric(&c->num, &c->common);
     return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC); /* IDA retries with a smaller step */
   }
+  c->counts.lu_nnz = c->num->lnz + c->num->unz + c->num->nzoff;
   return (int)(c->last_flag = SUNLS_SUCCESS);
 }
 
@@ -56,9 +72,11 @@ static int setup(SUNLinearSolver S, SUNMatrix A) {
 static int solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, realtype tol) {
   klu_content *c = CONTENT(S);
   if (!c->num) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC);
+  double t0 = now_s();
   N_VScale(1.0, b, x);
-  if (!klu_l_solve(c->sym, c->num, c->n, 1, N_VGetArrayPointer(x), &c->common))
-    return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC);
+  int ok = (int)klu_l_solve(c->sym, c->num, c->n, 1, N_VGetArrayPointer(x), &c->common);
+  c->counts.solve_s += now_s() - t0;
+  if (!ok) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC);
   c->counts.solves++;
   return (int)(c->last_flag = SUNLS_SUCCESS);
 }

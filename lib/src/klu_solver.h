@@ -13,6 +13,10 @@
 /* Counters of a KLU solver. */
 typedef struct {
   long analyses, factors, refactors, solves;
+  long rejected;      /* refactorisations replaced by a full factorisation (breakdown or rcond <= 1e-13) */
+  double analyse_s, factor_s, refactor_s, solve_s; /* wall seconds spent in each (the rcond
+                                                      estimate counts with the refactorisation) */
+  int64_t lu_nnz;     /* entries of L + U (+ off-diagonal BTF blocks) of the last factorisation */
 } ks_klu_counts;
 
 /* A direct solver for n x n CSC SUNMatrix_Sparse matrices. configure (may be

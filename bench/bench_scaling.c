@@ -1,0 +1,262 @@
+/* Cost per step against size (issue #4, "Benchmark (bench/scaling)"): one
+ * case per process, so that /usr/bin/time -v around it gives that case's
+ * peak memory (bench/run_scaling.sh runs the sweep).
+ *
+ *   bench_scaling --scene chain|ladder|fourbars|rope --n N [--formulation maximal|joint|auto]
+ *                 [--ordering auto|metis|amd|colamd|natural] [--threads T] [--warmup W]
+ *                 [--steps S] [--t-end T] [--pieces K] [--rtol R] [--atol A]
+ *
+ * The scene is the generator's (`kanesim gen SCENE --n N`: chain built
+ * directly, the others through their JSON text), integrated at the CLI's
+ * defaults (rtol 1e-6, atol 1e-8) in slices of t_end / 2000 (t_end default
+ * 1 s). The first W steps (default 10: IDA growing its first step from
+ * 1e-3 of the first slice) are not measured; the window is the next S steps
+ * (default 30), or up to t_end: the same number of steps at every N, so
+ * per-step figures compare like with like.
+ *
+ * Measured from outside the library: wall time of ks_sim_advance over the
+ * whole run and ks_sim_stats' counters; the KLU solver's own counters (its
+ * analysis, full factorisations, refactorisations, refactorisations it
+ * rejected for a tiny rcond, solves, each with its wall time, and nnz(L+U));
+ * and, at the final state, the library's pieces timed directly (maximal path,
+ * medians of K calls): the residual (ks_maximal_residual) and the analytic
+ * Newton-matrix fill. One machine-readable line per case:
+ *
+ *   bench=scaling scene=chain n=1000 bodies=1000 formulation=maximal ordering=colamd threads=1
+ *   ny=... nnz=... steps=... s_per_step=... us_per_step_per_body=... ...
+ */
+#define _POSIX_C_SOURCE 200809L /* open_memstream, clock_gettime */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "kanesim/model.h"
+#include "kanesim/scene.h"
+#include "kanesim/sim.h"
+#include "klu_solver.h"
+#include "newton_analytic.h"
+#include "sim_internal.h"
+
+/* Monotonic wall clock in seconds. */
+static double wall_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU seconds of this process (all threads). */
+static double cpu_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Sort doubles ascending. */
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return x < y ? -1 : x > y;
+}
+
+/* Median of t[0..k-1] (sorts t). */
+static double median(double *t, int k) {
+  qsort(t, (size_t)k, sizeof *t, cmp_double);
+  return k % 2 ? t[k / 2] : 0.5 * (t[k / 2 - 1] + t[k / 2]);
+}
+
+/* The generator's scene for name and n: 0, or nonzero with a message on stderr. */
+static int build_scene(const char *name, long n, ks_scene **out) {
+  ks_error err = {0};
+  if (!strcmp(name, "chain")) {
+    if (ks_gen_chain_scene(n, out, &err)) {
+      fprintf(stderr, "bench_scaling: %s\n", err.text);
+      return 1;
+    }
+    return 0;
+  }
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  if (!f) return 1;
+  int rc = !strcmp(name, "ladder")     ? ks_gen_ladder_write(f, n)
+           : !strcmp(name, "fourbars") ? ks_gen_fourbars_write(f, n)
+           : !strcmp(name, "rope")     ? ks_gen_rope_write(f, n)
+                                       : -1;
+  fclose(f);
+  if (rc == -1) fprintf(stderr, "bench_scaling: unknown scene '%s'\n", name);
+  if (!rc && ks_scene_load_string(buf, name, out, &err)) {
+    fprintf(stderr, "bench_scaling: %s\n", err.text);
+    rc = 1;
+  }
+  free(buf);
+  return rc;
+}
+
+/* Median wall seconds of k residual evaluations and of k analytic Newton-matrix
+ * fills at the simulation's current IDA state (maximal path only). */
+static void time_pieces(ks_sim *s, int k, double *res_s, double *jac_s) {
+  double *t = malloc(sizeof(double) * (size_t)k);
+  double *F = malloc(sizeof(double) * (size_t)s->eng.ny);
+  double *val = malloc(sizeof(double) * (size_t)s->nm.A.nnz);
+  *res_s = *jac_s = -1;
+  if (t && F && val) {
+    const double *y = N_VGetArrayPointer(s->yy), *yp = N_VGetArrayPointer(s->yp);
+    for (int i = 0; i < k; i++) {
+      double t0 = wall_now();
+      ks_maximal_residual(&s->eng, s->t_ida, y, yp, F);
+      t[i] = wall_now() - t0;
+    }
+    *res_s = median(t, k);
+    for (int i = 0; i < k; i++) {
+      double t0 = wall_now();
+      ks_newton_matrix_fill_analytic(&s->nm, &s->eng, s->t_ida, 100.0, y, yp, val);
+      t[i] = wall_now() - t0;
+    }
+    *jac_s = median(t, k);
+  }
+  free(t);
+  free(F);
+  free(val);
+}
+
+int main(int argc, char **argv) {
+  const char *scene_name = "chain";
+  long n = 100, steps_max = 30, warmup = 10;
+  int threads = 1, pieces = 5, ordering = 0, formulation = KS_FORMULATION_MAXIMAL;
+  double t_end = 1.0, rtol = 1e-6, abs_tol = 1e-8;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+    if (!v) {
+      fprintf(stderr, "bench_scaling: %s needs a value\n", a);
+      return 2;
+    }
+    i++;
+    if (!strcmp(a, "--scene")) scene_name = v;
+    else if (!strcmp(a, "--n")) n = strtol(v, NULL, 10);
+    else if (!strcmp(a, "--threads")) threads = atoi(v);
+    else if (!strcmp(a, "--steps")) steps_max = strtol(v, NULL, 10);
+    else if (!strcmp(a, "--warmup")) warmup = strtol(v, NULL, 10);
+    else if (!strcmp(a, "--t-end")) t_end = atof(v);
+    else if (!strcmp(a, "--pieces")) pieces = atoi(v);
+    else if (!strcmp(a, "--rtol")) rtol = atof(v);
+    else if (!strcmp(a, "--atol")) abs_tol = atof(v);
+    else if (!strcmp(a, "--ordering")) {
+      if ((ordering = ks_ordering_parse_name(v)) < 0) {
+        fprintf(stderr, "bench_scaling: unknown ordering '%s'\n", v);
+        return 2;
+      }
+    } else if (!strcmp(a, "--formulation")) {
+      formulation = !strcmp(v, "joint") ? KS_FORMULATION_JOINT
+                    : !strcmp(v, "auto") ? KS_FORMULATION_AUTO : KS_FORMULATION_MAXIMAL;
+    } else {
+      fprintf(stderr, "bench_scaling: unknown option %s\n", a);
+      return 2;
+    }
+  }
+  if (pieces < 1) pieces = 1;
+
+  ks_error err = {0};
+  ks_scene *scene = NULL;
+  ks_model *m = NULL;
+  ks_sim *s = NULL;
+  double t0 = wall_now();
+  if (build_scene(scene_name, n, &scene)) return 1;
+  double scene_s = wall_now() - t0;
+  t0 = wall_now();
+  if (ks_model_compile(scene, &m, &err)) {
+    fprintf(stderr, "bench_scaling: %s\n", err.text);
+    return 1;
+  }
+  double compile_s = wall_now() - t0;
+
+  ks_sim_options o;
+  ks_sim_options_default(&o);
+  o.rtol = rtol;
+  o.atol = abs_tol;
+  o.threads = threads;
+  o.ordering = ordering;
+  o.formulation = formulation;
+  o.t_stop = t_end;
+  t0 = wall_now();
+  if (ks_sim_create(m, &o, &s, &err)) {
+    fprintf(stderr, "bench_scaling: %s\n", err.text);
+    return 1;
+  }
+  double create_s = wall_now() - t0;
+
+  /* advance in small slices: `warmup` steps first (IDA growing its first
+   * step), then the measured window of `steps_max` steps, or up to t_end */
+  ks_sim_stats st0, st;
+  ks_klu_counts kc0, kc;
+  memset(&st0, 0, sizeof st0);
+  memset(&kc0, 0, sizeof kc0);
+  memset(&kc, 0, sizeof kc);
+  int rc = 0, maximal = s->je == NULL, in_window = warmup == 0;
+  double wall = 0, cpu = 0, dt = t_end / 2000.0;
+  ks_sim_get_stats(s, &st);
+  for (int k = 1; k <= 2000; k++) {
+    double w0 = wall_now(), c0 = cpu_now();
+    rc = ks_sim_advance(s, k * dt, &err);
+    if (in_window) {
+      wall += wall_now() - w0;
+      cpu += cpu_now() - c0;
+    }
+    ks_sim_get_stats(s, &st);
+    if (rc) break;
+    if (!in_window && st.steps >= warmup) {
+      in_window = 1;
+      st0 = st;
+      if (maximal) ks_klu_solver_counts(s->LS, &kc0);
+    } else if (in_window && st.steps - st0.steps >= steps_max) break;
+  }
+  if (rc) fprintf(stderr, "bench_scaling: %s\n", err.text);
+  if (maximal) ks_klu_solver_counts(s->LS, &kc);
+  /* the window's counts */
+  st.steps -= st0.steps;
+  st.res_evals -= st0.res_evals;
+  st.jac_evals -= st0.jac_evals;
+  st.lin_setups -= st0.lin_setups;
+  st.newton_iters -= st0.newton_iters;
+  st.newton_fails -= st0.newton_fails;
+  st.error_test_fails -= st0.error_test_fails;
+  long factors_run = kc.factors; /* full factorisations over the whole run (the first is in the warm-up) */
+  double factor_run_s = kc.factor_s;
+  kc.factors -= kc0.factors;
+  kc.refactors -= kc0.refactors;
+  kc.refactor_s -= kc0.refactor_s;
+  kc.rejected -= kc0.rejected;
+  kc.solves -= kc0.solves;
+  kc.solve_s -= kc0.solve_s;
+
+  int form = st.formulation;
+  double res_s = -1, jac_s = -1;
+  int64_t ny = 0, nnz = 0;
+  int ord = -1;
+  if (form == KS_FORMULATION_MAXIMAL) {
+    time_pieces(s, pieces, &res_s, &jac_s);
+    ny = s->eng.ny;
+    nnz = s->nm.A.nnz;
+    ord = s->nm_choice.ordering;
+  }
+  long nb = m->nbody;
+  double per_step = st.steps ? wall / (double)st.steps : -1;
+  printf("bench=scaling scene=%s n=%ld bodies=%ld formulation=%s ordering=%s threads=%d ok=%d "
+         "ny=%lld nnz=%lld t=%.6g steps=%ld wall_s=%.6g cpu_s=%.6g s_per_step=%.6g "
+         "us_per_step_per_body=%.6g res_evals=%ld jac_evals=%ld lin_setups=%ld newton_iters=%ld "
+         "newton_fails=%ld err_fails=%ld analyse_s=%.6g run_factors=%ld factor_s=%.6g refactors=%ld "
+         "refactor_s=%.6g window_factors=%ld rejected=%ld solves=%ld solve_s=%.6g lu_nnz=%lld res_s=%.6g jac_s=%.6g "
+         "warmup=%ld scene_s=%.4g compile_s=%.4g create_s=%.4g\n",
+         scene_name, n, nb, ks_formulation_name(form), ord < 0 ? "-" : ks_ordering_name(ord), threads,
+         rc == 0, (long long)ny, (long long)nnz, st.t, st.steps, wall, cpu, per_step,
+         per_step > 0 ? 1e6 * per_step / (double)nb : -1, st.res_evals, st.jac_evals, st.lin_setups,
+         st.newton_iters, st.newton_fails, st.error_test_fails, kc.analyse_s, factors_run,
+         factors_run ? factor_run_s / (double)factors_run : 0, kc.refactors,
+         kc.refactors ? kc.refactor_s / (double)kc.refactors : 0, kc.factors, kc.rejected, kc.solves,
+         kc.solves ? kc.solve_s / (double)kc.solves : 0, (long long)kc.lu_nnz, res_s, jac_s, warmup, scene_s,
+         compile_s, create_s);
+  fflush(stdout);
+  ks_sim_free(&s);
+  ks_model_free(&m);
+  ks_scene_free(&scene);
+  return rc ? 1 : 0;
+}
