@@ -28,7 +28,9 @@
  *   bench=precision case=.. formulation=.. rtol=.. status=failed t_fail=.. reason="..."
  *   bench=precision case=.. formulation=.. status=declined reason="..."
  *   bench=precision_ref case=.. kind=.. ... and bench=precision_check case=.. against=.. diff=..
- * A run longer than --limit seconds (default 60) is cancelled and reported failed. */
+ * Repeats: --reps (default 5), 2 reps + 1 for runs under 20 ms, 3 for runs over
+ * 0.3 s, 1 over 2 s. A run longer than --limit seconds (default 60) is cancelled
+ * and reported failed. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <signal.h>
@@ -454,12 +456,14 @@ int main(int argc, char **argv) {
         outcome oc;
         int n = 0;
         double err = 0;
-        for (int r = 0; r < reps; r++) {
+        int want = reps;
+        for (int r = 0; r < want && r < 64; r++) {
           run_once(c, m, rtol, atol, f, limit, &got, &oc);
           if (oc.status) break;
           wall[n++] = oc.st.wall_s;
           if (r == 0) err = track_error(c, &got, &ref);
-          if (oc.st.wall_s > 2.0 || (r >= 2 && oc.st.wall_s > 0.3)) break; /* fewer repeats for slow runs */
+          if (r == 0 && oc.st.wall_s < 0.02) want = 2 * reps + 1; /* more repeats for fast runs */
+          if (oc.st.wall_s > 2.0 || (r >= 2 && oc.st.wall_s > 0.3)) break; /* fewer for slow runs */
         }
         if (oc.status) {
           print_not_ok(c, f, rtol, &oc, tf);
