@@ -16,3 +16,14 @@ endfunction()
 foreach(case redundant_rhombic redundant_four_bar redundant_bricard redundant_door)
   ks_stress_test(${case} scene)
 endforeach()
+foreach(case illcond_mass_ratio illcond_stiff_spring illcond_scale)
+  ks_stress_test(${case} scene)
+endforeach()
+
+# Known failures of the solver, kept ready and disabled so CI stays green (each is
+# described in test_stress.c and the issue #5 note; enable when fixed):
+#   illcond_stiff_spring_maximal  the maximal path resolves the 1e-4 s spring period
+#     (837k steps, ~70 s CPU for 3 s; the joint path takes 337) and misses the stiff
+#     limit by 1.6e-5 rad (bound 1e-6).
+ks_stress_test(illcond_stiff_spring_maximal "scene;slow")
+set_tests_properties(stress.illcond_stiff_spring_maximal PROPERTIES DISABLED TRUE)

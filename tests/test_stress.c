@@ -22,6 +22,7 @@
 
 static const char *g_scenes = ".", *g_stress = ".", *g_cli = NULL, *g_work = ".";
 static const double G = 9.81;
+static const double PI = 3.14159265358979323846;
 
 /* ------------------------------------------------------------------ helpers */
 
@@ -527,6 +528,269 @@ static void case_door(void) {
   tu_close(&r);
 }
 
+/* ------------------------------------------------------------ ill-conditioning */
+
+/* Angle from hanging of a rod whose pin1.q is measured from +x (gravity −y). */
+static double from_hanging(double q) { return q + PI / 2; }
+
+/* A run of a chain or scene text at (rtol, atol) in one formulation, sampled every h up
+ * to T; per sample calls fn(ctx, run, t). Returns 0 when it reached T. */
+typedef void (*sample_fn)(void *ctx, tu_run *r, double t);
+static int run_sampled(const char *label, const char *text, int is_path, int formulation, double rtol,
+                       double atol, double T, double h, sample_fn fn, void *ctx, run_book *bk,
+                       ks_sim_stats *st) {
+  ks_sim_options o = tu_options(rtol, atol);
+  o.formulation = formulation;
+  o.reactions = 0;
+  o.t_stop = T;
+  tu_run r;
+  if (tu_open(&r, text, is_path, &o)) return -1;
+  if (bk) book_start(bk, &r);
+  int nk = (int)lround(T / h), rc = 0;
+  for (int k = 0; k <= nk; k++) {
+    double t = k == nk ? T : h * k;
+    if (k && tu_advance(&r, t)) {
+      CHECK(0, "%s: run stopped at t = %g", label, ks_sim_time(r.sim));
+      rc = -1;
+      break;
+    }
+    if (bk) {
+      if (formulation == KS_FORMULATION_MAXIMAL) {
+        book_sample(bk, &r, rtol, atol);
+      } else { /* a tree in joint coordinates has no constraint rows: energy only */
+        double Tk, V;
+        ks_sim_energy(r.sim, &Tk, &V);
+        bk->maxT = fmax(bk->maxT, Tk);
+        bk->drift = fmax(bk->drift, fabs(Tk + V - bk->E0));
+      }
+    }
+    if (fn) fn(ctx, &r, t);
+  }
+  if (st) ks_sim_get_stats(r.sim, st);
+  if (bk && !rc) {
+    if (formulation == KS_FORMULATION_MAXIMAL) {
+      book_verdict(label, bk, &r, rtol, atol);
+    } else {
+      double eb = (double)st->steps * rtol * bk->maxT;
+      printf("%s: max |E - E0| = %.3g J = %.3g x rtol x max T (%.4g J); bound steps x rtol x max T = %.3g J "
+             "(%ld steps)\n", label, bk->drift, bk->drift / (rtol * bk->maxT), bk->maxT, eb, st->steps);
+      CHECK(bk->drift <= eb, "%s: energy drift %.3g > %.3g", label, bk->drift, eb);
+    }
+  }
+  tu_close(&r);
+  return rc;
+}
+
+/* Largest |θ1 − exact pendulum| of a sampled run. */
+typedef struct {
+  double theta0, omega, err;
+  const char *col;
+} pend_ctx;
+static void pend_sample(void *c, tu_run *r, double t) {
+  pend_ctx *p = c;
+  double th, thd, thdd;
+  ks_exact_pendulum(p->theta0, p->omega, t, &th, &thd, &thdd);
+  p->err = fmax(p->err, fabs(from_hanging(tu_get(r, p->col)) - th));
+}
+
+/* Four rods of masses mass[0..3] (1 m each), both formulations: energy, violations,
+ * and the two formulations' joint angles against each other. */
+static void alternating(const double *mass, const char *name) {
+  const double L4[4] = {1, 1, 1, 1}, qa[4] = {-PI / 2 + 1.0, 0.5, -0.3, 0.2};
+  static const int forms[2] = {KS_FORMULATION_MAXIMAL, KS_FORMULATION_JOINT};
+  static const char *fname[2] = {"maximal", "joint"};
+  char *alt = chain_text(4, mass, L4, qa);
+  double *traj[2] = {calloc(201 * 4, sizeof(double)), calloc(201 * 4, sizeof(double))};
+  for (int f = 0; f < 2; f++) {
+    char label[64];
+    snprintf(label, sizeof label, "%s %s", name, fname[f]);
+    run_book bk;
+    ks_sim_stats st;
+    ks_sim_options o = tu_options(RTOL, ATOL);
+    o.formulation = forms[f];
+    o.reactions = 0;
+    o.t_stop = 2.0;
+    tu_run r;
+    if (tu_open(&r, alt, 0, &o)) continue;
+    book_start(&bk, &r);
+    for (int k = 0; k <= 200; k++) {
+      if (k && tu_advance(&r, 0.01 * k)) break;
+      if (forms[f] == KS_FORMULATION_MAXIMAL) book_sample(&bk, &r, RTOL, ATOL);
+      double Tk, V;
+      ks_sim_energy(r.sim, &Tk, &V);
+      bk.maxT = fmax(bk.maxT, Tk);
+      bk.drift = fmax(bk.drift, fabs(Tk + V - bk.E0));
+      for (int j = 0; j < 4; j++) {
+        char col[16];
+        snprintf(col, sizeof col, "pin%d.q", j + 1);
+        traj[f][4 * k + j] = tu_get(&r, col);
+      }
+    }
+    ks_sim_get_stats(r.sim, &st);
+    if (forms[f] == KS_FORMULATION_MAXIMAL) {
+      book_verdict(label, &bk, &r, RTOL, ATOL);
+    } else {
+      double eb = (double)st.steps * RTOL * bk.maxT;
+      printf("%s: max |E - E0| = %.3g J = %.3g x rtol x max T; bound %.3g J (%ld steps)\n", label, bk.drift,
+             bk.drift / (RTOL * bk.maxT), eb, st.steps);
+      CHECK(bk.drift <= eb, "%s: energy drift %.3g > %.3g", label, bk.drift, eb);
+    }
+    tu_close(&r);
+  }
+  double d = 0;
+  for (int i = 0; i < 201 * 4; i++) d = fmax(d, fabs(traj[0][i] - traj[1][i]));
+  printf("%s: maximal and joint joint angles agree to %.3g rad over 2 s (bound 1e-5)\n", name, d);
+  CHECK(d < 1e-5, "%s: formulations differ by %.3g rad", name, d);
+  free(traj[0]);
+  free(traj[1]);
+  free(alt);
+}
+
+/* Mass ratios of 1e6 in one chain, both formulations:
+ *  heavy-light: a 1e6 kg rod with a 1 kg rod at its tip swings as the compound
+ *    pendulum ω² = 3 g / (2 L) of the heavy rod alone, to O(m2/m1): the tip rod's
+ *    pull (≤ m2 (g + ω² L) at L) against m1 g L/2 perturbs the torque by ≤ 4 m2/m1
+ *    relative, so θ by ≤ 4e-6 x θ0 ω t (ω t ≈ 11 over 3 s): bound 1e-4 rad;
+ *  alternating 1 kg / 1e-6 kg rods (four): energy within steps x rtol, violations at
+ *    the Newton tolerance, and the two formulations agree (each run's global error is
+ *    a few hundred rtol over 2 s at most on these chains: 1e-5 rad leaves margin). */
+static void case_mass_ratio(void) {
+  const double L1[2] = {1, 1}, mh[2] = {1e6, 1}, qh[2] = {-PI / 2 + 1.0, 0};
+  char *heavy = chain_text(2, mh, L1, qh);
+  static const int forms[2] = {KS_FORMULATION_MAXIMAL, KS_FORMULATION_JOINT};
+  static const char *fname[2] = {"maximal", "joint"};
+  for (int f = 0; f < 2; f++) {
+    char label[64];
+    snprintf(label, sizeof label, "heavy-light %s", fname[f]);
+    pend_ctx p = {1.0, sqrt(3 * G / 2), 0, "pin1.q"};
+    run_book bk;
+    ks_sim_stats st;
+    run_sampled(label, heavy, 0, forms[f], RTOL, ATOL, 3.0, 0.01, pend_sample, &p, &bk, &st);
+    printf("%s: |theta1 - compound pendulum of the 1e6 kg rod| <= %.3g rad over 3 s (bound 1e-4)\n", label, p.err);
+    CHECK(p.err < 1e-4, "%s: heavy rod off its pendulum by %.3g", label, p.err);
+  }
+  free(heavy);
+  static const double ma[2][4] = {{1, 1e-6, 1, 1e-6}, {1e-6, 1, 1e-6, 1}};
+  for (int pat = 0; pat < 2; pat++) alternating(ma[pat], pat ? "alternating 1e-6/1" : "alternating 1/1e-6");
+}
+
+/* Slide coordinate bookkeeping of the stiff-spring scene. */
+typedef struct {
+  pend_ctx p;
+  double slide_max;
+} spring_ctx;
+static void spring_sample(void *c, tu_run *r, double t) {
+  spring_ctx *sc = c;
+  pend_sample(&sc->p, r, t);
+  sc->slide_max = fmax(sc->slide_max, fabs(tu_get(r, "slide.q")));
+}
+
+/* A stiff spring (period 1e-4 s) in a slow pendulum (tests/scenes/stress/stiff_spring.json),
+ * started at the spring's static stretch. The stiff limit is a compound pendulum,
+ * ω² = g (m1 L/2 + mb L) / (m1 L²/3 + mb L² + Ib), released 1 rad from hanging;
+ * the spring's compliance changes the bob's arm by δ ≤ 5e-9 m, a relative 5e-9 on ω,
+ * far below the bound. The spring follows the slow load quasi-statically: its largest
+ * stretch is at the bottom, mb (g + ω_max² L) / k with ω_max² = 2 ω² (1 − cos θ0)
+ * (energy), 5.05e-9 m.
+ *   θ within 1e-6 rad of the stiff limit over 3 s (about 1.6 periods; BDF global error
+ *   is a few rtol x ω t, measured 1e-7 on the plain pendulums below);
+ *   max |slide.q| within 1 % of the quasi-static maximum (sampled every 0.01 s, the
+ *   samples miss the bottom by ≤ ω_max x 0.005 s = 0.016 rad: a 2.5e-4 relative change;
+ *   a free 1e4 Hz oscillation left in the spring would show as excess stretch);
+ *   energy within steps x rtol, and the 1e4 Hz mode not resolved: steps <= T / (10 x
+ *   period) = 3000.
+ * The joint path (the default for this tree) is registered; the maximal path fails
+ * these (stiff-spring forces from differences of absolute coordinates held only to
+ * rtol |q|: see illcond_stiff_spring_maximal, disabled). */
+static void stiff_spring_run(int formulation) {
+  char path[4096];
+  const double m1 = 1, mb = 1, L = 1, Ib = 1e-3, k = 3.9478417604357434e9, period = 1e-4, T = 3.0;
+  const double omega = sqrt(G * (m1 * L / 2 + mb * L) / (m1 * L * L / 3 + mb * L * L + Ib));
+  const double stretch = mb * G * cos(1.0) / k;
+  const double slide_peak = mb * (G + 2 * omega * omega * (1 - cos(1.0)) * L) / k;
+  const char *label = formulation == KS_FORMULATION_JOINT ? "stiff spring joint" : "stiff spring maximal";
+  spring_ctx sc = {{1.0, omega, 0, "pin.q"}, 0};
+  run_book bk;
+  ks_sim_stats st;
+  run_sampled(label, scene_path(path, sizeof path, 1, "stiff_spring.json"), 1, formulation, RTOL, ATOL, T, 0.01,
+              spring_sample, &sc, &bk, &st);
+  long step_bound = (long)(T / (10 * period));
+  printf("%s: |theta - stiff-limit pendulum| <= %.3g rad over %.0f s; max |slide.q| %.4g m (quasi-static peak "
+         "%.4g m, static stretch at release %.3g m); %ld steps (bound %ld: the 1e-4 s mode unresolved), %.3g s wall\n",
+         label, sc.p.err, T, sc.slide_max, slide_peak, stretch, st.steps, step_bound, st.wall_s);
+  CHECK(sc.p.err < 1e-6, "%s: theta off the stiff limit by %.3g", label, sc.p.err);
+  CHECK(fabs(sc.slide_max / slide_peak - 1) < 1e-2, "%s: slide peak %.4g, quasi-static %.4g", label,
+        sc.slide_max, slide_peak);
+  CHECK(st.steps <= step_bound, "%s: %ld steps: the integrator resolves the stiff spring's period", label,
+        st.steps);
+}
+static void case_stiff_spring(void) { stiff_spring_run(KS_FORMULATION_JOINT); }
+static void case_stiff_spring_maximal(void) { stiff_spring_run(KS_FORMULATION_MAXIMAL); }
+
+/* Very short (1e-3 m) and very long (1e3 m) links.
+ *  single rod: a uniform rod of length L pinned at one end is the pendulum
+ *    ω² = 3 g / (2 L); released 1 rad from hanging, θ against the exact solution over two
+ *    periods (0.13 s at 1 mm, 127 s at 1 km), both formulations; 1e-6 rad as for the
+ *    stiff-limit pendulum (same number of periods);
+ *    atol: the maximal coordinates are lengths ~ L, so their atol is scaled with L; the
+ *    joint path's are angles and rates (O(1), O(ω)), atol as given;
+ *  double pendulum: two rods of length s (1 kg each) started at (1.0, 0.5) rad; the
+ *    motion is scale invariant, θ_s(t √s) = θ_1(t), so both angles of the s = 1e-3 and
+ *    s = 1e3 runs at t √s against the s = 1 run at t, t ∈ [0, 3], maximal path, rtol
+ *    1e-10, atol 1e-12 s: this motion amplifies errors (the unit run at rtol 1e-8 is off
+ *    a rtol 1e-11 reference by 1.4e-4 rad, at rtol 1e-10 by 8e-7 rad), so two runs
+ *    at rtol 1e-10 differ by <= 2e-6 when both are right: bound 1e-5 rad. */
+static void case_scale(void) {
+  static const double Ls[3] = {1e-3, 1.0, 1e3};
+  static const int forms[2] = {KS_FORMULATION_MAXIMAL, KS_FORMULATION_JOINT};
+  static const char *fname[2] = {"maximal", "joint"};
+  for (int i = 0; i < 3; i += 2) {
+    for (int f = 0; f < 2; f++) {
+      double m = 1, q0 = -PI / 2 + 1.0, omega = sqrt(3 * G / (2 * Ls[i]));
+      double T = 2 * ks_exact_pendulum_period(1.0, omega);
+      char *text = chain_text(1, &m, &Ls[i], &q0), label[64];
+      snprintf(label, sizeof label, "rod L = %g m %s", Ls[i], fname[f]);
+      pend_ctx p = {1.0, omega, 0, "pin1.q"};
+      run_book bk;
+      ks_sim_stats st;
+      double atol = forms[f] == KS_FORMULATION_MAXIMAL ? ATOL * Ls[i] : ATOL;
+      run_sampled(label, text, 0, forms[f], RTOL, atol, T, T / 200, pend_sample, &p, &bk, &st);
+      printf("%s: |theta - exact| <= %.3g rad over two periods (%.4g s)\n", label, p.err, T);
+      CHECK(p.err < 1e-6, "%s: theta off the exact pendulum by %.3g", label, p.err);
+      free(text);
+    }
+  }
+  /* double pendulum, scale invariance */
+  double *ang[3];
+  for (int i = 0; i < 3; i++) {
+    double m[2] = {1, 1}, L[2] = {Ls[i], Ls[i]}, q0[2] = {1.0, 0.5};
+    char *text = chain_text(2, m, L, q0);
+    ang[i] = calloc(2 * 301, sizeof(double));
+    ks_sim_options o = tu_options(1e-10, 1e-12 * Ls[i]);
+    o.reactions = 0;
+    double ts = sqrt(Ls[i]);
+    o.t_stop = 3.0 * ts;
+    tu_run r;
+    if (!tu_open(&r, text, 0, &o)) {
+      for (int k = 0; k <= 300; k++) {
+        if (k && tu_advance(&r, 0.01 * k * ts)) break;
+        ang[i][2 * k] = tu_get(&r, "pin1.q");
+        ang[i][2 * k + 1] = tu_get(&r, "pin2.q");
+      }
+      tu_close(&r);
+    }
+    free(text);
+  }
+  for (int i = 0; i < 3; i += 2) {
+    double d = 0;
+    for (int k = 0; k < 2 * 301; k++) d = fmax(d, fabs(ang[i][k] - ang[1][k]));
+    printf("double pendulum s = %g m: angles at t sqrt(s) vs s = 1 m at t: %.3g rad over 3 s (bound 1e-5)\n",
+           Ls[i], d);
+    CHECK(d < 1e-5, "double pendulum s = %g: not scale invariant (%.3g rad)", Ls[i], d);
+  }
+  for (int i = 0; i < 3; i++) free(ang[i]);
+}
+
 /* ------------------------------------------------------------------ main */
 
 typedef struct {
@@ -537,6 +801,8 @@ typedef struct {
 static const stress_case g_cases[] = {
     {"redundant_rhombic", case_rhombic}, {"redundant_four_bar", case_four_bar},
     {"redundant_bricard", case_bricard}, {"redundant_door", case_door},
+    {"illcond_mass_ratio", case_mass_ratio}, {"illcond_stiff_spring", case_stiff_spring},
+    {"illcond_stiff_spring_maximal", case_stiff_spring_maximal}, {"illcond_scale", case_scale},
 };
 
 int main(int argc, char **argv) {
