@@ -27,3 +27,5 @@ endforeach()
 #     limit by 1.6e-5 rad (bound 1e-6).
 ks_stress_test(illcond_stiff_spring_maximal "scene;slow")
 set_tests_properties(stress.illcond_stiff_spring_maximal PROPERTIES DISABLED TRUE)
+ks_stress_test(long_double_pendulum "scene;slow")
+ks_stress_test(long_double_pendulum_joint scene)

@@ -791,6 +791,67 @@ static void case_scale(void) {
   for (int i = 0; i < 3; i++) free(ang[i]);
 }
 
+/* ------------------------------------------------------------------ long runs */
+
+/* 1000 s of the conservative double pendulum (apps/scenes/double_pendulum.json) at rtol
+ * 1e-8 on the maximal path, sampled every 0.1 s: the energy drift printed at 1, 10, 100
+ * and 1000 s (its growth tells secular from random accumulation) and bounded by steps x
+ * rtol x max T (each step changes the energy by at most ~ its local error; linear
+ * accumulation is the worst case); the position and velocity violations at every sample
+ * within VIOL_FACTOR x the Newton tolerance (book_sample), and IDA's maximum over every
+ * step likewise. The joint path runs the same 1000 s for its energy drift. */
+static void long_run(int formulation) {
+  char path[4096];
+  const double T = 1000.0, h = 0.1;
+  const char *label = formulation == KS_FORMULATION_JOINT ? "double pendulum 1000 s joint"
+                                                          : "double pendulum 1000 s maximal";
+  ks_sim_options o = tu_options(RTOL, ATOL);
+  o.formulation = formulation;
+  o.reactions = 0;
+  o.t_stop = T;
+  tu_run r;
+  if (tu_open(&r, scene_path(path, sizeof path, 0, "double_pendulum.json"), 1, &o)) return;
+  run_book bk;
+  book_start(&bk, &r);
+  int nk = (int)lround(T / h), next = 10;
+  for (int k = 1; k <= nk; k++) {
+    if (tu_advance(&r, h * k)) break;
+    if (formulation == KS_FORMULATION_MAXIMAL) {
+      book_sample(&bk, &r, RTOL, ATOL);
+    } else {
+      double Tk, V;
+      ks_sim_energy(r.sim, &Tk, &V);
+      bk.maxT = fmax(bk.maxT, Tk);
+      bk.drift = fmax(bk.drift, fabs(Tk + V - bk.E0));
+    }
+    if (k == next) {
+      double Tk, V;
+      ks_sim_energy(r.sim, &Tk, &V);
+      ks_sim_stats st;
+      ks_sim_get_stats(r.sim, &st);
+      printf("%s: t = %6.0f s: E - E0 = %+.3e J, max |E - E0| so far %.3e J (%.3g x rtol x max T), %ld steps, "
+             "violations so far %.3g m, %.3g m/s\n", label, h * k, Tk + V - bk.E0, bk.drift,
+             bk.drift / (RTOL * bk.maxT), st.steps, bk.maxpos, bk.maxvel);
+      next *= 10;
+    }
+  }
+  ks_sim_stats st;
+  ks_sim_get_stats(r.sim, &st);
+  if (formulation == KS_FORMULATION_MAXIMAL) {
+    book_verdict(label, &bk, &r, RTOL, ATOL);
+  } else {
+    double eb = (double)st.steps * RTOL * bk.maxT;
+    printf("%s: max |E - E0| = %.3g J = %.3g x rtol x max T; bound %.3g J (%ld steps)\n", label, bk.drift,
+           bk.drift / (RTOL * bk.maxT), eb, st.steps);
+    CHECK(bk.drift <= eb, "%s: energy drift %.3g > %.3g", label, bk.drift, eb);
+  }
+  CHECK(fabs(ks_sim_time(r.sim) - T) < 1e-9, "%s: stopped at %g", label, ks_sim_time(r.sim));
+  printf("%s: %.3g s wall\n", label, st.wall_s);
+  tu_close(&r);
+}
+static void case_long_maximal(void) { long_run(KS_FORMULATION_MAXIMAL); }
+static void case_long_joint(void) { long_run(KS_FORMULATION_JOINT); }
+
 /* ------------------------------------------------------------------ main */
 
 typedef struct {
@@ -803,6 +864,7 @@ static const stress_case g_cases[] = {
     {"redundant_bricard", case_bricard}, {"redundant_door", case_door},
     {"illcond_mass_ratio", case_mass_ratio}, {"illcond_stiff_spring", case_stiff_spring},
     {"illcond_stiff_spring_maximal", case_stiff_spring_maximal}, {"illcond_scale", case_scale},
+    {"long_double_pendulum", case_long_maximal}, {"long_double_pendulum_joint", case_long_joint},
 };
 
 int main(int argc, char **argv) {
