@@ -11,8 +11,8 @@
  * sits at its inboard pin, the mass centre at +L/2 on its x axis, 1 kg, inertia
  * (1e-4 m L², m L²/12, m L²/12) as `gen chain` writes it. Wall and CPU time of
  * the mj_step loop alone (XML compile excluded), medians over R repeats that go
- * round all settings; a setting whose first 20 steps extrapolate past the limit
- * is reported as status=over_limit with its estimate. One line per setting:
+ * round all settings; a setting whose first second of stepping extrapolates
+ * past the limit is reported as status=over_limit with its estimate. One line per setting:
  *   peer=mujoco case=chain n=1000 setting=rk4_1e-3 wall_s=... cpu_s=... err=... steps=... reps=...
  * err is |tip − ref| at t = 1 s (chain) or max |θ − θ_exact| every 0.01 s
  * (rhombic). MuJoCo's constraints are soft: with --solref default the
@@ -127,7 +127,8 @@ static void tip_of(const mjModel *m, const mjData *d, int b, double len, double 
   (void)m;
 }
 
-/* One run to t = 1 s; stops early (timeout) when the first 20 steps predict more than limit s. */
+/* One run to t = 1 s; stops early (returns 1) once the steps of the first
+ * second of wall time predict more than limit s in all. */
 static int run_once(const mjModel *m, int rhombic, double dt, double limit, run_result *out, double *estimate) {
   mjData *d = mj_makeData(m);
   if (!d) return -1;
@@ -138,7 +139,8 @@ static int run_once(const mjModel *m, int rhombic, double dt, double limit, run_
   double w0 = peer_wall(), c0 = peer_cpu();
   for (long s = 1; s <= nstep; s++) {
     mj_step(m, d);
-    if (s == 20 && (*estimate = (peer_wall() - w0) * (double)nstep / 20.0) > limit) {
+    double el = peer_wall() - w0;
+    if (el > 1.0 && s < nstep && (*estimate = el * (double)nstep / (double)s) > limit) {
       mj_deleteData(d);
       return 1;
     }
