@@ -9,6 +9,7 @@
 #include "testutil.h"
 
 #include <float.h>
+#include <stdint.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -852,6 +853,406 @@ static void long_run(int formulation) {
 static void case_long_maximal(void) { long_run(KS_FORMULATION_MAXIMAL); }
 static void case_long_joint(void) { long_run(KS_FORMULATION_JOINT); }
 
+/* ------------------------------------------------------------------ PUTD numerics */
+
+/* The rank tolerance of the loop-block decisions (lib/src/assembly.c, KS_RANK_TOL). */
+static const double BLOCK_RANK_TOL = 1e-8;
+
+/* A compiled app or stress scene (scene and model; caller frees both). */
+static ks_model *compile_scene(const char *path, ks_scene **sc) {
+  ks_error err = {0};
+  ks_model *m = NULL;
+  if (ks_scene_load_file(path, sc, &err) || ks_model_compile(*sc, &m, &err)) {
+    CHECK(0, "%s: %s", path, err.text);
+    return NULL;
+  }
+  return m;
+}
+
+/* Loop block k's constraint matrix at the initial state, as the rank decision builds it
+ * (assembly.c): A = Bᵀ (n x nr, column i = row i, moment columns divided by the length
+ * scale). Caller frees. */
+static double *block_matrix(const ks_model *m, int k, int *n_out, int *nr_out) {
+  double *xpos = malloc(sizeof(double) * 3 * ((size_t)m->nbody + 1));
+  double *xmat = malloc(sizeof(double) * 9 * ((size_t)m->nbody + 1));
+  int *col = malloc(sizeof(int) * ((size_t)m->nbody + 1));
+  ks_body_poses(m, m->q0, xpos, xmat);
+  for (int b = 0; b < m->nbody; b++) col[b] = -1;
+  int r0 = m->block_rowadr[k], nr = m->block_rowadr[k + 1] - r0;
+  int n = ks_block_columns(m, m->block_rows + r0, nr, col);
+  double *A = calloc((size_t)n * nr + 1, sizeof(double));
+  for (int i = 0; i < nr; i++) {
+    int r = m->block_rows[r0 + i], j = m->row_joint[r];
+    double phi, J[12];
+    ks_row_eval(m, r, xpos, xmat, &phi, J, J + 6);
+    for (int t = 0; t < 2; t++) {
+      int b = t ? m->joint_child[j] : m->joint_parent[j];
+      if (b < 0) continue;
+      int nb = m->body_particle[b] ? 3 : 6;
+      for (int c = 0; c < nb; c++) A[(size_t)i * n + col[b] + c] += J[6 * t + c] / (c >= 3 ? m->length_scale : 1.0);
+    }
+  }
+  free(xpos);
+  free(xmat);
+  free(col);
+  *n_out = n;
+  *nr_out = nr;
+  return A;
+}
+
+/* A factorisation with its own workspace. */
+typedef struct {
+  ks_putd f;
+  double *work;
+  int *iwork;
+} putd_run;
+static int putd_do(putd_run *p, const double *A, int n, int m, ks_putd_variant v, ks_putd_pivot piv, double tol) {
+  p->work = malloc(sizeof(double) * (ks_putd_workspace(n, m) + 1));
+  p->iwork = malloc(sizeof(int) * (ks_putd_iworkspace(n, m) + 1));
+  ks_putd_options o = {v, piv, tol};
+  return ks_putd_factor(&p->f, n, m, A, n, &o, p->work, p->iwork);
+}
+static void putd_done(putd_run *p) {
+  free(p->work);
+  free(p->iwork);
+}
+
+/* Errors of the complement C (n x k) of A (n x m): ‖CᵀC − I‖_max, and per column j of A
+ * the relative ‖a_jᵀ C‖ / ‖a_j‖ into bc[j]. Returns the complement (caller frees). */
+static double *complement_check(const ks_putd *f, const double *A, int n, int m, double *orth, double *bc) {
+  int k = n - f->rank;
+  double *C = calloc((size_t)n * (k > 0 ? k : 1), sizeof(double));
+  ks_putd_complement(f, C, n);
+  *orth = 0;
+  for (int a = 0; a < k; a++)
+    for (int b = 0; b < k; b++) {
+      double d = 0;
+      for (int i = 0; i < n; i++) d += C[(size_t)a * n + i] * C[(size_t)b * n + i];
+      *orth = fmax(*orth, fabs(d - (a == b)));
+    }
+  for (int j = 0; j < m; j++) {
+    double nrm = 0, worst = 0;
+    for (int i = 0; i < n; i++) nrm += A[(size_t)j * n + i] * A[(size_t)j * n + i];
+    nrm = sqrt(nrm);
+    for (int a = 0; a < k; a++) {
+      double d = 0;
+      for (int i = 0; i < n; i++) d += A[(size_t)j * n + i] * C[(size_t)a * n + i];
+      worst = fmax(worst, fabs(d));
+    }
+    bc[j] = nrm > 0 ? worst / nrm : 0;
+  }
+  return C;
+}
+
+/* The loop-block scenes the PUTD cases use (app scenes, and the door). */
+static const struct {
+  int stress;
+  const char *file;
+} g_block_scenes[] = {{0, "rhombic_linkage.json"}, {0, "four_bar.json"},   {0, "iftomm_bricard.json"},
+                      {0, "slider_crank.json"},    {0, "iftomm_andrews.json"}, {1, "door.json"}};
+#define NBLOCK_SCENES (int)(sizeof g_block_scenes / sizeof g_block_scenes[0])
+
+/* splitmix64 Gaussian noise for perturbations (deterministic). */
+static uint64_t g_rng = 0x2545f4914f6cdd1dull;
+static double rng_unif(void) {
+  uint64_t z = (g_rng += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  z ^= z >> 31;
+  return ((double)(z >> 11) + 0.5) * 0x1.0p-53;
+}
+static double rng_gauss(void) { return sqrt(-2 * log(rng_unif())) * cos(2 * PI * rng_unif()); }
+
+/* Near-dependent constraint rows. In each scene's loop block, the first row the rank
+ * decision drops (exactly dependent) is replaced by its component in the span of the
+ * kept rows plus ε ‖row‖ times a unit vector orthogonal to that span (from the
+ * complement): a row dependent up to exactly ε. For ε from 1e-2 to 1e-16:
+ *  rank decision at the block tolerance 1e-8 (ORDERED and NORM pivoting, both sign
+ *    variants): independent (rank r + 1) for ε >= 1e-6, dependent (rank r) for
+ *    ε <= 1e-10 (the decades around 1e-8 are the tolerance's own and not asserted);
+ *    at the kernel's default tolerance (10 max(n, m) eps ≈ 1e-14, stable variant)
+ *    independent down to ε = 1e-12, dependent at 1e-16 (NORM compares the remainder
+ *    with the largest row: there ε is scaled by ‖b_d‖ / max ‖b‖); the seed variant at
+ *    the default tolerance is counted and reported, not asserted;
+ *  the complement's orthogonality ‖CᵀC − I‖ <= 10 n eps (a product of Householder
+ *    reflections is orthogonal to a few n eps) and every kept row orthogonal to it,
+ *    ‖b C‖ <= 10 n eps ‖b‖; the dropped row leaves ‖b C‖ ≈ ε ‖b‖ (within 10 n eps + 1 %),
+ *    the error a rank decision accepts. */
+static void case_putd_near_dependent(void) {
+  static const double eps_list[] = {1e-2, 1e-4, 1e-6, 1e-8, 1e-9, 1e-10, 1e-12, 1e-14, 1e-16};
+  double worst_orth = 0, worst_bc = 0, seed_eps_missed = 0;
+  int seed_default_checked = 0, seed_default_wrong = 0;
+  for (int sidx = 0; sidx < NBLOCK_SCENES; sidx++) {
+    char path[4096];
+    ks_scene *sc = NULL;
+    ks_model *m = compile_scene(scene_path(path, sizeof path, g_block_scenes[sidx].stress, g_block_scenes[sidx].file), &sc);
+    if (!m) continue;
+    int n, nr;
+    double *A0 = block_matrix(m, 0, &n, &nr);
+    putd_run base;
+    putd_do(&base, A0, n, nr, KS_PUTD_STABLE, KS_PUTD_PIVOT_ORDERED, BLOCK_RANK_TOL);
+    int r = base.f.rank;
+    if (r == nr) {
+      printf("%s: no dependent row, skipped\n", g_block_scenes[sidx].file);
+      putd_done(&base);
+      free(A0);
+      ks_model_free(&m);
+      ks_scene_free(&sc);
+      continue;
+    }
+    int d = base.f.perm[r]; /* first dropped row */
+    /* span of the kept rows and a unit vector orthogonal to all rows: range and complement */
+    double *Q1 = calloc((size_t)n * r, sizeof(double)), *C = calloc((size_t)n * (n - r), sizeof(double));
+    ks_putd_range(&base.f, Q1, n);
+    ks_putd_complement(&base.f, C, n);
+    double nd = 0;
+    for (int i = 0; i < n; i++) nd += A0[(size_t)d * n + i] * A0[(size_t)d * n + i];
+    nd = sqrt(nd);
+    double *proj = calloc((size_t)n, sizeof(double));
+    for (int a = 0; a < r; a++) {
+      double c = 0;
+      for (int i = 0; i < n; i++) c += Q1[(size_t)a * n + i] * A0[(size_t)d * n + i];
+      for (int i = 0; i < n; i++) proj[i] += c * Q1[(size_t)a * n + i];
+    }
+    double *A = malloc(sizeof(double) * (size_t)n * nr), *bc = malloc(sizeof(double) * (size_t)nr);
+    double maxnorm = 0;
+    for (int j = 0; j < nr; j++) {
+      double c = 0;
+      for (int i = 0; i < n; i++) c += A0[(size_t)j * n + i] * A0[(size_t)j * n + i];
+      maxnorm = fmax(maxnorm, sqrt(c));
+    }
+    maxnorm = fmax(maxnorm, nd);
+    printf("%s: block %d x %d, rank %d; row %d (%s.%s) made dependent up to eps:\n", g_block_scenes[sidx].file, nr, n,
+           r, d, m->scene->joints[m->row_joint[m->block_rows[m->block_rowadr[0] + d]]].name,
+           ks_comp_name(m->row_comp[m->block_rows[m->block_rowadr[0] + d]]));
+    for (size_t e = 0; e < sizeof eps_list / sizeof eps_list[0]; e++) {
+      double ep = eps_list[e];
+      memcpy(A, A0, sizeof(double) * (size_t)n * nr);
+      for (int i = 0; i < n; i++) A[(size_t)d * n + i] = proj[i] + ep * nd * C[i];
+      for (int var = 0; var < 2; var++)
+        for (int piv = 1; piv <= 2; piv++)
+          for (int tolk = 0; tolk < 2; tolk++) {
+            double tol = tolk ? 0.0 : BLOCK_RANK_TOL, lim_hi = tolk ? 1e-12 : 1e-6, lim_lo = tolk ? 1e-16 : 1e-10;
+            /* NORM measures the remainder against the largest row, ORDERED against the row's own norm */
+            double ee = piv == 1 ? ep * nd / maxnorm : ep;
+            putd_run p;
+            putd_do(&p, A, n, nr, var ? KS_PUTD_SEED : KS_PUTD_STABLE, (ks_putd_pivot)piv, tol);
+            int expect = ee >= lim_hi ? r + 1 : ee <= lim_lo ? r : -1;
+            double orth;
+            double *Cc = complement_check(&p.f, A, n, nr, &orth, bc);
+            int dropped_d = 0;
+            for (int i = p.f.rank; i < nr; i++) dropped_d |= p.f.perm[i] == d;
+            double kept_bc = 0;
+            for (int i = 0; i < p.f.rank; i++) kept_bc = fmax(kept_bc, bc[p.f.perm[i]]);
+            double dep_bc = 0;
+            for (int i = p.f.rank; i < nr; i++)
+              if (p.f.perm[i] != d) dep_bc = fmax(dep_bc, bc[p.f.perm[i]]);
+            const char *vn = var ? "seed" : "stable", *pn = piv == 1 ? "norm" : "ordered";
+            if (var == 0 && piv == 2)
+              printf("  eps %.0e tol %-7s: rank %d%s, |CtC - I| %.2g, kept |bC|/|b| %.2g, row's |bC|/|b| %.3g\n", ep,
+                     tolk ? "default" : "1e-8", p.f.rank, expect < 0 ? " (not asserted)" : "", orth, kept_bc, bc[d]);
+            /* the seed variant is asserted at the blocks' tolerance only: its cancellation
+             * (case putd_sign) blurs remainders below ~sqrt(eps) |b|, counted below */
+            if (expect >= 0 && (!var || !tolk))
+              CHECK(p.f.rank == expect, "%s eps %.0e %s %s tol %g: rank %d, expected %d", g_block_scenes[sidx].file,
+                    ep, vn, pn, tol, p.f.rank, expect);
+            if (expect >= 0 && var && tolk) {
+              seed_default_checked++;
+              if (p.f.rank != expect) {
+                seed_default_wrong++;
+                seed_eps_missed = fmax(seed_eps_missed, ee);
+              }
+            }
+            double lim = 10 * n * DBL_EPSILON;
+            CHECK(orth <= lim, "%s eps %.0e %s %s: |CtC - I| = %.3g", g_block_scenes[sidx].file, ep, vn, pn, orth);
+            /* the seed variant's kept rows lose digits on nearly-placed columns (case putd_sign) */
+            if (!var)
+              CHECK(kept_bc <= lim, "%s eps %.0e %s %s: kept rows |bC|/|b| = %.3g", g_block_scenes[sidx].file, ep, vn,
+                    pn, kept_bc);
+            if (!var && piv == 2 && expect == r) {
+              CHECK(dropped_d, "%s eps %.0e ordered: row %d not the one dropped", g_block_scenes[sidx].file, ep, d);
+              CHECK(fabs(bc[d] - ep) <= lim + 0.01 * ep, "%s eps %.0e %s %s: dropped row |bC|/|b| = %.3g",
+                    g_block_scenes[sidx].file, ep, vn, pn, bc[d]);
+              /* the rows the scene itself makes dependent are so to round-off */
+              CHECK(dep_bc <= lim, "%s: other dropped rows |bC| %.3g", g_block_scenes[sidx].file, dep_bc);
+            }
+            if (!var) worst_orth = fmax(worst_orth, orth), worst_bc = fmax(worst_bc, kept_bc);
+            free(Cc);
+            putd_done(&p);
+          }
+    }
+    free(A), free(bc), free(proj), free(Q1), free(C), free(A0);
+    putd_done(&base);
+    ks_model_free(&m);
+    ks_scene_free(&sc);
+  }
+  printf("near-dependent: seed variant at the default tolerance: %d of %d rank decisions wrong (largest relative "
+         "remainder it missed %.3g; the stable variant: none)\n", seed_default_wrong, seed_default_checked, seed_eps_missed);
+  printf("near-dependent: worst |CtC - I| %.3g, worst kept |bC|/|b| %.3g (bound 10 n eps, n <= 42: %.3g)\n", worst_orth,
+         worst_bc, 420 * DBL_EPSILON);
+}
+
+/* Givens rotations by small angles δ (k + 1) / n over the coordinate pairs (k, k + 1) of
+ * every column of A (n x m): an orthogonal change of speed coordinates close to the
+ * identity, under which the many axis-aligned constraint rows of a mechanism (ground
+ * joints' translation rows, rows of bodies still in their reference pose) become
+ * nearly but not exactly aligned with +e_q: the columns on which the paper's positive
+ * pivot cancels (w − x with w ≈ x). */
+static void tilt(double *A, int n, int m, double delta) {
+  for (int k = 0; k + 1 < n; k++) {
+    double a = delta * (k + 1) / n, c = cos(a), sn = sin(a);
+    for (int j = 0; j < m; j++) {
+      double *x = A + (size_t)j * n;
+      double u = c * x[k] - sn * x[k + 1], v = sn * x[k] + c * x[k + 1];
+      x[k] = u, x[k + 1] = v;
+    }
+  }
+}
+
+/* The paper's sign choice (seed) against the stable one on the loop blocks of the scenes,
+ * tilted by δ = 0 (rows exactly on axes: the seed's H(q) = I branch), 1e-4, 1e-6, 1e-8,
+ * 1e-10: both variants decide the same rank as the untilted block (an orthogonal change
+ * of coordinates keeps the rank; the decision is at the blocks' tolerance 1e-8, far above
+ * the seed's loss); the stable variant's complement orthogonal, ‖CᵀC − I‖ <= 10 n eps,
+ * and orthogonal to every row, ‖b C‖ <= 10 n eps ‖b‖ (dropped rows included: they are
+ * dependent to round-off); the seed variant's ‖b C‖ printed beside it (its orthogonality
+ * is asserted too: its reflections are unit-normalised); both complements span the same
+ * space to the seed's error: ‖C_s C_sᵀ − C_t C_tᵀ‖ <= 10 x max(seed ‖b C‖, 10 n eps). */
+static void case_putd_sign(void) {
+  static const double deltas[] = {0, 1e-4, 1e-6, 1e-8, 1e-10};
+  double worst_seed = 0, worst_stable = 0;
+  for (int sidx = 0; sidx < NBLOCK_SCENES; sidx++) {
+    char path[4096];
+    ks_scene *sc = NULL;
+    ks_model *m = compile_scene(scene_path(path, sizeof path, g_block_scenes[sidx].stress, g_block_scenes[sidx].file), &sc);
+    if (!m) continue;
+    int n, nr;
+    double *A0 = block_matrix(m, 0, &n, &nr), *A = malloc(sizeof(double) * (size_t)n * nr);
+    double *bc = malloc(sizeof(double) * (size_t)nr);
+    int r0 = m->block_rank[0];
+    printf("%s (%d x %d, rank %d):\n", g_block_scenes[sidx].file, nr, n, r0);
+    for (size_t di = 0; di < sizeof deltas / sizeof deltas[0]; di++) {
+      memcpy(A, A0, sizeof(double) * (size_t)n * nr);
+      tilt(A, n, nr, deltas[di]);
+      double lim = 10 * n * DBL_EPSILON, err[2] = {0, 0}, orth[2] = {0, 0};
+      double *C[2] = {NULL, NULL};
+      int rank[2];
+      for (int var = 0; var < 2; var++) {
+        putd_run p;
+        putd_do(&p, A, n, nr, var ? KS_PUTD_SEED : KS_PUTD_STABLE, KS_PUTD_PIVOT_ORDERED, BLOCK_RANK_TOL);
+        rank[var] = p.f.rank;
+        C[var] = complement_check(&p.f, A, n, nr, &orth[var], bc);
+        for (int j = 0; j < nr; j++) err[var] = fmax(err[var], bc[j]);
+        putd_done(&p);
+      }
+      /* projector difference */
+      int k = n - rank[0];
+      double pd = 0;
+      if (rank[0] == rank[1])
+        for (int a = 0; a < n; a++)
+          for (int b = 0; b < n; b++) {
+            double ps = 0, pt = 0;
+            for (int c = 0; c < k; c++) {
+              ps += C[1][(size_t)c * n + a] * C[1][(size_t)c * n + b];
+              pt += C[0][(size_t)c * n + a] * C[0][(size_t)c * n + b];
+            }
+            pd = fmax(pd, fabs(ps - pt));
+          }
+      printf("  delta %-6.0e: rank stable %d seed %d; |bC|/|b| stable %.2g seed %.2g (%.1f digits lost); |CtC - I| "
+             "stable %.2g seed %.2g; projector difference %.2g\n", deltas[di], rank[0], rank[1], err[0], err[1],
+             log10(fmax(err[1], DBL_EPSILON) / fmax(err[0], DBL_EPSILON)), orth[0], orth[1], pd);
+      CHECK(rank[0] == r0 && rank[1] == r0, "%s delta %g: ranks %d (stable) %d (seed), expected %d",
+            g_block_scenes[sidx].file, deltas[di], rank[0], rank[1], r0);
+      CHECK(err[0] <= lim && orth[0] <= lim, "%s delta %g: stable |bC| %.3g, orth %.3g", g_block_scenes[sidx].file,
+            deltas[di], err[0], orth[0]);
+      CHECK(orth[1] <= lim, "%s delta %g: seed orth %.3g", g_block_scenes[sidx].file, deltas[di], orth[1]);
+      CHECK(pd <= 10 * fmax(err[1], lim), "%s delta %g: complements differ by %.3g", g_block_scenes[sidx].file,
+            deltas[di], pd);
+      worst_seed = fmax(worst_seed, err[1]);
+      worst_stable = fmax(worst_stable, err[0]);
+      free(C[0]);
+      free(C[1]);
+    }
+    free(A0), free(A), free(bc);
+    ks_model_free(&m);
+    ks_scene_free(&sc);
+  }
+  printf("sign: worst |bC|/|b| stable %.3g, seed %.3g\n", worst_stable, worst_seed);
+}
+
+/* Rank decisions under 1e-12 perturbations: each scene's loop block plus 1e-12 x max|A|
+ * x Gaussian noise, 20 draws: the blocks' decision (ORDERED, tolerance 1e-8, stable)
+ * finds the same rank and drops the same rows as unperturbed; NORM pivoting the same
+ * rank. Printed beside it, the margins that make this so: the largest remainder of a
+ * dropped row (‖(I − Q₁Q₁ᵀ) b‖ / ‖b‖, from the range basis) and the smallest of a kept
+ * row (|R_kk| / ‖b_k‖ in ORDERED order) against the tolerance 1e-8 between them. */
+static void case_putd_perturb(void) {
+  for (int sidx = 0; sidx < NBLOCK_SCENES; sidx++) {
+    char path[4096];
+    ks_scene *sc = NULL;
+    ks_model *m = compile_scene(scene_path(path, sizeof path, g_block_scenes[sidx].stress, g_block_scenes[sidx].file), &sc);
+    if (!m) continue;
+    int n, nr;
+    double *A0 = block_matrix(m, 0, &n, &nr), *A = malloc(sizeof(double) * (size_t)n * nr);
+    putd_run base;
+    putd_do(&base, A0, n, nr, KS_PUTD_STABLE, KS_PUTD_PIVOT_ORDERED, BLOCK_RANK_TOL);
+    int r = base.f.rank;
+    double amax = 0;
+    for (size_t i = 0; i < (size_t)n * nr; i++) amax = fmax(amax, fabs(A0[i]));
+    /* margins */
+    double *Q1 = calloc((size_t)n * (r > 0 ? r : 1), sizeof(double)), *R = calloc((size_t)r * r + 1, sizeof(double));
+    ks_putd_range(&base.f, Q1, n);
+    ks_putd_r(&base.f, R, r);
+    double dep_max = 0, kept_min = 1;
+    for (int i = 0; i < nr; i++) {
+      int j = base.f.perm[i];
+      double nb = 0;
+      for (int t = 0; t < n; t++) nb += A0[(size_t)j * n + t] * A0[(size_t)j * n + t];
+      nb = sqrt(nb);
+      if (i < r) {
+        kept_min = fmin(kept_min, fabs(R[(size_t)i * r + i]) / nb);
+      } else {
+        double rem = 0;
+        double *x = malloc(sizeof(double) * (size_t)n);
+        memcpy(x, A0 + (size_t)j * n, sizeof(double) * (size_t)n);
+        for (int a = 0; a < r; a++) {
+          double c = 0;
+          for (int t = 0; t < n; t++) c += Q1[(size_t)a * n + t] * x[t];
+          for (int t = 0; t < n; t++) x[t] -= c * Q1[(size_t)a * n + t];
+        }
+        for (int t = 0; t < n; t++) rem += x[t] * x[t];
+        dep_max = fmax(dep_max, sqrt(rem) / nb);
+        free(x);
+      }
+    }
+    int same = 0, same_norm = 0, draws = 20;
+    for (int dr = 0; dr < draws; dr++) {
+      for (size_t i = 0; i < (size_t)n * nr; i++) A[i] = A0[i] + 1e-12 * amax * rng_gauss();
+      putd_run p;
+      putd_do(&p, A, n, nr, KS_PUTD_STABLE, KS_PUTD_PIVOT_ORDERED, BLOCK_RANK_TOL);
+      int ok = p.f.rank == r;
+      for (int i = r; ok && i < nr; i++) ok = p.f.perm[i] == base.f.perm[i];
+      same += ok;
+      putd_done(&p);
+      putd_do(&p, A, n, nr, KS_PUTD_STABLE, KS_PUTD_PIVOT_NORM, BLOCK_RANK_TOL);
+      same_norm += p.f.rank == r;
+      putd_done(&p);
+    }
+    printf("%s: rank %d of %d rows; dropped rows' remainder <= %.2g, kept rows' >= %.2g (tolerance 1e-8); 1e-12 "
+           "perturbations: %d/%d same rows dropped (ordered), %d/%d same rank (norm)\n", g_block_scenes[sidx].file, r,
+           nr, dep_max, kept_min, same, draws, same_norm, draws);
+    CHECK(same == draws, "%s: rank decision changed under 1e-12 perturbations (%d of %d)", g_block_scenes[sidx].file,
+          draws - same, draws);
+    CHECK(same_norm == draws, "%s: NORM rank changed (%d of %d)", g_block_scenes[sidx].file, draws - same_norm, draws);
+    CHECK(dep_max < 1e-12 && kept_min > 1e-4, "%s: decision margins %.3g / %.3g too close to the tolerance",
+          g_block_scenes[sidx].file, dep_max, kept_min);
+    free(Q1), free(R), free(A0), free(A);
+    putd_done(&base);
+    ks_model_free(&m);
+    ks_scene_free(&sc);
+  }
+}
+
 /* ------------------------------------------------------------------ main */
 
 typedef struct {
@@ -865,6 +1266,8 @@ static const stress_case g_cases[] = {
     {"illcond_mass_ratio", case_mass_ratio}, {"illcond_stiff_spring", case_stiff_spring},
     {"illcond_stiff_spring_maximal", case_stiff_spring_maximal}, {"illcond_scale", case_scale},
     {"long_double_pendulum", case_long_maximal}, {"long_double_pendulum_joint", case_long_joint},
+    {"putd_near_dependent", case_putd_near_dependent}, {"putd_sign", case_putd_sign},
+    {"putd_perturb", case_putd_perturb},
 };
 
 int main(int argc, char **argv) {
