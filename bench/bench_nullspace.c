@@ -23,11 +23,12 @@
  * rods, ℓ = 0.5 m, 9 coordinates, 8 pin rows, θ0 = 20°), integrated by
  * fixed-step RK4 in the paper's reduced form G v̇ = R, G = [Cᵀ M; B],
  * R = [Cᵀ f; γ] (eq. 53–55), with C from each method at every stage; error of
- * θ every 0.01 s over [0, 1] s against eq. 83.
+ * θ every 0.01 s over [0, 1] s against eq. 83, from θ0 = 20° and from 89.9°
+ * (next to the flat singular configuration).
  *
  *   bench_nullspace SCENE_DIR [--reps N]
  * lines: bench=nullspace matrix=.. m=.. n=.. rank=.. method=.. median_s=.. ncol=.. orth=.. bc=..
- *        bench=nullspace_sim method=.. h=.. error=.. drift=.. wall_s=.. */
+ *        bench=nullspace_sim theta0_deg=.. method=.. h=.. error=.. drift=.. wall_s=.. */
 #define _POSIX_C_SOURCE 200809L
 #include <float.h>
 #include <math.h>
@@ -475,10 +476,10 @@ static int rhombic_accel(int meth, const double *q, const double *v, double *vdo
   return 0;
 }
 
-/* RK4 with step h over [0, 1] s; max |θ − θ_exact| every 0.01 s, final
- * position residual. Returns 0, or −1 on a failed complement. */
-static int rhombic_sim(int meth, double h, double *err, double *drift, wspace *w) {
-  const double th0 = 0.3490658503988659, omega = sqrt(6 * RG / (5 * RL));
+/* RK4 with step h over [0, 1] s from rest at th0; max |θ − θ_exact| every
+ * 0.01 s, final position residual. Returns 0, or −1 on a failed complement. */
+static int rhombic_sim(int meth, double th0, double h, double *err, double *drift, wspace *w) {
+  const double omega = sqrt(6 * RG / (5 * RL));
   double y[18] = {0}, k[4][18], yt[18];
   /* rod 0 from O1 along (sin θ, −cos θ), rod 1 horizontal, rod 2 parallel to rod 0 */
   double ex = sin(th0), ey = -cos(th0);
@@ -558,20 +559,24 @@ int main(int argc, char **argv) {
     random_matrix(m, n, kind, r, 12345u + (uint64_t)i, B, &w);
     measure(name, m, n, B, m >= 200 ? (reps < 5 ? reps : 5) : reps, C, &w);
   }
-  /* simulated error with each complement */
-  for (int meth = 0; meth < NMETHOD; meth++)
-    for (double h = 1e-2; h > 0.5e-4; h /= 10) {
-      double err, drift, t0 = now_s();
-      int rc = rhombic_sim(meth, h, &err, &drift, &w);
-      double wall = now_s() - t0;
-      if (rc)
-        printf("bench=nullspace_sim method=%s h=%.0e status=failed reason=\"complement without one column\"\n",
-               method_name[meth], h);
-      else
-        printf("bench=nullspace_sim method=%s h=%.0e status=ok error=%.3e drift=%.3e wall_s=%.4f\n",
-               method_name[meth], h, err, drift, wall);
-      fflush(stdout);
-    }
+  /* simulated error with each complement: θ0 = 20° (the paper's run) and
+   * θ0 = 89.9°, released next to the singular flat configuration (θ = 90°, all
+   * rods on the horizontal axis), where B's smallest singular value is ~ cos θ */
+  static const double th0s[2] = {0.3490658503988659, 1.5690509975429023};
+  for (int c = 0; c < 2; c++)
+    for (int meth = 0; meth < NMETHOD; meth++)
+      for (double h = 1e-2; h > 0.5e-4; h /= 10) {
+        double err, drift, t0 = now_s();
+        int rc = rhombic_sim(meth, th0s[c], h, &err, &drift, &w);
+        double wall = now_s() - t0;
+        if (rc)
+          printf("bench=nullspace_sim theta0_deg=%.1f method=%s h=%.0e status=failed reason=\"complement without "
+                 "one column\"\n", th0s[c] * 180 / 3.141592653589793, method_name[meth], h);
+        else
+          printf("bench=nullspace_sim theta0_deg=%.1f method=%s h=%.0e status=ok error=%.3e drift=%.3e wall_s=%.4f\n",
+                 th0s[c] * 180 / 3.141592653589793, method_name[meth], h, err, drift, wall);
+        fflush(stdout);
+      }
   free(w.a), free(w.g), free(w.w), free(w.work), free(w.pw), free(w.iw), free(B), free(C);
   return 0;
 }

@@ -49,8 +49,8 @@ table() {
   table orth "max |CᵀC − I| (LU's complement is not orthonormal by construction)" "%.1e"
   echo "### Rhombic linkage in the reduced form G v̇ = R, RK4, error of θ against eq. 83 over [0, 1] s"
   echo
-  echo "| method | h (s) | max error of θ (rad) | final position residual | wall (s) |"
-  echo "|---|---|---|---|---|"
+  echo "| θ0 (deg) | method | h (s) | max error of θ (rad) | final position residual | wall (s) |"
+  echo "|---|---|---|---|---|---|"
   grep '^bench=nullspace_sim' "$res/nullspace.log" |
-    sed 's/.*method=\([^ ]*\) h=\([^ ]*\) status=ok error=\([^ ]*\) drift=\([^ ]*\) wall_s=\([^ ]*\).*/| \1 | \2 | \3 | \4 | \5 |/'
+    sed 's/.*theta0_deg=\([^ ]*\) method=\([^ ]*\) h=\([^ ]*\) status=ok error=\([^ ]*\) drift=\([^ ]*\) wall_s=\([^ ]*\).*/| \1 | \2 | \3 | \4 | \5 | \6 |/;s/.*theta0_deg=\([^ ]*\) method=\([^ ]*\) h=\([^ ]*\) status=failed.*/| \1 | \2 | \3 | failed | | |/'
 } > "$res/nullspace.md"
