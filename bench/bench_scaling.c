@@ -123,6 +123,7 @@ int main(int argc, char **argv) {
   const char *scene_name = "chain";
   long n = 100, steps_max = 30, warmup = 10;
   int threads = 1, pieces = 5, ordering = 0, formulation = KS_FORMULATION_MAXIMAL;
+  const char *ordering_name = "auto";
   double t_end = 1.0, rtol = 1e-6, abs_tol = 1e-8;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -141,6 +142,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(a, "--rtol")) rtol = atof(v);
     else if (!strcmp(a, "--atol")) abs_tol = atof(v);
     else if (!strcmp(a, "--ordering")) {
+      ordering_name = v;
       if ((ordering = ks_ordering_parse_name(v)) < 0) {
         fprintf(stderr, "bench_scaling: unknown ordering '%s'\n", v);
         return 2;
@@ -240,13 +242,13 @@ int main(int argc, char **argv) {
   }
   long nb = m->nbody;
   double per_step = st.steps ? wall / (double)st.steps : -1;
-  printf("bench=scaling scene=%s n=%ld bodies=%ld formulation=%s ordering=%s threads=%d ok=%d "
+  printf("bench=scaling scene=%s n=%ld bodies=%ld formulation=%s asked=%s ordering=%s threads=%d ok=%d "
          "ny=%lld nnz=%lld t=%.6g steps=%ld wall_s=%.6g cpu_s=%.6g s_per_step=%.6g "
          "us_per_step_per_body=%.6g res_evals=%ld jac_evals=%ld lin_setups=%ld newton_iters=%ld "
          "newton_fails=%ld err_fails=%ld analyse_s=%.6g run_factors=%ld factor_s=%.6g refactors=%ld "
          "refactor_s=%.6g window_factors=%ld rejected=%ld solves=%ld solve_s=%.6g lu_nnz=%lld res_s=%.6g jac_s=%.6g "
          "warmup=%ld scene_s=%.4g compile_s=%.4g create_s=%.4g\n",
-         scene_name, n, nb, ks_formulation_name(form), ord < 0 ? "-" : ks_ordering_name(ord), threads,
+         scene_name, n, nb, ks_formulation_name(form), ordering_name, ord < 0 ? "-" : ks_ordering_name(ord), threads,
          rc == 0, (long long)ny, (long long)nnz, st.t, st.steps, wall, cpu, per_step,
          per_step > 0 ? 1e6 * per_step / (double)nb : -1, st.res_evals, st.jac_evals, st.lin_setups,
          st.newton_iters, st.newton_fails, st.error_test_fails, kc.analyse_s, factors_run,

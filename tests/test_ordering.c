@@ -7,7 +7,11 @@
  * a diagonally dominant matrix with random values in the pattern to the same
  * solution, and does so through SUNDIALS' KLU solver too. Prints the fill.
  *
- *   test_ordering parse|grid|chain|rhombic [SCENE_DIR] */
+ * The KLU linear solver (lib/src/klu_solver.c) keeps a refactorisation whose
+ * pivot ratio is tiny only because of the matrix's scaling, and replaces one
+ * whose stale pivot sequence meets a tiny pivot (case refactor).
+ *
+ *   test_ordering parse|grid|chain|rhombic|refactor [SCENE_DIR] */
 #include "testutil.h"
 
 #include <nvector/nvector_serial.h>
@@ -15,6 +19,7 @@
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "klu_solver.h"
 #include "maximal.h"
 #include "newton_matrix.h"
 #include "ordering.h"
@@ -532,6 +537,70 @@ static void test_chain(void) {
   check_scene("two_chains", json, 0);
 }
 
+/* Backward error |A x - b|_inf / (|A|_inf |x|_inf + |b|_inf) of a dense 2 x 2 system. */
+static double backward_error_2(const double A[4], const double *x, const double *b) {
+  double r = 0, na = 0, nx = fmax(fabs(x[0]), fabs(x[1])), nb = fmax(fabs(b[0]), fabs(b[1]));
+  for (int i = 0; i < 2; i++) {
+    r = fmax(r, fabs(A[i] * x[0] + A[2 + i] * x[1] - b[i]));
+    na = fmax(na, fabs(A[i]) + fabs(A[2 + i]));
+  }
+  return r / (na * nx + nb);
+}
+
+/* Set the values of the full 2 x 2 CSC matrix J (column-major a), set up the
+ * solver, solve for b = (1, 2); the backward error, or 1 on a failure. */
+static double setup_solve_2(SUNLinearSolver LS, SUNMatrix J, const double a[4], SUNContext ctx) {
+  memcpy(SUNSparseMatrix_Data(J), a, 4 * sizeof(double));
+  if (SUNLinSolSetup(LS, J)) return 1.0;
+  N_Vector x = N_VNew_Serial(2, ctx), b = N_VNew_Serial(2, ctx);
+  double *bb = N_VGetArrayPointer(b), err = 1.0;
+  bb[0] = 1.0;
+  bb[1] = 2.0;
+  if (!SUNLinSolSolve(LS, J, x, b, 0.0)) err = backward_error_2(a, N_VGetArrayPointer(x), bb);
+  N_VDestroy(x);
+  N_VDestroy(b);
+  return err;
+}
+
+/* Refactorisations in ks_klu_solver: kept for a saddle point whose pivot ratio
+ * is 1e-14 by its scaling alone (a fresh factorisation has the same ratio and
+ * no pivot growth), replaced by a full factorisation when the values change so
+ * that the first factorisation's pivots meet a 1e-10 pivot (growth 1e10). The
+ * solutions have backward errors at round-off (1e-15 allowed: 2 x 2, a few
+ * operations each of relative error 1.1e-16). */
+static void test_refactor(void) {
+  SUNContext ctx;
+  if (SUNContext_Create(NULL, &ctx)) { CHECK(0, "context"); return; }
+  for (int kase = 0; kase < 2; kase++) {
+    SUNLinearSolver LS = ks_klu_solver_new(ctx, 2, NULL, NULL);
+    SUNMatrix J = SUNSparseMatrix(2, 2, 4, CSC_MAT, ctx);
+    sunindextype *cp = SUNSparseMatrix_IndexPointers(J), *ri = SUNSparseMatrix_IndexValues(J);
+    cp[0] = 0, cp[1] = 2, cp[2] = 4, ri[0] = 0, ri[1] = 1, ri[2] = 0, ri[3] = 1;
+    /* column-major values: case 0 [[1, b], [b, 0]] with b = 1e-14, then 2 and 1.5e-14;
+     * case 1 [[1, 0.1], [0.1, 1]] (diagonal pivots in any column order), then
+     * [[1e-10, 1], [1, 1e-10]] (the diagonal pivots are 1e-10) */
+    static const double first[2][4] = {{1, 1e-14, 1e-14, 0}, {1, 0.1, 0.1, 1}};
+    static const double second[2][4] = {{2, 1.5e-14, 1.5e-14, 0}, {1e-10, 1, 1, 1e-10}};
+    double e1 = setup_solve_2(LS, J, first[kase], ctx);
+    double e2 = setup_solve_2(LS, J, second[kase], ctx);
+    ks_klu_counts c;
+    ks_klu_solver_counts(LS, &c);
+    CHECK(e1 < 1e-15 && e2 < 1e-15, "refactor case %d: backward errors %.3g, %.3g", kase, e1, e2);
+    if (kase == 0)
+      CHECK(c.factors == 1 && c.refactors == 1 && c.rejected == 0,
+            "scaled saddle point: factors %ld refactors %ld rejected %ld (the refactorisation is kept)",
+            c.factors, c.refactors, c.rejected);
+    else
+      CHECK(c.factors == 2 && c.refactors == 0 && c.rejected == 1,
+            "stale pivots: factors %ld refactors %ld rejected %ld (replaced by a full factorisation)",
+            c.factors, c.refactors, c.rejected);
+    CHECK(c.solves == 2 && c.lu_nnz >= 3, "counts: solves %ld, nnz(L+U) %lld", c.solves, (long long)c.lu_nnz);
+    SUNLinSolFree(LS);
+    SUNMatDestroy(J);
+  }
+  SUNContext_Free(&ctx);
+}
+
 int main(int argc, char **argv) {
   if (argc < 2) return 2;
   if (!strcmp(argv[1], "parse")) {
@@ -540,6 +609,8 @@ int main(int argc, char **argv) {
     test_grid();
   } else if (!strcmp(argv[1], "chain")) {
     test_chain();
+  } else if (!strcmp(argv[1], "refactor")) {
+    test_refactor();
   } else if (!strcmp(argv[1], "rhombic") && argc == 3) {
     char path[4096];
     snprintf(path, sizeof path, "%s/rhombic_linkage.json", argv[2]);

@@ -14,8 +14,22 @@ typedef struct {
   klu_l_symbolic *sym;
   klu_l_numeric *num;
   ks_klu_counts counts;
+  double growth;   /* reciprocal pivot growth of the last full factorisation */
   long last_flag;
 } klu_content;
+
+/* A refactorisation is kept when its pivot ratio (klu_l_rcond, min/max |U_ii|)
+ * is above KS_KLU_RCOND, or else when its reciprocal pivot growth is at least
+ * KS_KLU_GROWTH of the one the last full factorisation (partial pivoting)
+ * reached. The pivot ratio alone is not a stability test: it is a property of
+ * the matrix's scaling too, and the index-2 Newton matrix of a long chain has
+ * ratios of 1e-21 (COLAMD) to 1e-18 (AMD) that a fresh factorisation gives
+ * exactly again (measured on gen chain --n 1000: every setup was a rejected
+ * refactorisation plus a full one). Growth compares like with like: a stale
+ * pivot sequence that meets a small pivot shows up as growth in U; at 1e-2 the
+ * solve loses at most two more digits than a fresh factorisation would. */
+#define KS_KLU_RCOND 1e-13
+#define KS_KLU_GROWTH 1e-2
 
 #define CONTENT(S) ((klu_content *)(S)->content)
 
@@ -32,7 +46,8 @@ static SUNLinearSolver_Type gettype(SUNLinearSolver S) { return SUNLINEARSOLVER_
 /* Nothing to do before the first setup. */
 static int initialize(SUNLinearSolver S) { return SUNLS_SUCCESS; }
 
-/* Analyse once, then refactor; a full factorisation on breakdown. */
+/* Analyse once, then refactor; a full factorisation when the refactorisation
+ * breaks down or its pivots grew (KS_KLU_GROWTH). */
 static int setup(SUNLinearSolver S, SUNMatrix A) {
   klu_content *c = CONTENT(S);
   int64_t *cp = SUNSparseMatrix_IndexPointers(A), *ri = SUNSparseMatrix_IndexValues(A);
@@ -46,8 +61,11 @@ static int setup(SUNLinearSolver S, SUNMatrix A) {
     if (!c->sym) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_UNREC);
   }
   if (c->num) {
-    int ok = klu_l_refactor(cp, ri, val, c->sym, c->num, &c->common);
-    if (ok) ok = klu_l_rcond(c->sym, c->num, &c->common) && c->common.rcond > 1e-13;
+    int ok = klu_l_refactor(cp, ri, val, c->sym, c->num, &c->common) && c->common.status == KLU_OK;
+    if (ok) ok = klu_l_rcond(c->sym, c->num, &c->common);
+    if (ok && !(c->common.rcond > KS_KLU_RCOND))
+      ok = klu_l_rgrowth(cp, ri, val, c->sym, c->num, &c->common) &&
+           c->common.rgrowth >= KS_KLU_GROWTH * c->growth;
     c->counts.refactor_s += now_s() - t0;
     t0 = now_s();
     if (ok) {
@@ -65,6 +83,7 @@ static int setup(SUNLinearSolver S, SUNMatrix A) {
     return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC); /* IDA retries with a smaller step */
   }
   c->counts.lu_nnz = c->num->lnz + c->num->unz + c->num->nzoff;
+  c->growth = klu_l_rgrowth(cp, ri, val, c->sym, c->num, &c->common) ? c->common.rgrowth : 0.0;
   return (int)(c->last_flag = SUNLS_SUCCESS);
 }
 

@@ -1,6 +1,7 @@
 /* Our own SUNLinearSolver over KLU (klu_l_*): symbolic analysis once, numeric
  * refactorisation at every setup and a full factorisation only when the
- * refactorisation breaks down (pivot ratio below 1e-13). SUNDIALS' own KLU
+ * refactorisation breaks down (a zero pivot, or a pivot ratio below 1e-13
+ * together with pivot growth 100 x that of the last full factorisation). SUNDIALS' own KLU
  * wrapper re-factors from scratch whenever its condition estimate exceeds
  * eps^(-2/3), which the index-2 Newton matrix always does: measured on a
  * 100-rod chain, that cost the full factorisation at every setup. */
