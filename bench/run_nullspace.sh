@@ -3,14 +3,17 @@
 # bench/results/nullspace.log (machine-readable lines) and nullspace.md
 # (nullspace_notes.md, then the tables made from the log).
 #   bench/run_nullspace.sh [BUILD_DIR] [--reps N]
+# TABLE_ONLY=1 remakes nullspace.md from the existing log.
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
 [ $# -gt 0 ] && shift
 res=$root/bench/results
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
-make -C "$build" -j2 bench_nullspace >/dev/null
-"$build/bench/bench_nullspace" "$root/apps/scenes" --reps 9 "$@" | tee "$res/nullspace.log"
+if [ "${TABLE_ONLY:-0}" = 0 ]; then
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  make -C "$build" -j2 bench_nullspace >/dev/null
+  "$build/bench/bench_nullspace" "$root/apps/scenes" --reps 9 "$@" | tee "$res/nullspace.log"
+fi
 methods="putd_seed putd_stable eig svd lu qr qrp"
 # table KEY TITLE FORMAT: one row per matrix, one column per method
 table() {
