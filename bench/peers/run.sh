@@ -6,18 +6,22 @@
 # lines), peers.md (table) and peers_*.png (error against time) through
 # bench/peers/report.sh. See bench/peers/README.md.
 #
-#   bench/peers/run.sh [--quick]
+#   bench/peers/run.sh [--quick | --h2h]
 # Environment: PEERS_BUILD (build directory, default /tmp/build-peers),
 # PEERS_OUT (results directory, default bench/results), PEERS_LIMIT (seconds a
 # setting may take, default 60). --quick: N = 10 and 100 and the rhombic
 # linkage only, 3 repeats (a smoke test; results go to $PEERS_OUT/peers_quick.*).
+# --h2h: only the interleaved head-to-head rounds, appended to an existing
+# peers.log (its references are reused), then the report.
 set -eu
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${PEERS_BUILD:-/tmp/build-peers}
 OUT=${PEERS_OUT:-$ROOT/bench/results}
 LIMIT=${PEERS_LIMIT:-60}
 QUICK=0
+H2H=0
 [ "${1:-}" = "--quick" ] && QUICK=1
+[ "${1:-}" = "--h2h" ] && H2H=1
 
 # --- install what is missing (Debian packages) ---
 missing=""
@@ -38,10 +42,12 @@ SCENE=$ROOT/apps/scenes/rhombic_linkage.json
 mkdir -p "$OUT"
 NAME=peers; [ $QUICK -eq 1 ] && NAME=peers_quick
 LOG=$OUT/$NAME.log
+if [ $H2H -eq 0 ]; then
 {
   echo "# bench/peers/run.sh $(date -u +%Y-%m-%dT%H:%M:%SZ) host=$(uname -n) cpus=$(nproc) limit_s=$LIMIT"
   echo "# $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //') ; kanesim $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')"
 } > "$LOG"
+fi
 say() { tee -a "$LOG"; }
 
 # Settings per N (comma lists; see the programs' headers for the names).
@@ -72,6 +78,7 @@ mj_reps() { if [ "$1" = 1000 ]; then echo 3; else reps_for "$1"; fi; }
 # Simbody's tightest accuracy for the cross-check of the reference.
 sb_tight() { case $1 in 10|100) echo rkm_1e-11 ;; 1000) echo rkm_1e-10 ;; *) echo rkm_1e-9 ;; esac; }
 
+if [ $H2H -eq 0 ]; then
 # rhombic linkage: θ of rod 1 against eq. 83 every 0.01 s over [0, 1] s
 r=$(reps_for 10)
 $B/peer_kanesim --case rhombic --scene "$SCENE" --formulation auto \
@@ -105,5 +112,35 @@ for n in $NS; do
     echo "peer=mujoco case=chain n=$n status=not_run reason=dense_chain_inertia_cost_per_step_grows_as_N^2.7_(see_README)" | say
   fi
 done
+
+fi # H2H
+
+# Head to head for the issue-6 targets: kanesim and Simbody alternate run by
+# run (one repeat per invocation, ROUNDS rounds) at the settings around the
+# 1e-6 error threshold, so both see the same load; report.sh takes the medians.
+h2h() { # case n rounds kanesim-settings simbody-settings
+  ref=""
+  if [ "$1" = chain ]; then
+    ref=$(grep "^peer=reference .* case=chain n=$2 " "$LOG" | sed 's/.*tip_x=\([^ ]*\) tip_y=\([^ ]*\).*/\1,\2/')
+    [ -n "$ref" ] || return 0
+  fi
+  i=1
+  while [ $i -le $3 ]; do
+    if [ "$1" = chain ]; then
+      $B/peer_kanesim --case chain --n $2 --formulation joint --settings "$4" --reps 1 --limit $LIMIT --ref "$ref"
+      $B/peer_simbody --case chain --n $2 --settings "$5" --reps 1 --limit $LIMIT --ref "$ref"
+    else
+      $B/peer_kanesim --case rhombic --scene "$SCENE" --formulation auto --settings "$4" --reps 1 --limit $LIMIT
+      $B/peer_simbody --case rhombic --settings "$5" --reps 1 --limit $LIMIT
+    fi | sed "s/^peer=/mode=interleaved round=$i peer=/" | say
+    i=$((i + 1))
+  done
+}
+if [ $QUICK -eq 0 ]; then
+  [ $H2H -eq 1 ] && echo "# bench/peers/run.sh --h2h $(date -u +%Y-%m-%dT%H:%M:%SZ) kanesim $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')" >> "$LOG"
+  h2h rhombic 3 7 rtol_1e-6,rtol_3e-7,rtol_1e-7 rkm_1e-7,rkf_1e-7,cpodes_1e-7,cpodes_1e-8
+  h2h chain 1000 7 rtol_1e-4,rtol_3e-5,rtol_1e-5 rkm_1e-3,rkm_3e-4,rkm_1e-4,rkm_3e-5
+  h2h chain 10000 3 rtol_1e-4,rtol_3e-5,rtol_1e-5 rkm_1e-3,rkm_3e-4,rkm_1e-4,rkm_3e-5
+fi
 
 sh "$ROOT/bench/peers/report.sh" "$LOG" "$OUT/$NAME"
