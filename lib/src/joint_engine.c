@@ -6,7 +6,16 @@
  * joint_linsol.h). Quaternions (spherical, free, floating roots) keep their
  * norm through an algebraic row |p|² − 1 = 0 with its own multiplier μ in the
  * kinematic rows (q̇ − K u − 2 p μ = 0), the GGL treatment of the maximal path
- * applied to the norm alone; μ is algebraic and out of the error test. */
+ * applied to the norm alone; μ is algebraic and out of the error test.
+ *
+ * Loop closures (joint_loops.h): the active rows of the cut joints add
+ * unknowns λ (nc, their loads) and μ_c (nc), y = [q | u | μ | λ | μ_c], and the
+ * GGL rows, in the K-weighted variant (the correction acts on the speeds, so
+ * quaternions need no ∂φ/∂p):
+ *   q̇ − K(q) (u + J_cᵀ μ_c) − 2 p μ = 0,   M u̇ + C − f − J_cᵀ λ = 0,
+ *   J_c u = 0,   φ_c(q) = 0;
+ * λ and μ_c algebraic, out of the error test, with their own absolute
+ * tolerances (set_tolerances). */
 #include "joint_engine.h"
 
 #include <math.h>
@@ -21,17 +30,23 @@
 #include <sundials/sundials_context.h>
 
 #include "joint_linsol.h"
+#include "joint_loops.h"
 #include "joint_tree.h"
 #include "kinematics.h"
 #include "spatial.h"
+
+/* LAPACK LU solve. */
+void dgesv_(const int *n, const int *nrhs, double *a, const int *lda, int *ipiv, double *b, const int *ldb,
+            int *info);
 
 struct ks_joint_engine {
   const ks_model *m;
   ks_sim_options opt;
   ks_jtree T;
   ks_jlinsol ls;
+  ks_jloops L;
   long ny;
-  int off_u, off_mu;
+  int off_u, off_mu, off_lam, off_muc, nc;
   SUNContext ctx;
   void *ida;
   N_Vector yy, yp, yout, work;
@@ -39,10 +54,26 @@ struct ks_joint_engine {
   double t;              /* time of yout */
   double *ud;            /* (nu) accelerations at the output state */
   double *qbody;         /* (nbody x 4) last quaternions of ks_joint_engine_maximal_state */
+  double *lam;           /* (nc) closure loads at the output state */
+  double *Z, *S;         /* (nu x nc), (nc x nc): M⁻¹ J_cᵀ and J_c M⁻¹ J_cᵀ of the output solve */
+  int *piv;              /* (nc) */
+  double *acc;           /* (nc) row accelerations */
+  double *wu;            /* (nu) residual scratch */
+  double *qmax, *vmax, *vdot; /* (nq), (nv), (nv) maximal state for the closure joints' columns */
+  double *qprev;         /* (njoint x 7) last coordinates of each closure joint (angle branch) */
+  double max_pos, max_vel; /* largest closure violation seen at the output rows */
+  double lam_relax;      /* factor on λ's absolute tolerance (x100 each time Newton stalls) */
+  long base[5];          /* IDA counters before the last IDAReInit: steps, res, nni, ncfn, netf */
+  long nrelax;           /* tolerance relaxations */
   long naccel;           /* forward-dynamics solves for output */
   double wall_s;
   char ida_msg[KS_ERROR_TEXT];
 };
+
+/* Most entries of the dense closure Jacobian (nc x nu, bounded by nc x nv) the
+ * engine accepts: 80 MB. */
+#define KS_JOINT_MAX_DENSE 1e7
+
 
 /* Monotonic wall clock in seconds. */
 static double wall_now(void) {
@@ -59,11 +90,6 @@ int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy) {
     if (why) snprintf(why, (size_t)nwhy, "scene has no bodies");
     return 0;
   }
-  for (int j = 0; j < m->njoint; j++)
-    if (!m->joint_in_tree[j]) {
-      if (why) snprintf(why, (size_t)nwhy, "scene has loop closures (joint '%s')", sc->joints[j].name);
-      return 0;
-    }
   for (int b = 0; b < m->nbody; b++)
     if (m->body_particle[b]) {
       if (why)
@@ -71,19 +97,38 @@ int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy) {
                  sc->bodies[b].name);
       return 0;
     }
+  int nc = ks_jloops_count(m);
+  if ((double)nc * m->nv > KS_JOINT_MAX_DENSE) {
+    if (why)
+      snprintf(why, (size_t)nwhy,
+               "%d loop-closure rows: the dense %d x %d closure Jacobian is too large (cap %.0e entries)", nc, nc,
+               m->nv, KS_JOINT_MAX_DENSE);
+    return 0;
+  }
   return 1;
 }
 
-/* The residual [q̇ − K u − 2 p μ ; M u̇ + C − f ; |p|² − 1]. */
+/* The residual [q̇ − K (u + J_cᵀ μ_c) − 2 p μ ; M u̇ + C − f − J_cᵀ λ ; |p|² − 1 ; J_c u ; φ_c]. */
 static int residual(void *data, double t, const double *y, const double *yp, double *F) {
   ks_joint_engine *je = data;
   ks_jtree *T = &je->T;
   const double *q = y, *u = y + je->off_u, *mu = y + je->off_mu;
   ks_jtree_positions(T, q);
+  if (je->nc) ks_jloops_rows(&je->L);
   ks_jtree_velocities(T, q, u);
   ks_jtree_applied(T, t);
+  if (je->nc) ks_jloops_add_forces(&je->L, y + je->off_lam);
   ks_jtree_inverse_dynamics(T, q, u, yp + je->off_u, F + je->off_u);
-  ks_jtree_qdot(T, q, u, F);
+  if (je->nc) {
+    double *w = je->wu; /* u + J_cᵀ μ_c */
+    memcpy(w, u, sizeof(double) * (size_t)T->nu);
+    ks_jloops_gen_force(&je->L, y + je->off_muc, w);
+    ks_jtree_qdot(T, q, w, F);
+    ks_jloops_velocity(&je->L, F + je->off_lam);
+    memcpy(F + je->off_muc, je->L.phi, sizeof(double) * (size_t)je->nc);
+  } else {
+    ks_jtree_qdot(T, q, u, F);
+  }
   for (int k = 0; k < T->nq; k++) F[k] = yp[k] - F[k];
   for (int k = 0; k < T->nquat; k++) {
     int i = T->quat_node[k];
@@ -127,14 +172,81 @@ static void initial_state(ks_joint_engine *je, double *y) {
   }
 }
 
-/* Consistent ẏ at (t, y): q̇ = K u, u̇ from the forward dynamics; μ = 0. */
+/* The acceleration-level system at (t, q, u): u̇ (nu) and the closure loads
+ * lam (nc) from [M, −J_cᵀ; J_c, 0] [u̇; λ] = [f − C; −J̇_c u], by the tree's
+ * forward dynamics and the Schur complement J_c M⁻¹ J_cᵀ (nc O(N) solves);
+ * leaves the tree's accelerations and loads (wsub) of that motion, and the
+ * closure rows at q. Returns 0 or KS_ERR_SINGULAR. */
+static int accelerations(ks_joint_engine *je, double t, const double *q, const double *u, double *ud,
+                         double *lam) {
+  ks_jtree *T = &je->T;
+  if (ks_jtree_forward_dynamics(T, t, q, u, ud)) return KS_ERR_SINGULAR;
+  int nc = je->nc, one = 1, info = 0;
+  if (!nc) return 0;
+  size_t nu = (size_t)T->nu;
+  ks_jloops_accel(&je->L, je->acc);
+  ks_jloops_jacobian(&je->L);
+  for (int k = 0; k < nc; k++) {
+    double *z = je->Z + nu * (size_t)k;
+    memcpy(z, je->L.Jc + nu * (size_t)k, sizeof(double) * nu);
+    ks_jtree_solve(T, z, z);
+    for (int c = 0; c < nc; c++) {
+      const double *Jr = je->L.Jc + nu * (size_t)c;
+      double s = 0;
+      for (size_t i = 0; i < nu; i++) s += Jr[i] * z[i];
+      je->S[(size_t)k * nc + c] = s;
+    }
+    lam[k] = -je->acc[k];
+  }
+  dgesv_(&nc, &one, je->S, &nc, je->piv, lam, &nc, &info);
+  if (info) return KS_ERR_SINGULAR;
+  for (int k = 0; k < nc; k++) {
+    const double *z = je->Z + nu * (size_t)k;
+    for (size_t i = 0; i < nu; i++) ud[i] += z[i] * lam[k];
+  }
+  ks_jtree_applied(T, t); /* the loads of the constrained motion */
+  ks_jloops_add_forces(&je->L, lam);
+  ks_jtree_inverse_dynamics(T, q, u, ud, T->tmpu);
+  return 0;
+}
+
+/* Consistent ẏ and multipliers at (t, y): q̇ = K u, u̇ and λ from the
+ * acceleration-level system; μ = μ_c = 0. */
 static int consistent_yp(ks_joint_engine *je, double t, double *y, double *yp) {
   ks_jtree *T = &je->T;
-  memset(y + je->off_mu, 0, sizeof(double) * (size_t)T->nquat);
+  memset(y + je->off_mu, 0, sizeof(double) * (size_t)(je->ny - je->off_mu));
   memset(yp, 0, sizeof(double) * (size_t)je->ny);
-  if (ks_jtree_forward_dynamics(T, t, y, y + je->off_u, yp + je->off_u)) return KS_ERR_SINGULAR;
+  if (accelerations(je, t, y, y + je->off_u, yp + je->off_u, y + je->off_lam)) return KS_ERR_SINGULAR;
   ks_jtree_qdot(T, y, y + je->off_u, yp);
   return 0;
+}
+
+/* Absolute tolerances: atol for q and u; μ (zero on the exact solution, out of
+ * the error test) 1 for the quaternions' (a rate-sized value keeps it from
+ * deciding Newton convergence) and 1e6 x the length scale for μ_c (as the
+ * maximal path's μ, sim.c); λ rtol x the force scale (the weight, or the
+ * largest closure load at the start), times the length scale on moment rows,
+ * times lam_relax: the maximal path's measured choice (sim.c set_tolerances),
+ * with its retry (retry_looser). */
+static void set_tolerances(ks_joint_engine *je, double *a) {
+  const ks_model *m = je->m;
+  const double *lam = N_VGetArrayPointer(je->yy) + je->off_lam;
+  double F = 0;
+  for (int b = 0; b < m->nbody; b++) F += m->body_mass[b];
+  F *= sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
+  for (int k = 0; k < je->nc; k++) {
+    double l = fabs(lam[k]) / (m->row_kind[je->L.row[k]] == KS_ROW_ANGULAR ? m->length_scale : 1.0);
+    if (l > F) F = l;
+  }
+  if (!(F > 0)) F = 1;
+  if (getenv("KS_JOINT_ATOL_LAM")) F *= atof(getenv("KS_JOINT_ATOL_LAM")); /* experiments */
+  F *= je->lam_relax;
+  for (long i = 0; i < je->ny; i++) a[i] = i < je->off_mu ? je->opt.atol : 1.0;
+  for (int k = 0; k < je->nc; k++) {
+    int r = je->L.row[k];
+    a[je->off_lam + k] = je->opt.rtol * F * (m->row_kind[r] == KS_ROW_ANGULAR ? m->length_scale : 1.0);
+    a[je->off_muc + k] = 1e6 * m->length_scale;
+  }
 }
 
 /* Create at the model's initial state. */
@@ -147,15 +259,34 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   ks_joint_engine *je = calloc(1, sizeof *je);
   if (!je) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   je->m = m;
+  je->lam_relax = 1.0;
   if (o) je->opt = *o; else ks_sim_options_default(&je->opt);
   if (ks_jtree_init(&je->T, m)) goto nomem;
   ks_jtree *T = &je->T;
   je->off_u = T->nq;
   je->off_mu = T->nq + T->nu;
-  je->ny = (long)T->nq + T->nu + T->nquat;
+  if (ks_jloops_init(&je->L, T)) goto nomem;
+  je->nc = je->L.nc;
+  je->off_lam = je->off_mu + T->nquat;
+  je->off_muc = je->off_lam + je->nc;
+  je->ny = (long)T->nq + T->nu + T->nquat + 2L * je->nc;
+  size_t nc1 = (size_t)je->nc + 1;
   je->ud = calloc((size_t)T->nu + 1, sizeof(double));
   je->qbody = calloc(4 * (size_t)m->nbody + 1, sizeof(double));
-  if (!je->ud || !je->qbody) goto nomem;
+  je->lam = calloc(nc1, sizeof(double));
+  je->Z = calloc(nc1 * ((size_t)T->nu + 1), sizeof(double));
+  je->S = calloc(nc1 * nc1, sizeof(double));
+  je->piv = calloc(nc1, sizeof(int));
+  je->acc = calloc(nc1, sizeof(double));
+  je->wu = calloc((size_t)T->nu + 1, sizeof(double));
+  je->qmax = calloc((size_t)m->nq + 1, sizeof(double));
+  je->vmax = calloc((size_t)m->nv + 1, sizeof(double));
+  je->vdot = calloc((size_t)m->nv + 1, sizeof(double));
+  je->qprev = calloc(7 * (size_t)m->njoint + 1, sizeof(double));
+  if (!je->ud || !je->qbody || !je->lam || !je->Z || !je->S || !je->piv || !je->acc || !je->wu || !je->qmax || !je->vmax ||
+      !je->vdot || !je->qprev)
+    goto nomem;
+  for (int j = 0; j < m->njoint; j++) memcpy(je->qprev + 7 * j, m->scene->joints[j].q0, 7 * sizeof(double));
   for (int b = 0; b < m->nbody; b++) memcpy(je->qbody + 4 * b, m->q0 + m->body_qadr[b] + 3, 4 * sizeof(double));
 
   if (SUNContext_Create(NULL, &je->ctx)) goto fail;
@@ -181,10 +312,8 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   if (!je->ida) goto fail;
   IDASetErrHandlerFn(je->ida, error_cb, je);
   if (IDAInit(je->ida, residual_cb, 0.0, je->yy, je->yp)) goto fail;
-  /* atol for q and u; μ is zero on the exact solution and out of the error
-   * test: a rate-sized atol (1/s) keeps it from deciding Newton convergence. */
   double *a = N_VGetArrayPointer(je->work);
-  for (sunindextype i = 0; i < ny; i++) a[i] = i < je->off_mu ? je->opt.atol : 1.0;
+  set_tolerances(je, a);
   if (IDASVtolerances(je->ida, je->opt.rtol, je->work)) goto fail;
   IDASetUserData(je->ida, je);
   for (sunindextype i = 0; i < ny; i++) a[i] = i < je->off_mu ? 1.0 : 0.0;
@@ -207,6 +336,7 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
    * KS_JOINT_REFRESH=K (at most K steps old): experiments. */
   je->ls.every = getenv("KS_JOINT_REFRESH") ? atoi(getenv("KS_JOINT_REFRESH")) : 1;
   if (ks_jlinsol_init_springs(&je->ls)) goto nomem;
+  if (ks_jlinsol_init_loops(&je->ls, &je->L, je->off_lam, je->off_muc)) goto nomem;
   je->LS = ks_jlinsol_new(je->ctx, &je->ls);
   if (!je->LS) goto fail;
   if (IDASetLinearSolver(je->ida, je->LS, NULL)) goto fail;
@@ -243,9 +373,14 @@ static void describe_unknown(const ks_joint_engine *je, long k, char *buf, size_
   } else if (k < je->off_mu) {
     while (i + 1 < T->n && T->node_uadr[i + 1] <= k - je->off_u) i++;
     what = "rates";
-  } else {
+  } else if (k < je->off_lam) {
     i = T->quat_node[k - je->off_mu];
     what = "quaternion norm";
+  } else {
+    int c = (int)(k < je->off_muc ? k - je->off_lam : k - je->off_muc), r = je->L.row[c];
+    snprintf(buf, n, "loop closure '%s' (%s of row %s)", sc->joints[je->m->row_joint[r]].name,
+             k < je->off_muc ? "load" : "position multiplier", ks_comp_name(je->m->row_comp[r]));
+    return;
   }
   int j = T->node_joint[i];
   if (j >= 0)
@@ -274,12 +409,46 @@ static long most_involved(ks_joint_engine *je) {
   return best;
 }
 
+/* Restart IDA from its last accepted state (at tret) with consistent λ and ẏ,
+ * λ's tolerance loosened by the factor relax. */
+static int retry_looser(ks_joint_engine *je, double tret, double relax) {
+  long k[5] = {0, 0, 0, 0, 0};
+  IDAGetNumSteps(je->ida, &k[0]);
+  IDAGetNumResEvals(je->ida, &k[1]);
+  IDAGetNumNonlinSolvIters(je->ida, &k[2]);
+  IDAGetNumNonlinSolvConvFails(je->ida, &k[3]);
+  IDAGetNumErrTestFails(je->ida, &k[4]);
+  for (int i = 0; i < 5; i++) je->base[i] += k[i];
+  je->lam_relax *= relax;
+  je->nrelax++;
+  double *y = N_VGetArrayPointer(je->yy), *yp = N_VGetArrayPointer(je->yp);
+  if (consistent_yp(je, tret, y, yp)) return -1;
+  ks_jlinsol_invalidate(&je->ls);
+  realtype hlast = 0;
+  IDAGetLastStep(je->ida, &hlast); /* IDA's own first step from here would be ~1e-16 (|ẏ| / atol) */
+  if (IDAReInit(je->ida, tret, je->yy, je->yp)) return -1;
+  if (hlast > 0) IDASetInitStep(je->ida, hlast);
+  set_tolerances(je, N_VGetArrayPointer(je->work));
+  if (IDASVtolerances(je->ida, je->opt.rtol, je->work)) return -1;
+  if (je->opt.t_stop > 0) IDASetStopTime(je->ida, je->opt.t_stop);
+  return 0;
+}
+
 /* Integrate to tout. */
 int ks_joint_engine_advance(ks_joint_engine *je, double tout, ks_error *err) {
   double t0 = wall_now();
   int rc = 0;
   realtype tret = tout;
   int flag = je->ida ? IDASolve(je->ida, tout, &tret, je->yy, je->yp, IDA_NORMAL) : IDA_SUCCESS;
+  /* Newton stalled with loop closures: as on the maximal path (round-off in λ at
+   * small h, eps F / h, meets its tolerance), λ's tolerance 100-fold looser and a
+   * restart at IDA's last accepted state with the last step size. Andrews' squeezer
+   * at rtol 1e-10 on the O(N) matrix needs one, at t = 0.0222 (a run of error-test
+   * failures, then the predicted μ_c leaves a large q-residual and the step
+   * shrinks to nothing); a restart with IDA's own first step (~1e-16 there, from
+   * |ẏ| / atol) fails even on the exact dense matrix. */
+  while (flag == IDA_CONV_FAIL && je->nc > 0 && je->lam_relax < 1e6 && !retry_looser(je, tret, 100.0))
+    flag = IDASolve(je->ida, tout, &tret, je->yy, je->yp, IDA_NORMAL);
   if (flag < 0) {
     realtype tcur = je->t;
     IDAGetCurrentTime(je->ida, &tcur);
@@ -305,11 +474,21 @@ double ks_joint_engine_time(const ks_joint_engine *je) { return je->t; }
 /* Forward dynamics at the output state into je->ud (and the loads into T->wsub). */
 static int output_dynamics(ks_joint_engine *je, ks_error *err) {
   const double *y = N_VGetArrayPointer(je->yout);
-  int rc = ks_jtree_forward_dynamics(&je->T, je->t, y, y + je->off_u, je->ud);
+  int rc = accelerations(je, je->t, y, y + je->off_u, je->ud, je->lam);
+  if (!rc && je->nc) { /* closure violations at this output state */
+    double *vel = je->acc;
+    ks_jloops_velocity(&je->L, vel);
+    for (int k = 0; k < je->nc; k++) {
+      double w = je->m->row_kind[je->L.row[k]] == KS_ROW_ANGULAR ? je->m->length_scale : 1.0;
+      if (fabs(je->L.phi[k]) * w > je->max_pos) je->max_pos = fabs(je->L.phi[k]) * w;
+      if (fabs(vel[k]) * w > je->max_vel) je->max_vel = fabs(vel[k]) * w;
+    }
+  }
   ks_jlinsol_invalidate(&je->ls); /* the factorisation workspace now holds the output state */
   je->naccel++;
   if (rc)
-    return ks_error_set(err, KS_ERR_SINGULAR, "%s: singular joint-space inertia at t = %.9g",
+    return ks_error_set(err, KS_ERR_SINGULAR,
+                        "%s: singular joint-space inertia or loop-closure rows at t = %.9g",
                         je->m->scene->source, je->t);
   return 0;
 }
@@ -321,11 +500,32 @@ int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) 
   int rc = output_dynamics(je, err);
   if (rc) return rc;
   const double *y = N_VGetArrayPointer(je->yout), *u = y + je->off_u;
+  int closure_coords = 0;
+  for (int j = 0; j < m->njoint; j++) closure_coords |= !m->joint_in_tree[j] && m->joint_nq[j] > 0;
+  if (closure_coords) { /* closure joints' coordinates from the bodies' maximal state */
+    ks_joint_engine_maximal_state(je, je->qmax, je->vmax);
+    for (int b = 0; b < m->nbody; b++) {
+      int i = T->body_node[b];
+      double *vd = je->vdot + m->body_vadr[b];
+      memcpy(vd, T->xa + 3 * i, 3 * sizeof(double));
+      ks_mat3_tmulvec(vd + 3, T->xR + 9 * i, T->xal + 3 * i);
+    }
+  }
   int c = 0;
   row[c++] = je->t;
   for (int j = 0; j < m->njoint; j++) {
     int i = T->joint_node[j], nq = m->joint_nq[j], nu = m->joint_nu[j];
     if (nq == 0) continue;
+    if (i < 0) {
+      double qj[7], uj[6], aj[6];
+      ks_joint_state(m, j, je->qmax, je->vmax, je->qprev + 7 * j, qj, NULL);
+      ks_joint_rates_accels(m, j, je->qmax, je->vmax, je->vdot, uj, aj);
+      memcpy(je->qprev + 7 * j, qj, sizeof(double) * (size_t)nq);
+      for (int k = 0; k < nq; k++) row[c++] = qj[k];
+      for (int k = 0; k < nu; k++) row[c++] = uj[k];
+      for (int k = 0; k < nu; k++) row[c++] = aj[k];
+      continue;
+    }
     const double *qi = y + T->node_qadr[i];
     int nl = T->node_nlin[i];
     double scale = 1;
@@ -342,7 +542,10 @@ int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) 
   if (je->opt.reactions)
     for (int j = 0; j < m->njoint; j++) {
       double F[3], M[3];
-      ks_jtree_joint_load(T, T->joint_node[j], F, M);
+      if (T->joint_node[j] >= 0)
+        ks_jtree_joint_load(T, T->joint_node[j], F, M);
+      else
+        ks_jloops_joint_load(&je->L, j, je->lam, F, M);
       for (int k = 0; k < 3; k++) row[c++] = F[k];
       for (int k = 0; k < 3; k++) row[c++] = M[k];
     }
@@ -379,14 +582,21 @@ void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st) {
     IDAGetNumNonlinSolvConvFails(je->ida, &st->newton_fails);
     IDAGetNumErrTestFails(je->ida, &st->error_test_fails);
   }
+  st->steps += je->base[0];
+  st->res_evals += je->base[1];
+  st->newton_iters += je->base[2];
+  st->newton_fails += je->base[3];
+  st->error_test_fails += je->base[4];
+  st->tolerance_relaxations = je->nrelax;
   st->res_evals += je->ls.nres_fd;
   st->jac_evals = je->ls.nrefresh; /* Newton-matrix refreshes: M factorisations (or dense FD matrices) */
   st->lin_setups = je->ls.nrefresh;
   st->accel_solves = je->naccel;
   st->wall_s = je->wall_s;
-  /* tree joints hold by construction: no constraint rows to violate */
-  st->max_position_violation = 0;
-  st->max_velocity_violation = 0;
+  /* tree joints hold by construction; the closure rows' largest |φ| and |J u| at the
+   * output rows (lengths; angular rows times the length scale) */
+  st->max_position_violation = je->max_pos;
+  st->max_velocity_violation = je->max_vel;
   st->t = je->t;
 }
 
@@ -405,6 +615,9 @@ void ks_joint_engine_free(ks_joint_engine **pje) {
   ks_jtree_free(&je->T);
   free(je->ud);
   free(je->qbody);
+  free(je->lam); free(je->Z); free(je->S); free(je->piv); free(je->acc); free(je->wu);
+  free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev);
+  ks_jloops_free(&je->L);
   free(je);
   *pje = NULL;
 }

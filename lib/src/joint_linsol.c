@@ -93,8 +93,26 @@ static int dense_refresh(ks_jlinsol *d, double cj) {
     if (rc) return SUNLS_PACKAGE_FAIL_REC;
     double *col = d->J + (size_t)k * n;
     for (int i = 0; i < n; i++) col[i] = (d->F1[i] - d->F0[i]) / inc;
+    const char *drop = getenv("KS_JOINT_DENSE_DROP");
+    if (drop && strstr(drop, "u_u") && k >= d->off_u && k < d->off_mu) { /* keep c_j M only */
+      d->ytmp[k] = y[k] + inc;
+      d->res(d->res_data, t, d->ytmp, d->yptmp, d->F1);
+      d->ytmp[k] = y[k];
+      for (int i = d->off_u; i < d->off_mu; i++) col[i] -= (d->F1[i] - d->F0[i]) / inc;
+    }
   }
   int info = 0;
+  const char *drop = getenv("KS_JOINT_DENSE_DROP");
+  if (drop) { /* experiments: zero blocks of the exact matrix (see joint_linsol.h) */
+    int nq = d->off_u, nu = d->off_mu - d->off_u;
+    const char *nm[3] = {"lam_q", "u_q", "q_q"};
+    int rr[3][2] = {{d->off_lam, d->off_lam + d->nc}, {nq, nq + nu}, {0, nq}};
+    for (int b = 0; b < 3; b++) {
+      if (!strstr(drop, nm[b])) continue;
+      for (int c = 0; c < nq; c++)
+        for (int r = rr[b][0]; r < rr[b][1]; r++) d->J[(size_t)c * n + r] = (b == 2 && r == c) ? cj : 0;
+    }
+  }
   dgetrf_(&n, &n, d->J, &n, d->ipiv, &info);
   d->cj_fact = cj;
   return info ? SUNLS_PACKAGE_FAIL_REC : SUNLS_SUCCESS;
@@ -207,12 +225,9 @@ static int springs_correct(ks_jlinsol *d, double cj, double *xu) {
   return 0;
 }
 
-/* b_u − Σ_s G_sᵀ S_s G_s K⁺ b_q / c_j into r: the q-block's coupling through the
- * spring stiffness, with K⁺ the speeds of a coordinate change (identity on
- * angles and displacements, 2 G(p) on quaternions). */
-static void springs_rhs(ks_jlinsol *d, double cj, const double *y, const double *b, double *r) {
-  ks_jtree *T = d->T;
-  double *t = d->sp_t;
+/* t = K⁺ b_q: the speeds of a coordinate change b_q (identity on angles and
+ * displacements, 2 G(p) on quaternions). */
+static void kplus(const ks_jtree *T, const double *y, const double *b, double *t) {
   for (int i = 0; i < T->n; i++) {
     int oq = T->node_qadr[i], ou = T->node_uadr[i], nl = T->node_nlin[i];
     for (int k = 0; k < nl; k++) t[ou + k] = b[oq + k];
@@ -222,6 +237,13 @@ static void springs_rhs(ks_jlinsol *d, double cj, const double *y, const double 
     const double *bp = b + oq + nl;
     for (int a = 0; a < 3; a++) t[ou + nl + a] = 2 * (G[4 * a] * bp[0] + G[4 * a + 1] * bp[1] + G[4 * a + 2] * bp[2] + G[4 * a + 3] * bp[3]);
   }
+}
+
+/* b_u − Σ_s G_sᵀ S_s G_s t / c_j into r: the q-block's coupling through the
+ * spring stiffness, t the speeds of the q-block's right-hand side (kplus, plus
+ * J_cᵀ δμ_c with loops). */
+static void springs_rhs(ks_jlinsol *d, double cj, const double *t, const double *b, double *r) {
+  ks_jtree *T = d->T;
   memcpy(r, b + d->off_u, sizeof(double) * (size_t)T->nu);
   for (int s = 0; s < d->ns; s++) {
     double g[3], f[3];
@@ -231,6 +253,120 @@ static void springs_rhs(ks_jlinsol *d, double cj, const double *y, const double 
     spring_Gt(d, s, f, r);
   }
 }
+
+/* J_c v (nc) with the dense J_c. */
+static void jc_mul(const ks_jlinsol *d, const double *v, double *out) {
+  size_t nu = (size_t)d->T->nu;
+  for (int k = 0; k < d->nc; k++) {
+    const double *Jr = d->L->Jc + nu * (size_t)k;
+    double s = 0;
+    for (size_t i = 0; i < nu; i++) s += Jr[i] * v[i];
+    out[k] = s;
+  }
+}
+
+/* out += J_cᵀ c (nu) with the dense J_c. */
+static void jct_add(const ks_jlinsol *d, const double *c, double *out) {
+  size_t nu = (size_t)d->T->nu;
+  for (int k = 0; k < d->nc; k++) {
+    const double *Jr = d->L->Jc + nu * (size_t)k;
+    for (size_t i = 0; i < nu; i++) out[i] += Jr[i] * c[k];
+  }
+}
+
+/* Ĥ v (nc): the change of the row velocities J_c u along the coordinate change
+ * q ⊕ K v, at the refresh's (q, u), by a forward difference (one O(N) positions and
+ * velocities sweep). Overwrites the tree's pose and twist stages (the
+ * factorisation keeps its own copies). */
+static void hdir(ks_jlinsol *d, const double *v, double *out) {
+  ks_jtree *T = d->T;
+  int nc = d->nc;
+  double vn = 0, qn = 1;
+  for (int i = 0; i < T->nu; i++) vn = fmax(vn, fabs(v[i]));
+  for (int i = 0; i < T->nq; i++) qn = fmax(qn, fabs(d->qref[i]));
+  if (!(vn > 0)) {
+    memset(out, 0, sizeof(double) * (size_t)nc);
+    return;
+  }
+  double eps = 1e-7 * qn / vn;
+  ks_jtree_qdot(T, d->qref, v, d->qtmp);
+  for (int i = 0; i < T->nq; i++) d->qtmp[i] = d->qref[i] + eps * d->qtmp[i];
+  ks_jtree_positions(T, d->qtmp);
+  ks_jloops_rows(d->L);
+  ks_jtree_velocities(T, d->qtmp, d->uref);
+  ks_jloops_velocity(d->L, out);
+  for (int k = 0; k < nc; k++) out[k] = (out[k] - d->vref[k]) / eps;
+}
+
+/* Loop rows at a refresh (the tree's poses are the factorisation's, y IDA's
+ * iterate): J_c, the LU of J_c J_cᵀ, Ĥ J_cᵀ; the Schur complements become stale. */
+static int loops_refresh(ks_jlinsol *d, const double *y) {
+  ks_jloops *L = d->L;
+  ks_jtree *T = d->T;
+  int nc = d->nc, info = 0;
+  size_t nu = (size_t)T->nu;
+  ks_jloops_rows(L);
+  ks_jloops_jacobian(L);
+  for (int a = 0; a < nc; a++)
+    for (int c = 0; c <= a; c++) {
+      const double *Ja = L->Jc + nu * (size_t)a, *Jb = L->Jc + nu * (size_t)c;
+      double s = 0;
+      for (size_t i = 0; i < nu; i++) s += Ja[i] * Jb[i];
+      d->Gc[(size_t)c * nc + a] = d->Gc[(size_t)a * nc + c] = s;
+    }
+  dgetrf_(&nc, &nc, d->Gc, &nc, d->Gc_piv, &info);
+  if (info) return SUNLS_PACKAGE_FAIL_REC;
+  memcpy(d->qref, y, sizeof(double) * (size_t)T->nq);
+  memcpy(d->uref, y + d->off_u, sizeof(double) * nu);
+  ks_jtree_velocities(T, d->qref, d->uref);
+  ks_jloops_velocity(L, d->vref);
+  for (int k = 0; k < nc; k++) hdir(d, L->Jc + nu * (size_t)k, d->HJ + (size_t)k * nc);
+  d->cj_S = 0;
+  d->cj_S2 = 0;
+  return 0;
+}
+
+/* For c_j: Y = A⁻¹ J_cᵀ (without springs A = c_j M: Y = M⁻¹ J_cᵀ once per
+ * refresh, c_j applied as ysc = 1/c_j), Ĥ Y, then the reduced system of the
+ * λ rows, S2 = (J_c + Ĥ/c_j) Y ysc − (Ĥ J_cᵀ/c_j) (J_c J_cᵀ)⁻¹ J_c Y ysc, LU. */
+static int loops_schur(ks_jlinsol *d, double cj) {
+  ks_jtree *T = d->T;
+  int nc = d->nc, info = 0, ncol = nc;
+  size_t nu = (size_t)T->nu, nn = (size_t)nc * nc;
+  double key = d->ns ? cj : 1.0;
+  if (d->cj_S != key) {
+    for (int k = 0; k < nc; k++) {
+      double *yk = d->Y + nu * (size_t)k;
+      memcpy(yk, d->L->Jc + nu * (size_t)k, sizeof(double) * nu);
+      ks_jtree_solve(T, yk, yk);
+      if (d->ns) {
+        for (size_t i = 0; i < nu; i++) yk[i] /= cj;
+        if (springs_correct(d, cj, yk)) return SUNLS_PACKAGE_FAIL_REC;
+      }
+      jc_mul(d, yk, d->Sc + (size_t)k * nc);
+      hdir(d, yk, d->HY + (size_t)k * nc);
+    }
+    d->cj_S = key;
+    d->cj_S2 = 0;
+  }
+  if (d->cj_S2 == cj) return 0;
+  double ysc = d->ns ? 1.0 : 1.0 / cj;
+  for (size_t k = 0; k < nn; k++) d->GB[k] = d->Sc[k] * ysc;
+  dgetrs_("N", &nc, &ncol, d->Gc, &nc, d->Gc_piv, d->GB, &nc, &info, 1); /* (J_c J_cᵀ)⁻¹ J_c Y ysc */
+  if (info) return SUNLS_PACKAGE_FAIL_REC;
+  for (int c = 0; c < nc; c++)
+    for (int r = 0; r < nc; r++) {
+      double v = (d->Sc[(size_t)c * nc + r] + d->HY[(size_t)c * nc + r] / cj) * ysc;
+      for (int k = 0; k < nc; k++) v -= d->HJ[(size_t)k * nc + r] / cj * d->GB[(size_t)c * nc + k];
+      d->S2[(size_t)c * nc + r] = v;
+    }
+  dgetrf_(&nc, &nc, d->S2, &nc, d->S2_piv, &info);
+  if (info) return SUNLS_PACKAGE_FAIL_REC;
+  d->cj_S2 = cj;
+  return 0;
+}
+
+static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double *b, double *x);
 
 /* Solve J x = b with the approximate (recursive) or exact (dense) Newton matrix. */
 static int ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector xv, N_Vector bv, realtype tol) {
@@ -264,22 +400,82 @@ static int ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector xv, N_Vector bv, re
       ks_jtree_positions(T, y);
     if (ks_jtree_factor(T)) return SUNLS_PACKAGE_FAIL_REC;
     if (d->ns) springs_refresh(d, y);
+    if (d->L && loops_refresh(d, y)) return SUNLS_PACKAGE_FAIL_REC;
     d->fresh = 1;
     d->nrefresh++;
   }
-  /* c_j M δu = b_u, or with springs (c_j M + Gᵀ (C + S/c_j) G) δu = b_u − Gᵀ S G K⁺ b_q / c_j */
+  return approx_solve(d, cj, y, b, x);
+}
+
+/* x = P⁻¹ b with the kept terms P of the Newton matrix (the recursive modes). */
+static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double *b, double *x) {
+  ks_jtree *T = d->T;
+  /* c_j M δu = b_u, or with springs (c_j M + Gᵀ (C + S/c_j) G) δu = b_u − Gᵀ S G t / c_j,
+   * t = K⁺ b_q (+ J_cᵀ δμ_c with loops) */
   double *xu = x + d->off_u, *xmu = x + d->off_mu;
   const double *bu = b + d->off_u, *bmu = b + d->off_mu;
-  if (d->ns) {
-    springs_rhs(d, cj, y, b, xu);
-    ks_jtree_solve(T, xu, xu);
+  const double *w = xu; /* the speeds whose K w enters δq */
+  if (d->L) {
+    /* with the loop rows (F_λ: (J_c + Ĥ/c_j) δu + Ĥ (t + J_cᵀ δμ_c)/c_j = b_λ − ..., see
+     * ks_jlinsol_init_loops): δu = δu0 + Y δλ, δμ_c from J_c J_cᵀ, δλ from S2 */
+    int nc = d->nc, one = 1, info = 0;
+    size_t nu = (size_t)T->nu;
+    double *t = d->lt, *xmuc = x + d->off_muc, *xlam = x + d->off_lam;
+    double *jt = d->lr, *ju = d->lr + nc, *ha = d->lr + 2 * nc, *g = d->lr + 3 * nc;
+    kplus(T, y, b, t);
+    if (loops_schur(d, cj)) return SUNLS_PACKAGE_FAIL_REC;
+    if (d->ns) {
+      springs_rhs(d, cj, t, b, xu);
+      ks_jtree_solve(T, xu, xu);
+    } else {
+      ks_jtree_solve(T, bu, xu);
+    }
+    for (size_t k = 0; k < nu; k++) xu[k] /= cj;
+    if (d->ns && springs_correct(d, cj, xu)) return SUNLS_PACKAGE_FAIL_REC;
+    jc_mul(d, t, jt);
+    jc_mul(d, xu, ju);
+    for (size_t k = 0; k < nu; k++) d->lw[k] = t[k] + xu[k];
+    hdir(d, d->lw, ha);
+    for (int k = 0; k < nc; k++) {
+      g[k] = cj * b[d->off_muc + k] - jt[k] - ju[k];
+      xlam[k] = b[d->off_lam + k] - ha[k] / cj - ju[k];
+    }
+    dgetrs_("N", &nc, &one, d->Gc, &nc, d->Gc_piv, g, &nc, &info, 1);
+    if (info) return SUNLS_PACKAGE_FAIL_REC;
+    for (int r = 0; r < nc; r++) {
+      double v = 0;
+      for (int k = 0; k < nc; k++) v += d->HJ[(size_t)k * nc + r] * g[k];
+      xlam[r] -= v / cj;
+    }
+    dgetrs_("N", &nc, &one, d->S2, &nc, d->S2_piv, xlam, &nc, &info, 1);
+    if (info) return SUNLS_PACKAGE_FAIL_REC;
+    double ysc = d->ns ? 1.0 : 1.0 / cj;
+    for (int r = 0; r < nc; r++) {
+      double v = g[r];
+      for (int k = 0; k < nc; k++) v -= d->GB[(size_t)k * nc + r] * xlam[k];
+      xmuc[r] = v;
+    }
+    for (int k = 0; k < nc; k++) {
+      const double *yk = d->Y + nu * (size_t)k;
+      double c = xlam[k] * ysc;
+      for (size_t i = 0; i < nu; i++) xu[i] += yk[i] * c;
+    }
+    memcpy(d->lw, xu, sizeof(double) * nu);
+    jct_add(d, xmuc, d->lw); /* w = δu + J_cᵀ δμ_c */
+    w = d->lw;
   } else {
-    ks_jtree_solve(T, bu, xu);
+    if (d->ns) {
+      kplus(T, y, b, d->sp_t);
+      springs_rhs(d, cj, d->sp_t, b, xu);
+      ks_jtree_solve(T, xu, xu);
+    } else {
+      ks_jtree_solve(T, bu, xu);
+    }
+    for (int k = 0; k < T->nu; k++) xu[k] /= cj;
+    if (d->ns && springs_correct(d, cj, xu)) return SUNLS_PACKAGE_FAIL_REC;
   }
-  for (int k = 0; k < T->nu; k++) xu[k] /= cj;
-  if (d->ns && springs_correct(d, cj, xu)) return SUNLS_PACKAGE_FAIL_REC;
-  /* c_j δq − K δu − 2 p δμ = b_q, 2 pᵀ δp = b_μ */
-  ks_jtree_qdot(T, y, xu, x);
+  /* c_j δq − K w − 2 p δμ = b_q, 2 pᵀ δp = b_μ */
+  ks_jtree_qdot(T, y, w, x);
   for (int i = 0; i < T->n; i++) {
     int oq = T->node_qadr[i], nl = T->node_nlin[i], kq = T->node_quat[i];
     for (int k = 0; k < nl; k++) x[oq + k] = (b[oq + k] + x[oq + k]) / cj;
@@ -318,10 +514,12 @@ int ks_jlinsol_set_mode(ks_jlinsol *d, int mode) {
   if (mode == KS_JNEWTON_DENSE_FD && !d->J) {
     size_t n = (size_t)d->ny;
     d->J = malloc(sizeof(double) * n * n);
-    d->F0 = malloc(sizeof(double) * n);
-    d->F1 = malloc(sizeof(double) * n);
-    d->ytmp = malloc(sizeof(double) * n);
-    d->yptmp = malloc(sizeof(double) * n);
+    if (!d->F0) {
+      d->F0 = malloc(sizeof(double) * (n + 1));
+      d->F1 = malloc(sizeof(double) * (n + 1));
+      d->ytmp = malloc(sizeof(double) * (n + 1));
+      d->yptmp = malloc(sizeof(double) * (n + 1));
+    }
     d->ipiv = malloc(sizeof(int) * n);
     if (!d->J || !d->F0 || !d->F1 || !d->ytmp || !d->yptmp || !d->ipiv) {
       ks_jlinsol_free(d);
@@ -368,6 +566,38 @@ int ks_jlinsol_init_springs(ks_jlinsol *d) {
   return 0;
 }
 
+/* Carry the loop-closure rows of L in the recursive Newton matrix. */
+int ks_jlinsol_init_loops(ks_jlinsol *d, ks_jloops *L, int off_lam, int off_muc) {
+  if (!L || L->nc == 0) return 0;
+  size_t nc = (size_t)L->nc, nu = (size_t)d->T->nu + 1;
+  d->L = L;
+  d->nc = L->nc;
+  d->off_lam = off_lam;
+  d->off_muc = off_muc;
+  d->Y = malloc(sizeof(double) * nu * nc);
+  d->Sc = malloc(sizeof(double) * nc * nc);
+  d->Gc = malloc(sizeof(double) * nc * nc);
+  d->Sc_piv = malloc(sizeof(int) * nc);
+  d->Gc_piv = malloc(sizeof(int) * nc);
+  d->lt = malloc(sizeof(double) * nu);
+  d->lw = malloc(sizeof(double) * nu);
+  d->lr = malloc(sizeof(double) * 4 * nc);
+  d->HJ = malloc(sizeof(double) * nc * nc);
+  d->HY = malloc(sizeof(double) * nc * nc);
+  d->S2 = malloc(sizeof(double) * nc * nc);
+  d->GB = malloc(sizeof(double) * nc * nc);
+  d->S2_piv = malloc(sizeof(int) * nc);
+  d->qref = malloc(sizeof(double) * ((size_t)d->T->nq + 1));
+  d->qtmp = malloc(sizeof(double) * ((size_t)d->T->nq + 1));
+  d->uref = malloc(sizeof(double) * nu);
+  d->vref = malloc(sizeof(double) * nc);
+  d->cj_S = d->cj_S2 = 0;
+  if (!d->Y || !d->Sc || !d->Gc || !d->Sc_piv || !d->Gc_piv || !d->lt || !d->lw || !d->lr || !d->HJ || !d->HY ||
+      !d->S2 || !d->GB || !d->S2_piv || !d->qref || !d->qtmp || !d->uref || !d->vref)
+    return KS_ERR_MEMORY;
+  return 0;
+}
+
 /* Make the next solve refresh. */
 void ks_jlinsol_invalidate(ks_jlinsol *d) { d->fresh = 0; }
 
@@ -381,4 +611,12 @@ void ks_jlinsol_free(ks_jlinsol *d) {
   d->sp_force = d->sp_piv = NULL;
   d->sp_x = d->sp_C = d->sp_S = d->sp_W = d->Z = d->H = d->sp_A = d->sp_h = d->sp_t = NULL;
   d->ns = 0;
+  free(d->Y); free(d->Sc); free(d->Gc); free(d->Sc_piv); free(d->Gc_piv); free(d->lt); free(d->lw); free(d->lr);
+  free(d->HJ); free(d->HY); free(d->S2); free(d->GB); free(d->S2_piv); free(d->qref); free(d->qtmp); free(d->uref);
+  free(d->vref);
+  d->Y = d->Sc = d->Gc = d->lt = d->lw = d->lr = d->HJ = d->HY = d->S2 = d->GB = NULL;
+  d->qref = d->qtmp = d->uref = d->vref = NULL;
+  d->Sc_piv = d->Gc_piv = d->S2_piv = NULL;
+  d->L = NULL;
+  d->nc = 0;
 }

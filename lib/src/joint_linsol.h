@@ -22,12 +22,16 @@
  * step attempt needs a second Newton iteration with a matrix older than the
  * attempt (only with every > 1), at every solve
  * in the _EVERY mode, and after ks_jlinsol_invalidate. The dense matrix is
- * rebuilt at every step attempt and whenever c_j changed. */
+ * rebuilt at every step attempt and whenever c_j changed. Experiments:
+ * KS_JOINT_DENSE_DROP=lam_q,u_q,q_q,u_u zeroes blocks of the dense matrix (∂F_λ/∂q,
+ * ∂F_u/∂q, ∂F_q/∂q − c_j I, ∂F_u/∂u − c_j M) to measure what each one is worth.
+ * With loop closures y = [q | u | μ | λ | μ_c] (ks_jlinsol_init_loops). */
 #ifndef KANESIM_JOINT_LINSOL_H
 #define KANESIM_JOINT_LINSOL_H
 
 #include <sundials/sundials_linearsolver.h>
 
+#include "joint_loops.h"
 #include "joint_tree.h"
 
 typedef enum {
@@ -65,6 +69,19 @@ typedef struct {
   double *H;            /* (3 ns x 3 ns) G M⁻¹ Gᵀ, column-major */
   double *sp_A, *sp_h, *sp_t; /* scratch: 3ns x 3ns, 3ns, nu */
   int *sp_piv;
+  /* loop closures (see ks_jlinsol_init_loops) */
+  ks_jloops *L;         /* NULL: none */
+  int nc, off_lam, off_muc;
+  double *Y;            /* (nu x nc) column-major: A⁻¹ J_cᵀ (M⁻¹ J_cᵀ without springs) */
+  double *Sc;           /* (nc x nc) J_c Y (column-major, as the ones below) */
+  double *Gc;           /* (nc x nc) J_c J_cᵀ, LU-factored */
+  double *HJ, *HY;      /* (nc x nc) Ĥ J_cᵀ and Ĥ Y, Ĥ = ∂(J_c u)/∂q K (by differences) */
+  double *S2, *GB;      /* (nc x nc) reduced λ system (LU) and (J_c J_cᵀ)⁻¹ J_c Y ysc */
+  int *Sc_piv, *Gc_piv, *S2_piv;
+  double cj_S;          /* c_j of Y, Sc, HY (1 without springs: then they are c_j-free), 0: stale */
+  double cj_S2;         /* c_j of S2, GB; 0: stale */
+  double *qref, *uref, *vref, *qtmp; /* refresh state (nq, nu), its J_c u (nc), scratch (nq) */
+  double *lt, *lw, *lr; /* scratch: nu, nu, 4 nc */
   long nrefresh, nsolve, nres_fd; /* counters */
 } ks_jlinsol;
 
@@ -85,6 +102,21 @@ int ks_jlinsol_set_mode(ks_jlinsol *d, int mode);
  * by the push-through (Woodbury) identity around the articulated-body solves:
  * O(N ns) per refresh and per solve. 0 or KS_ERR_MEMORY. */
 int ks_jlinsol_init_springs(ks_jlinsol *d);
+
+/* Carry the loop-closure rows of L (unknowns λ at off_lam, μ_c at off_muc, nc
+ * each): with A the u-block above, the Newton matrix keeps
+ *   F_q:  c_j δq − K δu − K J_cᵀ δμ_c − 2P δμ   F_u:  A δu − J_cᵀ δλ
+ *   F_λ:  J_c δu + Ĥ K⁺ δq                       F_μc: J_c K⁺ δq
+ * with Ĥ = ∂(J_c u)/∂q K (by forward differences of the row velocities, one O(N)
+ * sweep per product), and drops ∂(J_cᵀ λ)/∂q and ∂(K J_cᵀ μ_c)/∂q (and the
+ * springs' coupling through δμ_c). Ĥ is kept because its loss does not fade as
+ * h -> 0 in the index-2 λ rows: without it the exact matrix itself takes 2x the
+ * Newton iterations on the slider-crank and fails on Andrews' squeezer at rtol
+ * 1e-10 (measured by zeroing that block of the dense FD matrix). With K⁺K = I,
+ * K⁺P = 0 and t = K⁺ b_q: δu = δu0 + Y δλ (Y = A⁻¹ J_cᵀ, nc O(N) solves per
+ * refresh), δμ_c from J_c J_cᵀ, δλ from a dense nc x nc reduced system (LU),
+ * then δq. 0 or KS_ERR_MEMORY. */
+int ks_jlinsol_init_loops(ks_jlinsol *d, ks_jloops *L, int off_lam, int off_muc);
 
 /* Make the next solve refresh its matrix (the factorisation workspace was reused). */
 void ks_jlinsol_invalidate(ks_jlinsol *d);
