@@ -37,6 +37,7 @@
 #include "klu_solver.h"
 #include "newton_analytic.h"
 #include "sim_internal.h"
+#include <sunmatrix/sunmatrix_sparse.h>
 
 /* Monotonic wall clock in seconds. */
 static double wall_now(void) {
@@ -93,30 +94,26 @@ static int build_scene(const char *name, long n, ks_scene **out) {
 }
 
 /* Median wall seconds of k residual evaluations and of k analytic Newton-matrix
- * fills at the simulation's current IDA state (maximal path only). */
+ * fills at the simulation's current IDA state (maximal path only), written
+ * into the integrator's own work vector and Newton-matrix values (the run is
+ * over), so that timing them adds nothing to the peak memory. */
 static void time_pieces(ks_sim *s, int k, double *res_s, double *jac_s) {
-  double *t = malloc(sizeof(double) * (size_t)k);
-  double *F = malloc(sizeof(double) * (size_t)s->eng.ny);
-  double *val = malloc(sizeof(double) * (size_t)s->nm.A.nnz);
-  *res_s = *jac_s = -1;
-  if (t && F && val) {
-    const double *y = N_VGetArrayPointer(s->yy), *yp = N_VGetArrayPointer(s->yp);
-    for (int i = 0; i < k; i++) {
-      double t0 = wall_now();
-      ks_maximal_residual(&s->eng, s->t_ida, y, yp, F);
-      t[i] = wall_now() - t0;
-    }
-    *res_s = median(t, k);
-    for (int i = 0; i < k; i++) {
-      double t0 = wall_now();
-      ks_newton_matrix_fill_analytic(&s->nm, &s->eng, s->t_ida, 100.0, y, yp, val);
-      t[i] = wall_now() - t0;
-    }
-    *jac_s = median(t, k);
+  double t[64];
+  if (k > 64) k = 64;
+  double *F = N_VGetArrayPointer(s->work), *val = SUNSparseMatrix_Data(s->J);
+  const double *y = N_VGetArrayPointer(s->yy), *yp = N_VGetArrayPointer(s->yp);
+  for (int i = 0; i < k; i++) {
+    double t0 = wall_now();
+    ks_maximal_residual(&s->eng, s->t_ida, y, yp, F);
+    t[i] = wall_now() - t0;
   }
-  free(t);
-  free(F);
-  free(val);
+  *res_s = median(t, k);
+  for (int i = 0; i < k; i++) {
+    double t0 = wall_now();
+    ks_newton_matrix_fill_analytic(&s->nm, &s->eng, s->t_ida, 100.0, y, yp, val);
+    t[i] = wall_now() - t0;
+  }
+  *jac_s = median(t, k);
 }
 
 int main(int argc, char **argv) {

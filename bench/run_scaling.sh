@@ -76,17 +76,20 @@ run_case() {
 sweep() {
   : >"$LOG"
   : >"$RES/scaling.err"
-  if [ "$QUICK" = 1 ]; then SIZES="100 1000"; else SIZES="100 1000 10000 100000"; fi
+  if [ "$QUICK" = 1 ]; then SIZES="100 1000"; else SIZES="100 1000 10000 30000 100000"; fi
   # main grid: maximal path, auto ordering, one thread; medians of 3 up to 10^3
   for n in $SIZES; do
     for scene in chain ladder fourbars rope; do
+      # 3 x 10^4: only the loop scenes, whose 10^5 does not fit in memory
+      [ "$n" = 30000 ] && [ "$scene" != ladder ] && [ "$scene" != fourbars ] && continue
       case $n in
         100 | 1000) run_case $scene $n maximal auto 1 10 30 3 ;;
-        10000) run_case $scene $n maximal auto 1 10 30 1 ;;
+        10000 | 30000) run_case $scene $n maximal auto 1 10 30 1 ;;
         *) run_case $scene $n maximal auto 1 10 10 1 ;;
       esac
     done
     # joint path (trees: chain and rope)
+    [ "$n" = 30000 ] && continue
     for scene in chain rope; do
       run_case $scene $n joint auto 1 10 30 3
     done
