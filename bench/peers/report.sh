@@ -2,8 +2,9 @@
 # Table and plots from a peers log (bench/peers/run.sh writes the log):
 #   bench/peers/report.sh LOG PREFIX
 # writes PREFIX.md (every measurement, the reference cross-check and the
-# issue-6 targets) and PREFIX_chain.png / PREFIX_rhombic.png (error against
-# wall time, log-log, gnuplot; skipped with a note when gnuplot is missing).
+# issue-6 targets), PREFIX_chain.png / PREFIX_rhombic.png (error against wall
+# time, log-log, gnuplot) and the same against CPU time, PREFIX_*_cpu.png
+# (plots skipped with a note when gnuplot is missing).
 set -eu
 LOG=$1
 PREFIX=$2
@@ -36,7 +37,7 @@ kv("mode") == "interleaved" {
   w = kv("wall_s") + 0; cp = kv("cpu_s") + 0; e = kv("err") + 0
   # series for the plot: peer + method (+ MuJoCo soft-constraint variant)
   m = method(s); if (p == "mujoco" && c == "rhombic") { v = s; sub(/.*_/, "", v); m = m "_" v }
-  f = tmp "/" c "_" n "__" p "_" m ".dat"; print w, e >> f
+  f = tmp "/" c "_" n "__" p "_" m; print w, e >> (f ".wall"); print cp, e >> (f ".cpu")
   # fastest setting per peer reaching 1e-6
   if (e <= 1e-6 && (!((key, p) in bw) || w < bw[key, p])) { bw[key, p] = w; bs[key, p] = s; bcw[key, p] = cp }
   if (e <= 1e-6 && (!((key, p) in bc) || cp < bc[key, p])) { bc[key, p] = cp; bcs[key, p] = s }
@@ -117,33 +118,43 @@ if ! command -v gnuplot >/dev/null 2>&1; then
   echo "report.sh: gnuplot missing, no plots (apt-get install gnuplot-nox)" >&2
   exit 0
 fi
-for f in "$TMP"/*.dat; do sort -g "$f" -o "$f"; done
-# one plot command for the series of case $1 ("chain_10", "rhombic_3")
+for f in "$TMP"/*.wall "$TMP"/*.cpu; do [ -e "$f" ] && sort -g "$f" -o "$f"; done
+# one plot command for the series of case $1 ("chain_10", "rhombic_3"), clock $2 (wall | cpu)
 plotcmd() {
   cmd=""
-  for f in "$TMP"/"$1"__*.dat; do
+  i=1
+  for f in "$TMP"/"$1"__*."$2"; do
     [ -e "$f" ] || continue
-    t=$(basename "$f" .dat | sed 's/.*__//; s/_/ /g')
-    cmd="$cmd${cmd:+, }'$f' using 1:2 with linespoints title '$t'"
+    t=$(basename "$f" ."$2" | sed 's/.*__//; s/_/ /g')
+    cmd="$cmd${cmd:+, }'$f' using 1:2 with linespoints lt $i pt $i title '$t'"
+    i=$((i + 1))
   done
   echo "${cmd:-1/0 notitle}, 1e-6 with lines dashtype 2 lc rgb 'gray' title 'error 1e-6'"
 }
-{
+# the gnuplot script for clock $1, file suffix $2
+plotscript() {
+  echo "set linetype 1 lc rgb '#1f77b4'; set linetype 2 lc rgb '#ff7f0e'; set linetype 3 lc rgb '#2ca02c'"
+  echo "set linetype 4 lc rgb '#d62728'; set linetype 5 lc rgb '#9467bd'; set linetype 6 lc rgb '#8c564b'"
+  echo "set linetype 7 lc rgb '#e377c2'; set linetype 8 lc rgb '#7f7f7f'; set linetype 9 lc rgb '#bcbd22'"
+  echo "set linetype 10 lc rgb '#17becf'; set linetype 11 lc rgb '#000000'"
   echo "set terminal pngcairo size 1400,1000 font ',10'"
-  echo "set output '$PREFIX""_chain.png'"
+  echo "set output '$PREFIX""_chain$2.png'"
   echo "set logscale xy; set format x '10^{%L}'; set format y '10^{%L}'; set grid"
-  echo "set xlabel 'wall time of the integration (s, median)'; set ylabel 'tip error at t = 1 s (m)'"
+  echo "set xlabel '$1 time of the integration (s, median)'; set ylabel 'tip error at t = 1 s (m)'"
   echo "set key bottom left"
-  echo "set multiplot layout 2,2 title 'gen chain: planar chain of N rods, kanesim vs Simbody vs MuJoCo'"
+  echo "set multiplot layout 2,2 title 'gen chain: planar chain of N rods, kanesim vs Simbody vs MuJoCo ($1 time)'"
   for n in 10 100 1000 10000; do
     echo "set title 'N = $n'"
-    echo "plot $(plotcmd chain_$n)"
+    echo "plot $(plotcmd chain_$n $1)"
   done
   echo "unset multiplot"
-  echo "set output '$PREFIX""_rhombic.png'"
+  echo "set output '$PREFIX""_rhombic$2.png'"
   echo "set terminal pngcairo size 900,650 font ',10'"
-  echo "set title 'rhombic linkage: max |θ − θ_{exact}| over [0, 1] s'"
+  echo "set title 'rhombic linkage: max |θ − θ_{exact}| over [0, 1] s ($1 time)'"
   echo "set ylabel 'θ error (rad)'"
-  echo "plot $(plotcmd rhombic_3)"
-} > "$TMP/plot.gp"
-gnuplot "$TMP/plot.gp"
+  echo "plot $(plotcmd rhombic_3 $1)"
+}
+plotscript wall "" > "$TMP/wall.gp"
+plotscript cpu _cpu > "$TMP/cpu.gp"
+gnuplot "$TMP/wall.gp" 2>/dev/null
+gnuplot "$TMP/cpu.gp" 2>/dev/null
