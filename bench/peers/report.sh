@@ -122,12 +122,15 @@ for f in "$TMP"/*.wall "$TMP"/*.cpu; do [ -e "$f" ] && sort -g "$f" -o "$f"; don
 # one plot command for the series of case $1 ("chain_10", "rhombic_3"), clock $2 (wall | cpu)
 plotcmd() {
   cmd=""
-  i=1
   for f in "$TMP"/"$1"__*."$2"; do
     [ -e "$f" ] || continue
     t=$(basename "$f" ."$2" | sed 's/.*__//; s/_/ /g')
+    case $t in # one colour and symbol per series in every panel
+      "kanesim rtol") i=1 ;; "kanesim maximal rtol") i=2 ;; "simbody rkm") i=3 ;; "simbody rkf") i=4 ;;
+      "simbody cpodes") i=5 ;; "mujoco euler"|"mujoco euler default") i=6 ;; "mujoco rk4"|"mujoco rk4 default") i=7 ;;
+      "mujoco euler stiff") i=8 ;; "mujoco rk4 stiff") i=9 ;; *) i=10 ;;
+    esac
     cmd="$cmd${cmd:+, }'$f' using 1:2 with linespoints lt $i pt $i title '$t'"
-    i=$((i + 1))
   done
   echo "${cmd:-1/0 notitle}, 1e-6 with lines dashtype 2 lc rgb 'gray' title 'error 1e-6'"
 }
