@@ -53,12 +53,11 @@
  *          attempt, or per iteration) against the exact dense finite-difference
  *          matrix: within 10 % + 5 steps (10 iterations), failures within 2,
  *          the end state within 1000 rtol.
- * loops    the rhombic linkage, four-bar, slider-crank and a distance link are
- *          refused with "scene has loop closures (joint 'NAME')" naming a
- *          closure, a particle with its own reason; an integration failure
- *          names the time, IDA's flag and a joint.
- * scenes   every scene of SCENE_DIR: trees through both comparisons, the rest
- *          refused with a loop-closure or particle reason.
+ * loops    the rhombic linkage, four-bar and slider-crank are accepted (loop
+ *          closures: test_joint_loops.c), particles refused with their reason;
+ *          an integration failure names the time, IDA's flag and a joint.
+ * scenes   every scene of SCENE_DIR: trees through both comparisons, loop
+ *          scenes left to test_joint_loops.c, particles refused.
  * file PATH [RTOL_MAX]   both comparisons on any tree scene file;
  * newton_file PATH [RTOL] the newton comparison on any tree scene file;
  * dump NAME              print one of the test scenes as JSON. */
@@ -740,10 +739,16 @@ static void failure_report(const char *dir) {
 
 static void case_loops(const char *dir) {
   failure_report(dir);
+  /* loop closures are supported since issue #6 phase 2 (test_joint_loops.c) */
   const char *files[3] = {"rhombic_linkage.json", "four_bar.json", "slider_crank.json"};
   for (int i = 0; i < 3; i++) {
     char *p = strf("%s/%s", dir, files[i]);
-    refuse(files[i], p, 1, "scene has loop closures (joint '");
+    loaded L;
+    if (!load(&L, p, 1)) {
+      char why[512];
+      CHECK(ks_joint_engine_supports(L.model, why, sizeof why), "%s refused: %s", files[i], why);
+      unload(&L);
+    }
     free(p);
   }
   refuse("distance link to a particle",
@@ -753,7 +758,7 @@ static void case_loops(const char *dir) {
          " \"child_frame\": {\"position\": [-0.5, 0, 0]}},"
          " {\"name\": \"link\", \"type\": \"distance\", \"parent\": \"rod\", \"child\": \"bob\","
          " \"parent_frame\": {\"position\": [0.5, 0, 0]}}]}",
-         0, "scene has loop closures (joint 'link')");
+         0, "body 'bob' is a particle");
   refuse("free particle", "{\"bodies\": [{\"name\": \"bob\", \"mass\": 1}], \"joints\": []}", 0,
          "body 'bob' is a particle");
 }
@@ -778,8 +783,9 @@ static double maximal_rtol(const char *path) {
 }
 
 /* Every scene file in dir: trees through both comparisons (maximal at the
- * tightest rtol it starts at, see maximal_rtol), the others refused with a
- * reason that names a loop closure or a particle. */
+ * tightest rtol it starts at, see maximal_rtol); loop scenes are
+ * test_joint_loops.c's (their indeterminate loads differ by construction);
+ * scenes refused must name a particle. */
 static void case_scenes(const char *dir) {
   DIR *d = opendir(dir);
   CHECK(d != NULL, "cannot open %s", dir);
@@ -796,13 +802,16 @@ static void case_scenes(const char *dir) {
     loaded L;
     if (load(&L, names[i], 1)) continue;
     char why[512];
-    int ok = ks_joint_engine_supports(L.model, why, sizeof why);
+    int ok = ks_joint_engine_supports(L.model, why, sizeof why), loops = 0;
+    for (int j = 0; j < L.model->njoint; j++) loops |= !L.model->joint_in_tree[j];
     unload(&L);
-    if (ok) {
+    if (ok && loops) {
+      printf("%s: loop closures: compared in test_joint_loops\n", names[i]);
+    } else if (ok) {
       both(names[i], names[i], 1, maximal_rtol(names[i]));
     } else {
       printf("%s: refused: %s\n", names[i], why);
-      CHECK(strstr(why, "scene has loop closures (joint '") == why || strstr(why, "is a particle"),
+      CHECK(strstr(why, "is a particle") != NULL,
             "%s: refused for \"%s\"", names[i], why);
     }
     free(names[i]);
