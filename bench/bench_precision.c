@@ -23,11 +23,13 @@
  *
  *   bench_precision SCENE_DIR [--reps N] [--table FILE] [--only CASE] [--limit S]
  * one line per run:
- *   bench=precision case=.. formulation=.. rtol=.. atol=.. status=ok wall_s=.. steps=.. res_evals=..
+ *   bench=precision case=.. formulation=.. rtol=.. atol=.. status=ok wall_s=.. cpu_s=.. steps=.. res_evals=..
  *     jac_evals=.. error=.. reps=..
  *   bench=precision case=.. formulation=.. rtol=.. status=failed t_fail=.. reason="..."
  *   bench=precision case=.. formulation=.. status=declined reason="..."
  *   bench=precision_ref case=.. kind=.. ... and bench=precision_check case=.. against=.. diff=..
+ * wall_s: the simulation's own wall time (ks_sim_stats), median; cpu_s: CPU time of
+ * the process over the ks_sim_advance calls, median (steadier on a loaded machine).
  * Repeats: --reps (default 5), 2 reps + 1 for runs under 20 ms, 3 for runs over
  * 0.3 s, 1 over 2 s. A run longer than --limit seconds (default 60) is cancelled
  * and reported failed. */
@@ -37,6 +39,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "kanesim/exact.h"
@@ -89,7 +92,15 @@ typedef struct {
   double t_fail;
   char reason[640];
   ks_sim_stats st;
+  double cpu_s;        /* CPU time of this process over the advance calls */
 } outcome;
+
+/* CPU seconds of this process (less disturbed than wall time on a shared machine). */
+static double cpu_now(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 /* Run model m with the given tolerances and formulation, recording the case's
  * tracked columns at every output time into tr. limit: wall seconds. */
@@ -131,7 +142,10 @@ static void run_once(const pcase *c, const ks_model *m, double rtol, double atol
   alarm((unsigned)limit);
   for (int k = 0; k < nout; k++) {
     double t = k == nout - 1 ? c->t_end : c->dt_out * k;
-    if (k > 0 && ks_sim_advance(s, t, &err)) {
+    double c0 = cpu_now();
+    int rc = k > 0 ? ks_sim_advance(s, t, &err) : 0;
+    oc->cpu_s += cpu_now() - c0;
+    if (rc) {
       oc->status = 1;
       oc->t_fail = ks_sim_time(s);
       snprintf(oc->reason, sizeof oc->reason, "%s%s", g_alarm ? "wall-time limit: " : "", err.text);
@@ -455,11 +469,12 @@ int main(int argc, char **argv) {
         double rtol = pow(10.0, -e), atol = rtol * 1e-2, wall[64];
         outcome oc;
         int n = 0;
-        double err = 0;
+        double err = 0, cpu[64];
         int want = reps;
         for (int r = 0; r < want && r < 64; r++) {
           run_once(c, m, rtol, atol, f, limit, &got, &oc);
           if (oc.status) break;
+          cpu[n] = oc.cpu_s;
           wall[n++] = oc.st.wall_s;
           if (r == 0) err = track_error(c, &got, &ref);
           if (r == 0 && oc.st.wall_s < 0.02) want = 2 * reps + 1; /* more repeats for fast runs */
@@ -471,9 +486,11 @@ int main(int argc, char **argv) {
           continue;
         }
         qsort(wall, (size_t)n, sizeof(double), cmp_double);
+        qsort(cpu, (size_t)n, sizeof(double), cmp_double);
         double med = n % 2 ? wall[n / 2] : 0.5 * (wall[n / 2 - 1] + wall[n / 2]);
-        printf("bench=precision case=%s formulation=%s rtol=%.0e atol=%.0e status=ok wall_s=%.6f steps=%ld "
-               "res_evals=%ld jac_evals=%ld error=%.3e reps=%d\n", c->name, ks_formulation_name(f), rtol, atol, med,
+        double cmed = n % 2 ? cpu[n / 2] : 0.5 * (cpu[n / 2 - 1] + cpu[n / 2]);
+        printf("bench=precision case=%s formulation=%s rtol=%.0e atol=%.0e status=ok wall_s=%.6f cpu_s=%.6f "
+               "steps=%ld res_evals=%ld jac_evals=%ld error=%.3e reps=%d\n", c->name, ks_formulation_name(f), rtol, atol, med, cmed,
                oc.st.steps, oc.st.res_evals, oc.st.jac_evals, err, n);
         if (tf)
           fprintf(tf, "| %s | %s | %.0e | %.3f (%d) | %ld | %ld | %ld | %.2e |\n", c->name, ks_formulation_name(f),

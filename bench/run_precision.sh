@@ -25,14 +25,14 @@ fi
   echo
   echo "## Runs"
   echo
-  echo "| case | formulation | rtol | wall time (ms, median of reps) | reps | steps | residual evals | Jacobian evals | error |"
-  echo "|---|---|---|---|---|---|---|---|---|"
+  echo "| case | formulation | rtol | wall time (ms, median of reps) | CPU time (ms, median) | reps | steps | residual evals | Jacobian evals | error |"
+  echo "|---|---|---|---|---|---|---|---|---|---|"
   awk '/^bench=precision case=/ {
       delete f
       for (i = 2; i <= NF; i++) { k = $i; sub(/=.*/, "", k); v = $i; sub(/^[^=]*=/, "", v); f[k] = v }
       if (f["status"] == "ok")
-        printf "| %s | %s | %s | %.3f | %s | %s | %s | %s | %s |\n", f["case"], f["formulation"], f["rtol"],
-               1e3 * f["wall_s"], f["reps"], f["steps"], f["res_evals"], f["jac_evals"], f["error"]
+        printf "| %s | %s | %s | %.3f | %.3f | %s | %s | %s | %s | %s |\n", f["case"], f["formulation"], f["rtol"],
+               1e3 * f["wall_s"], 1e3 * f["cpu_s"], f["reps"], f["steps"], f["res_evals"], f["jac_evals"], f["error"]
       else if (f["status"] == "failed") {
         r = $0; sub(/.*reason="/, "", r); sub(/"$/, "", r); sub(/^[^:]*: /, "", r)
         why = r
@@ -42,11 +42,11 @@ fi
           if (match(r, /most involved: .*/)) why = why "; " substr(r, RSTART, RLENGTH)
         }
         gsub(/\|/, "\\|", why)
-        printf "| %s | %s | %s | **failed** at t = %s s after %s steps: %s | | | | | |\n", f["case"], f["formulation"],
+        printf "| %s | %s | %s | **failed** at t = %s s after %s steps: %s | | | | | | |\n", f["case"], f["formulation"],
                f["rtol"], f["t_fail"], f["steps"], why
       } else if (f["status"] == "declined") {
         r = $0; sub(/.*reason="/, "", r); sub(/"$/, "", r); sub(/^[^:]*: /, "", r)
-        printf "| %s | %s | all | declined: %s | | | | | |\n", f["case"], f["formulation"], r
+        printf "| %s | %s | all | declined: %s | | | | | | |\n", f["case"], f["formulation"], r
       }
     }' "$res/precision.log"
 } > "$res/precision.md"
