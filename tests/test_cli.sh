@@ -85,14 +85,27 @@ interrupt)
   awk -F, 'NR > 1 && NF != 1 + 60 + 60 { exit 1 }' out.csv || fail "a partial row"
   ;;
 formulation)
-  # auto takes the joint path on a tree, the maximal one on a loop; joint declines
-  # a loop at once with one error line; both paths give the same chain
+  # auto takes the joint path on a tree and on a small loop (with the reason), the
+  # maximal one above 40 closure rows; joint declines a particle at once with one
+  # error line; both paths give the same chain and the same rhombic linkage
   "$cli" gen chain --n 3 > chain3.json
   "$cli" check chain3.json | grep -qx 'formulation=joint' || fail "check: auto does not pick joint for a chain"
-  "$cli" check "$scenes/rhombic_linkage.json" | grep -qx 'formulation=maximal' || fail "check: rhombic not maximal"
-  "$cli" run "$scenes/rhombic_linkage.json" --formulation joint -o x.csv 2> err.txt && fail "joint accepted a loop"
-  [ "$(wc -l < err.txt)" = 1 ] && grep -q "^error: .*--formulation joint declines this scene: scene has loop closures (joint 'pin[1-4]')" err.txt \
-    || fail "joint on a loop: $(cat err.txt)"
+  "$cli" check "$scenes/rhombic_linkage.json" > rh.txt
+  grep -qx 'formulation=joint' rh.txt || fail "check: rhombic not joint: $(cat rh.txt)"
+  grep -q '^formulation_reason=.*2 loop-closure rows' rh.txt || fail "check: rhombic reason: $(cat rh.txt)"
+  "$cli" gen ladder --n 30 > ladder30.json
+  "$cli" check ladder30.json > lad.txt
+  grep -qx 'formulation=maximal' lad.txt && grep -q '^formulation_reason=60 loop-closure rows' lad.txt \
+    || fail "check: ladder 30 not maximal: $(cat lad.txt)"
+  "$cli" run "$scenes/iftomm_simple_pendulum.json" --formulation joint -o x.csv 2> err.txt && fail "joint accepted a particle"
+  [ "$(wc -l < err.txt)" = 1 ] && grep -q "^error: .*--formulation joint declines this scene: body 'P1' is a particle" err.txt \
+    || fail "joint on a particle: $(cat err.txt)"
+  "$cli" run "$scenes/rhombic_linkage.json" --formulation joint -o rj.csv --stats 2> rjs.txt || fail "joint rhombic"
+  "$cli" run "$scenes/rhombic_linkage.json" --formulation maximal -o rm.csv || fail "maximal rhombic"
+  grep -qx 'stat.formulation=joint' rjs.txt || fail "rhombic stat.formulation"
+  # same θ (pin1.q) within 1e-4 rad at the default tolerances (each path's own error there is ~2e-6)
+  paste -d, rj.csv rm.csv | awk -F, 'NR > 1 { d = $2 - $(2 + NF / 2); if (d < 0) d = -d; if (d > 1e-4) exit 1 }' \
+    || fail "joint and maximal differ on the rhombic linkage"
   "$cli" run chain3.json --formulation joint -o j.csv --stats 2> js.txt || fail "joint run"
   "$cli" run chain3.json --formulation maximal -o m.csv --stats 2> ms.txt || fail "maximal run"
   grep -qx 'stat.formulation=joint' js.txt && grep -qx 'stat.formulation=maximal' ms.txt || fail "stat.formulation"

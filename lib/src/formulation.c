@@ -4,21 +4,46 @@
 
 #include "kanesim/sim.h"
 #include "joint_engine.h"
+#include "joint_loops.h"
+
+/* Most active loop-closure rows for which auto takes the joint path. Its cost per
+ * Newton refresh grows as nc solves of O(N) plus dense nc x nu products (nc² N),
+ * the maximal path's stays linear. Measured (bench_joint_loops --scale, rtol 1e-6,
+ * 0.5 s, CPU time): gen ladder nc = 20: joint 0.038 s, maximal 0.50 s; nc = 60:
+ * 0.41 s both; nc = 200: 9.4 s against 2.2 s. gen fourbars nc = 20: 0.0084 s against
+ * 0.094 s; nc = 60: 0.083 against 0.066 s; nc = 200: 1.6 against 0.24 s. The
+ * crossover is at nc ~ 60 on both; 40 keeps a margin. */
+#define KS_AUTO_MAX_CLOSURE_ROWS 40
 
 /* "auto", "maximal", "joint". */
 const char *ks_formulation_name(int f) {
   return f == KS_FORMULATION_JOINT ? "joint" : f == KS_FORMULATION_MAXIMAL ? "maximal" : "auto";
 }
 
-/* The formulation auto picks: the joint-coordinate path wherever it applies
- * (trees: two states per degree of freedom instead of ~24 unknowns per body),
- * the maximal path otherwise. */
+/* The formulation auto picks: the joint-coordinate path wherever it applies and
+ * has at most KS_AUTO_MAX_CLOSURE_ROWS closure rows (trees: two states per degree
+ * of freedom instead of ~24 unknowns per body; small loops: 10x faster measured
+ * on the rhombic linkage, the four-bars and ladders up to 20 rows), the maximal
+ * path otherwise. */
 int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
   char reason[160];
-  if (ks_joint_engine_supports(m, reason, sizeof reason)) {
+  if (!ks_joint_engine_supports(m, reason, sizeof reason)) {
+    snprintf(why, (size_t)nwhy, "joint-coordinate path declines: %s", reason);
+    return KS_FORMULATION_MAXIMAL;
+  }
+  int nc = ks_jloops_count(m);
+  if (nc == 0) {
     snprintf(why, (size_t)nwhy, "the joint-coordinate path applies (no loop closures)");
     return KS_FORMULATION_JOINT;
   }
-  snprintf(why, (size_t)nwhy, "joint-coordinate path declines: %s", reason);
-  return KS_FORMULATION_MAXIMAL;
+  if (nc > KS_AUTO_MAX_CLOSURE_ROWS) {
+    snprintf(why, (size_t)nwhy,
+             "%d loop-closure rows: above %d the joint path's dense closure solves cost more than the maximal "
+             "path (measured crossover ~60)", nc, KS_AUTO_MAX_CLOSURE_ROWS);
+    return KS_FORMULATION_MAXIMAL;
+  }
+  snprintf(why, (size_t)nwhy,
+           "the joint-coordinate path applies (%d loop-closure rows <= %d: tree coordinates plus closure rows)", nc,
+           KS_AUTO_MAX_CLOSURE_ROWS);
+  return KS_FORMULATION_JOINT;
 }
