@@ -54,7 +54,8 @@
  *          matrix: within 10 % + 5 steps (10 iterations), failures within 2,
  *          the end state within 1000 rtol.
  * loops    the rhombic linkage, four-bar and slider-crank are accepted (loop
- *          closures: test_joint_loops.c), particles refused with their reason;
+ *          closures: test_joint_loops.c), and particles (floating 3-DOF roots:
+ *          only distance joints attach them);
  *          an integration failure names the time, IDA's flag and a joint.
  * scenes   every scene of SCENE_DIR: trees through both comparisons, loop
  *          scenes left to test_joint_loops.c, particles refused.
@@ -751,16 +752,34 @@ static void case_loops(const char *dir) {
     }
     free(p);
   }
-  refuse("distance link to a particle",
-         "{\"bodies\": [{\"name\": \"rod\", \"mass\": 1, \"inertia\": [0.01, 0.1, 0.1]},"
-         " {\"name\": \"bob\", \"mass\": 1, \"position\": [1.5, 0, 0]}],"
-         " \"joints\": [{\"name\": \"pin\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"rod\","
-         " \"child_frame\": {\"position\": [-0.5, 0, 0]}},"
-         " {\"name\": \"link\", \"type\": \"distance\", \"parent\": \"rod\", \"child\": \"bob\","
-         " \"parent_frame\": {\"position\": [0.5, 0, 0]}}]}",
-         0, "body 'bob' is a particle");
-  refuse("free particle", "{\"bodies\": [{\"name\": \"bob\", \"mass\": 1}], \"joints\": []}", 0,
-         "body 'bob' is a particle");
+  /* a particle is a floating 3-DOF root (distance links and free particles) */
+  const char *accepted[2] = {
+      "{\"bodies\": [{\"name\": \"rod\", \"mass\": 1, \"inertia\": [0.01, 0.1, 0.1]},"
+      " {\"name\": \"bob\", \"mass\": 1, \"position\": [1.5, 0, 0]}],"
+      " \"joints\": [{\"name\": \"pin\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"rod\","
+      " \"child_frame\": {\"position\": [-0.5, 0, 0]}},"
+      " {\"name\": \"link\", \"type\": \"distance\", \"parent\": \"rod\", \"child\": \"bob\","
+      " \"parent_frame\": {\"position\": [0.5, 0, 0]}}]}",
+      "{\"bodies\": [{\"name\": \"bob\", \"mass\": 1}], \"joints\": []}"};
+  for (int i = 0; i < 2; i++) {
+    loaded L;
+    if (load(&L, accepted[i], 0)) continue;
+    char why[512];
+    CHECK(ks_joint_engine_supports(L.model, why, sizeof why), "particle scene %d refused: %s", i, why);
+    unload(&L);
+  }
+  /* (a particle on a tree joint cannot occur: only distance joints, never tree
+   * joints, attach particles; the engine would refuse one). Refused: more closure
+   * rows than the dense closure Jacobian's cap (gen ladder 600: 1200 x 10800) */
+  char *lad = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&lad, &len);
+  if (f) {
+    ks_gen_ladder_write(f, 600);
+    fclose(f);
+    refuse("ladder of 600 loops", lad, 0, "1200 loop-closure rows: the dense 1200 x 10800 closure Jacobian is too large");
+  }
+  free(lad);
 }
 
 /* The tightest rtol in 1e-9 .. 1e-6 at which the maximal path gets through its

@@ -35,15 +35,16 @@
  *           (rtol 1e-9 joint; maximal at the tightest rtol in 1e-9 .. 1e-6 at
  *           which it starts: 3-D scenes fail to start below 1e-7 there,
  *           test_joint_engine.c), tolerance 1000 x the maximal rtol (10^4 on the
- *           slider-crank, see traj_tol); particle
- *           scenes are declined by the joint path with that reason. Where the
+ *           slider-crank, see traj_tol); the IFToMM pendulum's particle is a
+ *           floating 3-DOF root of the joint path. Where the
  *           maximal path's rank monitor switches rows off (gen fourbars and
  *           ladder pass through the configuration with every bar horizontal,
  *           t ~ 0.7 s) it is no reference after that (nor where it fails there);
  *           compared up to there (at least half the run). Past it the joint path at rtol 1e-9 stays within
  *           3e-8 of itself at 1e-11 (fourbars 3), the maximal one moves 2e-4.
  * jacobian  finite-difference checks of the new blocks on random off-constraint
- *           states of three scenes: J_c u (from body twists) against the central
+ *           states of four scenes (rhombic, Bricard, the distance loops, the IFToMM
+ *           pendulum: a particle as a floating 3-DOF root on two distance links): J_c u (from body twists) against the central
  *           difference of φ_c along q̇ = K u; the dense J_c (Newton matrix) against
  *           J_c u; the O(N) J_cᵀ c against the dense product; the row
  *           accelerations J_c u̇ + J̇_c u against the central difference of J_c u
@@ -609,6 +610,8 @@ static void case_jacobian(const char *dir) {
   scene_path(path, sizeof path, dir, "iftomm_bricard.json");
   jacobian_one("bricard", path, 1);
   jacobian_one("distance loops", distance_json, 0);
+  scene_path(path, sizeof path, dir, "iftomm_simple_pendulum.json");
+  jacobian_one("particle on two distance links", path, 1);
 }
 
 /* IDA counters and end state of one joint-path run with Newton mode mode. */

@@ -91,10 +91,11 @@ int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy) {
     return 0;
   }
   for (int b = 0; b < m->nbody; b++)
-    if (m->body_particle[b]) {
+    if (m->body_particle[b] && m->body_tree_joint[b] >= 0) {
       if (why)
-        snprintf(why, (size_t)nwhy, "body '%s' is a particle (joint coordinates need rigid bodies)",
-                 sc->bodies[b].name);
+        snprintf(why, (size_t)nwhy,
+                 "body '%s' is a particle placed by tree joint '%s' (its rotations would carry no inertia)",
+                 sc->bodies[b].name, sc->joints[m->body_tree_joint[b]].name);
       return 0;
     }
   int nc = ks_jloops_count(m);
@@ -163,9 +164,9 @@ static void initial_state(ks_joint_engine *je, double *y) {
   for (int i = 0; i < T->n; i++) {
     int j = T->node_joint[i], b = T->node_body[i];
     double *qi = y + T->node_qadr[i], *ui = y + je->off_u + T->node_uadr[i];
-    if (j < 0) {
-      memcpy(qi, m->q0 + m->body_qadr[b], 7 * sizeof(double));
-      memcpy(ui, m->v0 + m->body_vadr[b], 6 * sizeof(double));
+    if (j < 0) { /* floating root (rigid: 7 and 6, particle: 3 and 3) */
+      memcpy(qi, m->q0 + m->body_qadr[b], sizeof(double) * (size_t)T->node_nq[i]);
+      memcpy(ui, m->v0 + m->body_vadr[b], sizeof(double) * (size_t)T->node_nu[i]);
     } else if (T->node_nq[i] > 0) {
       ks_joint_state(m, j, m->q0, m->v0, m->scene->joints[j].q0, qi, ui);
     }
@@ -508,7 +509,7 @@ int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) 
       int i = T->body_node[b];
       double *vd = je->vdot + m->body_vadr[b];
       memcpy(vd, T->xa + 3 * i, 3 * sizeof(double));
-      ks_mat3_tmulvec(vd + 3, T->xR + 9 * i, T->xal + 3 * i);
+      if (!m->body_particle[b]) ks_mat3_tmulvec(vd + 3, T->xR + 9 * i, T->xal + 3 * i);
     }
   }
   int c = 0;
@@ -563,6 +564,10 @@ void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v) {
     int i = T->body_node[b];
     double *qb = q + m->body_qadr[b], *vb = v + m->body_vadr[b], *prev = je->qbody + 4 * b;
     memcpy(qb, T->xr + 3 * i, 3 * sizeof(double));
+    if (m->body_particle[b]) {
+      memcpy(vb, T->xv + 3 * i, 3 * sizeof(double));
+      continue;
+    }
     ks_mat_to_quat(qb + 3, T->xR + 9 * i);
     if (qb[3] * prev[0] + qb[4] * prev[1] + qb[5] * prev[2] + qb[6] * prev[3] < 0)
       for (int a = 0; a < 4; a++) qb[3 + a] = -qb[3 + a];

@@ -70,6 +70,7 @@ static void node_shape(int type, int *nlin, int *hasquat) {
   switch (type) {
     case KS_JOINT_SPHERICAL: *nlin = 0; break;
     case KS_JOINT_FREE:
+    case KS_JTREE_PARTICLE:
     case KS_JTREE_ROOT: *nlin = 3; break;
     default: *nlin = ks_joint_type_nq((ks_joint_type)type); break;
   }
@@ -119,10 +120,11 @@ int ks_jtree_init(ks_jtree *T, const ks_model *m) {
     T->body_node[b] = i;
     T->node_joint[i] = j;
     if (j >= 0) T->joint_node[j] = i;
-    T->node_type[i] = j >= 0 ? m->joint_type[j] : KS_JTREE_ROOT;
+    int particle = j < 0 && m->body_particle[b];
+    T->node_type[i] = j >= 0 ? m->joint_type[j] : particle ? KS_JTREE_PARTICLE : KS_JTREE_ROOT;
     T->node_rev[i] = j >= 0 ? m->joint_reversed[j] : 0;
-    T->node_nq[i] = j >= 0 ? m->joint_nq[j] : 7;
-    T->node_nu[i] = j >= 0 ? m->joint_nu[j] : 6;
+    T->node_nq[i] = j >= 0 ? m->joint_nq[j] : particle ? 3 : 7;
+    T->node_nu[i] = j >= 0 ? m->joint_nu[j] : particle ? 3 : 6;
     T->node_qadr[i] = nq;
     T->node_uadr[i] = nu;
     int nlin, hq;
@@ -227,12 +229,14 @@ void ks_jtree_positions(ks_jtree *T, const double *q) {
     const double *qi = q + T->node_qadr[i];
     double *R = T->xR + 9 * i, *r = T->xr + 3 * i, *S = T->S + 36 * i;
     if (j < 0) { /* floating root: its own maximal coordinates */
+      int particle = T->node_type[i] == KS_JTREE_PARTICLE;
       memcpy(r, qi, 3 * sizeof(double));
-      ks_quat_to_mat(R, qi + 3);
+      if (particle) memcpy(R, I3, sizeof I3); else ks_quat_to_mat(R, qi + 3);
       memset(S, 0, 36 * sizeof(double));
       for (int k = 0; k < 3; k++) {
         S[6 * k + 3 + k] = 1;
-        for (int a = 0; a < 3; a++) S[6 * (3 + k) + a] = R[3 * a + k];
+        if (!particle)
+          for (int a = 0; a < 3; a++) S[6 * (3 + k) + a] = R[3 * a + k];
       }
       continue;
     }
@@ -296,7 +300,8 @@ void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
     double *w = T->xw + 3 * i, *v = T->xv + 3 * i;
     if (j < 0) {
       memcpy(v, ui, 3 * sizeof(double));
-      m3_mulv(w, R, ui + 3);
+      if (nu == 3) w[0] = w[1] = w[2] = 0; /* floating particle */
+      else m3_mulv(w, R, ui + 3);
       continue;
     }
     const double *wA = pi >= 0 ? T->xw + 3 * pi : Z3, *vA = pi >= 0 ? T->xv + 3 * pi : Z3;
@@ -420,7 +425,8 @@ void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, co
     double *al = T->xal + 3 * i, *acc = T->xa + 3 * i;
     if (j < 0) {
       memcpy(acc, udi, 3 * sizeof(double));
-      m3_mulv(al, R, udi + 3);
+      if (nu == 3) al[0] = al[1] = al[2] = 0; /* floating particle */
+      else m3_mulv(al, R, udi + 3);
     } else {
       const double *wA = pi >= 0 ? T->xw + 3 * pi : Z3, *rA = pi >= 0 ? T->xr + 3 * pi : Z3;
       const double *alA = pi >= 0 ? T->xal + 3 * pi : Z3, *aA = pi >= 0 ? T->xa + 3 * pi : Z3;

@@ -13,7 +13,9 @@
  * (angles and displacements, q̇ = u) and then, for spherical, free and
  * floating roots, a quaternion p (4 coordinates, 3 speeds ω, q̇ = ½ p ⊗ (0, ω)).
  * Floating root: q = [r (mass centre, world), p (body -> world)], u = [v world,
- * ω body axes], the maximal coordinates of that body.
+ * ω body axes], the maximal coordinates of that body; a floating particle:
+ * q = r, u = v. Particles placed by a tree joint are not supported (the joint's
+ * rotations would carry no inertia).
  *
  * World-frame spatial vectors, angular part first: motion (ω, v at a point),
  * force (moment about the point, force). Each node's are referred to its own
@@ -25,6 +27,9 @@
 
 /* Node type for a floating root (a body no tree joint places). */
 #define KS_JTREE_ROOT (-1)
+/* Node type for a particle no tree joint places: q = r (mass centre, world),
+ * u = v (world), three translations; its axes stay the world's. */
+#define KS_JTREE_PARTICLE (-2)
 
 typedef struct {
   const ks_model *m;
@@ -85,7 +90,7 @@ typedef struct {
   long nfactor, nsolve; /* counters */
 } ks_jtree;
 
-/* Build the tree layout of model m (every joint a tree joint, every body rigid). */
+/* Build the tree layout of model m (its spanning tree; particles only as floating roots). */
 int ks_jtree_init(ks_jtree *T, const ks_model *m);
 /* Free it. */
 void ks_jtree_free(ks_jtree *T);
