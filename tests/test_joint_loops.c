@@ -529,7 +529,7 @@ static void jacobian_one(const char *label, const char *text_or_path, int is_pat
     for (int i = 0; i < T.n; i++) { /* the initial tree coordinates, moved off the constraints */
       int j = T.node_joint[i], b = T.node_body[i];
       double *qi = q + T.node_qadr[i];
-      if (j < 0) memcpy(qi, m->q0 + m->body_qadr[b], 7 * sizeof(double));
+      if (j < 0) memcpy(qi, m->q0 + m->body_qadr[b], sizeof(double) * (size_t)T.node_nq[i]);
       else if (T.node_nq[i] > 0) ks_joint_state(m, j, m->q0, m->v0, m->scene->joints[j].q0, qi, NULL);
       for (int k = 0; k < T.node_nq[i]; k++) qi[k] += 0.1 * rnd(&seed);
       if (T.node_quat[i] >= 0) {
