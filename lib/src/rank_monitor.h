@@ -5,11 +5,14 @@
  * rank-revealing PUTD (ordered: closure rows last) of every loop block at the
  * current configuration and switches off the rows that have become nearly
  * dependent (remaining norm below tau_off of their own), and switches them
- * back on once they are clearly independent again (above tau_on > tau_off). */
+ * back on once they are clearly independent again (above tau_on > tau_off).
+ * Blocks too large for the dense kernel get the same ordered decision from the
+ * sparse Cholesky factor of their rows' Gram matrix (rank_gram.h). */
 #ifndef KANESIM_RANK_MONITOR_H
 #define KANESIM_RANK_MONITOR_H
 
 #include "maximal.h"
+#include "rank_gram.h"
 
 typedef struct {
   int nblock;
@@ -22,7 +25,11 @@ typedef struct {
   int *dep_on, *dep_off; /* (nrow_active) scratch */
   double tau_off, tau_on;
   long checks, switches;
-  int unmonitored;   /* blocks too large for the per-step dense check */
+  int unmonitored;   /* blocks not monitored (none since the Gram check) */
+  ks_rank_gram *gram;/* (nblock) sparse check of the blocks too large for the dense kernel
+                        (gram[k].n == 0 for a dense block) */
+  double *rowvec;    /* (12 x rows of the largest sparse block) normalised rows */
+  int *gram_dep;     /* (rows of the largest sparse block) */
 } ks_rank_monitor;
 
 /* Workspaces for the model's loop blocks (nothing when there are none). */

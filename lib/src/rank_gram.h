@@ -1,0 +1,46 @@
+/* Ordered rank decisions of a large, sparse loop block while the mechanism
+ * moves, through the Cholesky factor of its rows' Gram matrix.
+ *
+ * With the rows b_i of a block normalised to unit length, the ordered PUTD
+ * (KS_PUTD_PIVOT_ORDERED) calls row k dependent when the part of b_k
+ * orthogonal to the earlier independent rows is at most tol. That part's
+ * squared length is the k-th pivot d_k of the Cholesky factorisation of
+ * G = B Bᵀ taken in the same order, with the columns of dependent rows left
+ * out. G is as sparse as the mechanism (rows couple when they share a body),
+ * so the factorisation costs O(fill) instead of the dense kernel's O(n² m):
+ * the per-step monitor of rank_monitor.c can then watch blocks of thousands
+ * of rows (`gen fourbars --n 40`, one block of 486 columns x 605 rows).
+ * Squaring costs nothing at the monitor's tolerances (5e-2: pivots of 2.5e-3).
+ *
+ * The pattern of G, its elimination tree and the pattern of L are built once;
+ * each decision only refills values (no allocation). */
+#ifndef KANESIM_RANK_GRAM_H
+#define KANESIM_RANK_GRAM_H
+
+#include <stdint.h>
+
+typedef struct {
+  int n;              /* rows of the block */
+  int64_t *Gp;        /* (n+1) upper triangle of G by columns, diagonal last in each column */
+  int *Gi;            /* (nnz(G)) row indices */
+  double *Gx;         /* (nnz(G)) values, filled by the caller or ks_rank_gram_fill */
+  int *parent;        /* (n) elimination tree of G */
+  int64_t *Lp;        /* (n+1) column starts of L (strictly lower part) */
+  int *Li;            /* (nnz(L)) */
+  double *Lx;         /* (nnz(L)) */
+  int64_t *Lfill;     /* (n) next free slot of each column */
+  double *Ldiag;      /* (n) diagonal of L; 0 for a dependent row */
+  double *x;          /* (n) work */
+  int *stack, *mark;  /* (n) work */
+} ks_rank_gram;
+
+/* Build G's pattern from the rows' bodies (row i touches bodies rb[2i], rb[2i+1],
+ * -1 for none), its elimination tree and L's pattern. Returns 0 or KS_ERR_MEMORY. */
+int ks_rank_gram_init(ks_rank_gram *g, int n, const int *rb);
+/* Factor G (values in g->Gx) in row order; dependent[k] = 1 when row k's
+ * remaining relative norm is at most tol. Returns the rank. */
+int ks_rank_gram_decide(ks_rank_gram *g, double tol, int *dependent);
+/* Free. */
+void ks_rank_gram_free(ks_rank_gram *g);
+
+#endif
