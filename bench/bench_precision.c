@@ -310,13 +310,13 @@ static void print_not_ok(const pcase *c, int form, double rtol, const outcome *o
   if (oc->status == 2) {
     printf("bench=precision case=%s formulation=%s status=declined reason=\"%s\"\n", c->name,
            ks_formulation_name(form), oc->reason);
-    if (tf) fprintf(tf, "| %s | %s | all | declined: %s | | | | |\n", c->name, ks_formulation_name(form), oc->reason);
+    if (tf) fprintf(tf, "| %s | %s | all | declined: %s | | | | | |\n", c->name, ks_formulation_name(form), oc->reason);
   } else {
     printf("bench=precision case=%s formulation=%s rtol=%.0e atol=%.0e status=failed t_fail=%.6g steps=%ld "
            "reason=\"%s\"\n", c->name, ks_formulation_name(form), rtol, rtol * 1e-2, oc->t_fail, oc->st.steps,
            oc->reason);
     if (tf)
-      fprintf(tf, "| %s | %s | %.0e | failed at t = %.4g s after %ld steps: %s | | | | |\n", c->name,
+      fprintf(tf, "| %s | %s | %.0e | failed at t = %.4g s after %ld steps: %s | | | | | |\n", c->name,
               ks_formulation_name(form), rtol, oc->t_fail, oc->st.steps, oc->reason);
   }
   fflush(stdout);
@@ -447,8 +447,9 @@ int main(int argc, char **argv) {
   };
   FILE *tf = table ? fopen(table, "w") : NULL;
   if (tf) {
-    fprintf(tf, "| case | formulation | rtol | wall time (ms, median) | steps | residual evals | Jacobian evals | error |\n");
-    fprintf(tf, "|---|---|---|---|---|---|---|---|\n");
+    fprintf(tf, "| case | formulation | rtol | wall time (ms, median) | CPU time (ms, median) | steps | residual evals "
+                "| Jacobian evals | error |\n");
+    fprintf(tf, "|---|---|---|---|---|---|---|---|---|\n");
   }
   static track ref, got, tmp;
   for (size_t ci = 0; ci < sizeof cases / sizeof cases[0]; ci++) {
@@ -493,8 +494,9 @@ int main(int argc, char **argv) {
                "steps=%ld res_evals=%ld jac_evals=%ld error=%.3e reps=%d\n", c->name, ks_formulation_name(f), rtol, atol, med, cmed,
                oc.st.steps, oc.st.res_evals, oc.st.jac_evals, err, n);
         if (tf)
-          fprintf(tf, "| %s | %s | %.0e | %.3f (%d) | %ld | %ld | %ld | %.2e |\n", c->name, ks_formulation_name(f),
-                  rtol, 1e3 * med, n, oc.st.steps, oc.st.res_evals, oc.st.jac_evals, err);
+          fprintf(tf, "| %s | %s | %.0e | %.3f (%d) | %.3f | %ld | %ld | %ld | %.2e |\n", c->name,
+                  ks_formulation_name(f), rtol, 1e3 * med, n, 1e3 * cmed, oc.st.steps, oc.st.res_evals, oc.st.jac_evals,
+                  err);
         fflush(stdout);
       }
     }

@@ -11,7 +11,8 @@ set ylabel "error against the reference"
 set title sprintf("work-precision: %s (rtol 1e-3 .. 1e-11, atol = rtol/100)", case)
 set grid
 set key bottom left
-if (strlen(failed) > 0) set label 2 failed at graph 0.98, 0.96 right font ",9" tc rgb "red"
+set tmargin 5
+if (strlen(failed) > 0) set label 2 failed at screen 0.5, 0.96 center font ",9" tc rgb "red"
 if (hasmax && hasjoint) {
   plot dmax using 1:2 with linespoints pt 7 title "maximal", \
        '' using 1:2:3 with labels offset 2.5,0.6 font ",8" notitle, \
