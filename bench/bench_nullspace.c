@@ -24,11 +24,15 @@
  * fixed-step RK4 in the paper's reduced form G v̇ = R, G = [Cᵀ M; B],
  * R = [Cᵀ f; γ] (eq. 53–55), with C from each method at every stage; error of
  * θ every 0.01 s over [0, 1] s against eq. 83, from θ0 = 20° and from 89.9°
- * (next to the flat singular configuration).
+ * (next to the flat singular configuration). And the scene's own 3-D model
+ * (rhombic_linkage.json, maximal coordinates, 18 speeds) in the same reduced
+ * form, C from all 20 rows of its loop block (rank 17), B_active and J̇v from
+ * the library (ks_maximal_rows, ks_maximal_gamma).
  *
  *   bench_nullspace SCENE_DIR [--reps N]
  * lines: bench=nullspace matrix=.. m=.. n=.. rank=.. method=.. median_s=.. ncol=.. orth=.. bc=..
- *        bench=nullspace_sim theta0_deg=.. method=.. h=.. error=.. drift=.. wall_s=.. */
+ *        bench=nullspace_sim theta0_deg=.. method=.. h=.. error=.. drift=.. wall_s=..
+ *        bench=nullspace_sim3d method=.. h=.. error=.. drift=.. wall_s=.. */
 #define _POSIX_C_SOURCE 200809L
 #include <float.h>
 #include <math.h>
@@ -44,6 +48,8 @@
 #include "kanesim/model.h"
 #include "kanesim/putd.h"
 #include "kinematics.h"
+#include "maximal.h"
+#include "spatial.h"
 
 /* LAPACK and BLAS (Fortran interface; hidden string lengths at the end). */
 void dsyrk_(const char *uplo, const char *trans, const int *n, const int *k, const double *alpha,
@@ -509,6 +515,129 @@ static int rhombic_sim(int meth, double th0, double h, double *err, double *drif
   return 0;
 }
 
+/* ------------------------- the rhombic scene in 3-D maximal coordinates */
+
+/* Speeds' derivatives of the compiled 3-D scene (maximal coordinates, v world,
+ * ω body) from G v̇ = R, G = [Cᵀ M; B_active], R = [Cᵀ (f − ω × I ω); −J̇v],
+ * C from `meth` on ALL rows of the loop block (20 x 18, rank 17: the three
+ * out-of-plane rows of a planar loop are dependent, so each method must
+ * decide the rank). Returns 0, or −1 when the complement has the wrong size. */
+static int scene_accel(int meth, ks_maximal *e, const double *q, const double *v, double *vdot, double *B,
+                       double *C, wspace *w) {
+  const ks_model *m = e->m;
+  int nv = m->nv, nr = m->nrow, na = m->nrow_active;
+  ks_maximal_kinematics(e, q, v);
+  ks_maximal_rows(e);
+  ks_maximal_gamma(e);
+  ks_maximal_forces(e, 0.0, q, v);
+  memset(B, 0, sizeof(double) * (size_t)nr * (size_t)nv);
+  for (int r = 0; r < nr; r++) {
+    int j = m->row_joint[r], bodies[2] = {m->joint_parent[j], m->joint_child[j]};
+    double phi, J[2][6];
+    ks_row_eval(m, r, e->xpos, e->xmat, &phi, J[0], J[1]);
+    for (int sd = 0; sd < 2; sd++)
+      if (bodies[sd] >= 0)
+        for (int c = 0; c < 6; c++) B[(size_t)r * nv + m->body_vadr[bodies[sd]] + c] += J[sd][c];
+  }
+  int nc = complement(meth, nr, nv, B, C, w);
+  if (nc != nv - na) return -1;
+  static double G[64 * 64], R[64];
+  double f[64];
+  memcpy(f, e->force, sizeof(double) * (size_t)nv);
+  for (int b = 0; b < m->nbody; b++) {
+    double Iw[3], g[3];
+    const double *om = v + m->body_vadr[b] + 3;
+    ks_mat3_mulvec(Iw, m->body_inertia + 9 * b, om);
+    ks_vec3_cross(g, om, Iw);
+    for (int i = 0; i < 3; i++) f[m->body_vadr[b] + 3 + i] -= g[i];
+  }
+  /* M C column by column (M block diagonal: m I3, body inertia) */
+  for (int k = 0; k < nc; k++) {
+    const double *ck = C + (size_t)k * nv;
+    R[k] = 0;
+    for (int i = 0; i < nv; i++) R[k] += ck[i] * f[i];
+    for (int b = 0; b < m->nbody; b++) {
+      int o = m->body_vadr[b];
+      const double *I = m->body_inertia + 9 * b;
+      for (int i = 0; i < 3; i++) {
+        G[(o + i) * nv + k] = m->body_mass[b] * ck[o + i];
+        G[(o + 3 + i) * nv + k] = I[3 * i] * ck[o + 3] + I[3 * i + 1] * ck[o + 4] + I[3 * i + 2] * ck[o + 5];
+      }
+    }
+  }
+  for (int a = 0; a < na; a++) {
+    for (int i = 0; i < nv; i++) G[i * nv + nc + a] = B[(size_t)m->active_row[a] * nv + i];
+    R[nc + a] = -e->gamma[a];
+  }
+  int one = 1, info, ipiv[64];
+  dgesv_(&nv, &one, G, &nv, ipiv, R, &nv, &info);
+  if (info) return -1;
+  memcpy(vdot, R, sizeof(double) * (size_t)nv);
+  return 0;
+}
+
+/* q̇ of the maximal coordinates: ṙ = v, quaternion ½ q ⊗ (0, ω_body). */
+static void scene_qdot(const ks_model *m, const double *q, const double *v, double *qd) {
+  for (int b = 0; b < m->nbody; b++) {
+    const double *qb = q + m->body_qadr[b], *vb = v + m->body_vadr[b];
+    double *d = qd + m->body_qadr[b], om[4] = {0, vb[3], vb[4], vb[5]}, r[4];
+    for (int i = 0; i < 3; i++) d[i] = vb[i];
+    ks_quat_mul(r, qb + 3, om);
+    for (int i = 0; i < 4; i++) d[3 + i] = 0.5 * r[i];
+  }
+}
+
+/* RK4 of the compiled rhombic scene (path) with step h over [0, 1] s;
+ * quaternions normalised after each step; max error of θ (from rod1's mass
+ * centre, pin1 at the origin) every 0.01 s against eq. 83. */
+static int scene_sim(int meth, const char *path, double h, double *err, double *drift, wspace *w) {
+  ks_scene *sc = NULL;
+  ks_model *m = NULL;
+  ks_error er = {0};
+  if (ks_scene_load_file(path, &sc, &er) || ks_model_compile(sc, &m, &er)) {
+    fprintf(stderr, "%s: %s\n", path, er.text);
+    ks_scene_free(&sc);
+    return -2;
+  }
+  ks_maximal e;
+  ks_maximal_init(&e, m);
+  int nq = m->nq, nv = m->nv, ny = nq + nv, rc = 0;
+  double *y = xmalloc(sizeof(double) * (size_t)ny), *yt = xmalloc(sizeof(double) * (size_t)ny);
+  double *k[4], *B = xmalloc(sizeof(double) * (size_t)m->nrow * nv), *C = xmalloc(sizeof(double) * (size_t)nv * nv);
+  for (int i = 0; i < 4; i++) k[i] = xmalloc(sizeof(double) * (size_t)ny);
+  memcpy(y, m->q0, sizeof(double) * (size_t)nq);
+  memcpy(y + nq, m->v0, sizeof(double) * (size_t)nv);
+  const double th0 = 0.3490658503988659, omega = sqrt(6 * 9.81 / (5 * 0.5));
+  int nsub = (int)lround(0.01 / h);
+  *err = 0;
+  for (int out = 1; out <= 100 && !rc; out++) {
+    for (int s = 0; s < nsub && !rc; s++) {
+      static const double c[4] = {0, 0.5, 0.5, 1};
+      for (int stg = 0; stg < 4 && !rc; stg++) {
+        for (int i = 0; i < ny; i++) yt[i] = y[i] + (stg ? c[stg] * h * k[stg - 1][i] : 0);
+        scene_qdot(m, yt, yt + nq, k[stg]);
+        rc = scene_accel(meth, &e, yt, yt + nq, k[stg] + nq, B, C, w);
+      }
+      if (rc) break;
+      for (int i = 0; i < ny; i++) y[i] += h / 6 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+      for (int b = 0; b < m->nbody; b++) ks_quat_normalize(y + m->body_qadr[b] + 3);
+    }
+    double th;
+    ks_exact_pendulum(th0, omega, 0.01 * out, &th, NULL, NULL);
+    const double *r1 = y + m->body_qadr[0];
+    *err = fmax(*err, fabs(atan2(r1[0], -r1[1]) - th));
+  }
+  double pos, vel;
+  ks_maximal_violation(&e, y, y + nq, &pos, &vel);
+  *drift = pos;
+  for (int i = 0; i < 4; i++) free(k[i]);
+  free(y), free(yt), free(B), free(C);
+  ks_maximal_free(&e);
+  ks_model_free(&m);
+  ks_scene_free(&sc);
+  return rc;
+}
+
 int main(int argc, char **argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: bench_nullspace SCENE_DIR [--reps N]\n");
@@ -577,6 +706,22 @@ int main(int argc, char **argv) {
                  th0s[c] * 180 / 3.141592653589793, method_name[meth], h, err, drift, wall);
         fflush(stdout);
       }
+  /* the same with the scene's own 3-D model: the complement of the full,
+   * rank-deficient loop block (20 x 18, rank 17) */
+  snprintf(path, sizeof path, "%s/rhombic_linkage.json", argv[1]);
+  for (int meth = 0; meth < NMETHOD; meth++)
+    for (double h = 1e-2; h > 0.5e-4; h /= 10) {
+      double err, drift, t0 = now_s();
+      int rc = scene_sim(meth, path, h, &err, &drift, &w);
+      double wall = now_s() - t0;
+      if (rc)
+        printf("bench=nullspace_sim3d method=%s h=%.0e status=failed reason=\"complement of the wrong size (the "
+               "method found no rank deficiency)\"\n", method_name[meth], h);
+      else
+        printf("bench=nullspace_sim3d method=%s h=%.0e status=ok error=%.3e drift=%.3e wall_s=%.4f\n",
+               method_name[meth], h, err, drift, wall);
+      fflush(stdout);
+    }
   free(w.a), free(w.g), free(w.w), free(w.work), free(w.pw), free(w.iw), free(B), free(C);
   return 0;
 }

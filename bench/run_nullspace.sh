@@ -56,4 +56,11 @@ table() {
   echo "|---|---|---|---|---|---|"
   grep '^bench=nullspace_sim' "$res/nullspace.log" |
     sed 's/.*theta0_deg=\([^ ]*\) method=\([^ ]*\) h=\([^ ]*\) status=ok error=\([^ ]*\) drift=\([^ ]*\) wall_s=\([^ ]*\).*/| \1 | \2 | \3 | \4 | \5 | \6 |/;s/.*theta0_deg=\([^ ]*\) method=\([^ ]*\) h=\([^ ]*\) status=failed.*/| \1 | \2 | \3 | failed | | |/'
+  echo
+  echo "### The scene's 3-D model (rhombic_linkage.json, 18 speeds), C from all 20 rows of its loop block (rank 17), RK4"
+  echo
+  echo "| method | h (s) | max error of θ (rad) | final position violation | wall (s) |"
+  echo "|---|---|---|---|---|"
+  grep '^bench=nullspace_sim3d' "$res/nullspace.log" |
+    sed 's/.*method=\([^ ]*\) h=\([^ ]*\) status=ok error=\([^ ]*\) drift=\([^ ]*\) wall_s=\([^ ]*\).*/| \1 | \2 | \3 | \4 | \5 |/;s/.*method=\([^ ]*\) h=\([^ ]*\) status=failed reason="\(.*\)"/| \1 | \2 | failed: \3 | | |/'
 } > "$res/nullspace.md"
