@@ -17,6 +17,7 @@
  * flyball        A05: angular momentum about the shaft, energy never rises and
  *                balances the dissipation of the dampers; benchmark precision
  *                of s(t) at the default tolerances against a tighter run. */
+#define _POSIX_C_SOURCE 200809L /* open_memstream */
 #include "testutil.h"
 #include "kanesim/exact.h"
 
@@ -432,9 +433,87 @@ static void test_flyball(const char *dir) {
   CHECK(e7 >= 0 && e7 < 1e-3, "rtol 1e-7 misses the benchmark's high precision: %.3g m", e7);
 }
 
+/* ----------------------------------------------------- A02 N-four-bar (N = 40) */
+
+/* `gen fourbars --n N`: every crank at one angle θ from +x (parallelograms),
+ * couplers translating. With rods of 1 kg and 1 m: M θ̈ = -V₀ cos θ, where
+ * M = (N+1)/3 + N (cranks about their pins, couplers at the tips) and
+ * V₀ = ((N+1)/2 + N) g (mass-centre heights sin θ / 2 and sin θ). Start
+ * θ = π/2, θ̇ = -1. */
+static void fourbar_reference(long n, double t_end, double dt, double *theta_out) {
+  const double M = (n + 1) / 3.0 + n, V0 = ((n + 1) / 2.0 + n) * 9.81, w = V0 / M;
+  double th = 2 * atan(1.0), om = -1.0;
+  long steps = (long)(t_end / dt + 0.5);
+  for (long k = 0; k < steps; k++) { /* RK4; 2e5 steps of 1e-4 s: error ~1e-12 rad */
+    double k1t = om, k1o = -w * cos(th);
+    double k2t = om + 0.5 * dt * k1o, k2o = -w * cos(th + 0.5 * dt * k1t);
+    double k3t = om + 0.5 * dt * k2o, k3o = -w * cos(th + 0.5 * dt * k2t);
+    double k4t = om + dt * k3o, k4o = -w * cos(th + dt * k3t);
+    th += dt / 6 * (k1t + 2 * k2t + 2 * k3t + k4t);
+    om += dt / 6 * (k1o + 2 * k2o + 2 * k3o + k4o);
+  }
+  *theta_out = th;
+}
+
+/* The IFToMM N-four-bar through its all-horizontal (singular) positions for
+ * 20 s at rtol 1e-8 on both formulations: no failure, max |E - E0| <= 1e-4 of
+ * the largest kinetic energy (issue #5), and every crank at the one-DOF
+ * reference angle. */
+static void test_fourbars(void) {
+  const long n = 40;
+  const double t_end = 20, rtol = 1e-8;
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  CHECK(f && ks_gen_fourbars_write(f, n) == 0, "gen fourbars failed");
+  fclose(f);
+  double th_ref;
+  fourbar_reference(n, t_end, 1e-4, &th_ref);
+  const int forms[2] = {KS_FORMULATION_MAXIMAL, KS_FORMULATION_JOINT};
+  for (int fi = 0; fi < 2; fi++) {
+    ks_sim_options o = tu_options(rtol, 1e-8);
+    o.formulation = forms[fi];
+    o.reactions = 0;
+    o.t_stop = t_end;
+    tu_run r;
+    double c0 = cpu_now();
+    if (tu_open(&r, text, 0, &o)) continue;
+    double T, V;
+    ks_sim_energy(r.sim, &T, &V);
+    double E0 = T + V, dE = 0, Tmax = T;
+    int ok = 1;
+    for (int k = 1; k <= 2000 && ok; k++) {
+      ok = !tu_advance(&r, k * (t_end / 2000));
+      ks_sim_energy(r.sim, &T, &V);
+      dE = fmax(dE, fabs(T + V - E0));
+      Tmax = fmax(Tmax, T);
+    }
+    const char *name = ks_formulation_name(forms[fi]);
+    CHECK(ok, "%s: the run stopped before t = %g", name, t_end);
+    double worst = 0;
+    char col[32];
+    for (long k = 0; k <= n && ok; k++) {
+      snprintf(col, sizeof col, "ground%ld.q", k);
+      worst = fmax(worst, fabs(tu_get(&r, col) - th_ref));
+    }
+    ks_sim_stats st;
+    ks_sim_get_stats(r.sim, &st);
+    printf("fourbars %ld (%s): max |E - E0| = %.3g of max T = %.4g; cranks vs one-DOF reference %.3g rad "
+           "(theta(20) = %.6f); %ld steps, %ld rank switches, cpu %.1f s\n",
+           n, name, dE / Tmax, Tmax, worst, th_ref, st.steps, st.rank_switches, cpu_now() - c0);
+    CHECK(dE <= 1e-4 * Tmax, "%s: energy error %.3g of max T (bound 1e-4)", name, dE / Tmax);
+    /* 1e-3 rad: the crank turns ~60 rad through ~38 singular positions; the
+     * maximal path drops the nearly dependent rows for ~3 degrees around each
+     * (rank_monitor.c), where the loops drift by ~2e-5 m */
+    CHECK(worst < 1e-3, "%s: crank angle off the reference by %.3g rad", name, worst);
+    tu_close(&r);
+  }
+  free(text);
+}
+
 int main(int argc, char **argv) {
   if (argc != 3) {
-    fprintf(stderr, "usage: test_iftomm SCENE_DIR pendulum|pendulum_long|andrews_start|andrews|bricard|flyball\n");
+    fprintf(stderr, "usage: test_iftomm SCENE_DIR pendulum|pendulum_long|andrews_start|andrews|bricard|flyball|fourbars\n");
     return 2;
   }
   const char *dir = argv[1], *which = argv[2];
@@ -444,6 +523,7 @@ int main(int argc, char **argv) {
   else if (!strcmp(which, "andrews")) test_andrews(dir);
   else if (!strcmp(which, "bricard")) test_bricard(dir);
   else if (!strcmp(which, "flyball")) test_flyball(dir);
+  else if (!strcmp(which, "fourbars")) test_fourbars();
   else {
     fprintf(stderr, "test_iftomm: unknown case '%s'\n", which);
     return 2;
