@@ -288,7 +288,8 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
       !je->vdot || !je->qprev)
     goto nomem;
   for (int j = 0; j < m->njoint; j++) memcpy(je->qprev + 7 * j, m->scene->joints[j].q0, 7 * sizeof(double));
-  for (int b = 0; b < m->nbody; b++) memcpy(je->qbody + 4 * b, m->q0 + m->body_qadr[b] + 3, 4 * sizeof(double));
+  for (int b = 0; b < m->nbody; b++)
+    if (!m->body_particle[b]) memcpy(je->qbody + 4 * b, m->q0 + m->body_qadr[b] + 3, 4 * sizeof(double));
 
   if (SUNContext_Create(NULL, &je->ctx)) goto fail;
   sunindextype ny = je->ny;
