@@ -177,7 +177,8 @@ END {
   for (s = 1; s <= 6; s++) {
     split(ser[s], p, ":"); base = find(p[1], 1000, p[2], "auto", 1)
     if (!(base in cnt)) continue
-    big = ""; for (n = 100000; n >= 10000; n /= 10) if (find(p[1], n, p[2], "auto", 1) in cnt) { big = find(p[1], n, p[2], "auto", 1); bn = n; break }
+    big = ""; for (q = 1; q <= 3; q++) { n = q == 1 ? 100000 : q == 2 ? 30000 : 10000
+      if (find(p[1], n, p[2], "auto", 1) in cnt) { big = find(p[1], n, p[2], "auto", 1); bn = n; break } }
     if (big == "") continue
     r = uspb(big) / uspb(base)
     rw = med(big, "wall_ps") / first[big, "bodies"] / (med(base, "wall_ps") / first[base, "bodies"])
@@ -212,7 +213,7 @@ END {
   split("chain:maximal ladder:maximal fourbars:maximal rope:maximal chain:joint rope:joint", ser, " ")
   for (s = 1; s <= 6; s++) {
     split(ser[s], p, ":"); printf "\"%s, %s\" bodies cpu_s_per_step us_per_step_per_body kb_per_body\n", p[1], p[2] > dat
-    for (n = 100; n <= 1000000; n *= 10) { k = find(p[1], n, p[2], "auto", 1)
+    for (q = 1; q <= 6; q++) { n = q == 1 ? 100 : q == 2 ? 1000 : q == 3 ? 10000 : q == 4 ? 30000 : q == 5 ? 100000 : 1000000; k = find(p[1], n, p[2], "auto", 1)
       if (k in cnt) printf "%d %d %.6g %.6g %.6g\n", n, first[k, "bodies"], med(k, "cpu_ps"), uspb(k), kb(k) > dat }
     printf "\n\n" > dat
   }
