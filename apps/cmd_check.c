@@ -6,6 +6,7 @@
 #include "kanesim/model.h"
 #include "kanesim/sim.h"
 #include "scene_cli.h"
+#include "../lib/src/planar.h" /* ks_planar_detect (library-internal header) */
 
 /* Print the model's structure as key=value lines. */
 static void print_structure(const ks_model *m) {
@@ -23,6 +24,11 @@ static void print_structure(const ks_model *m) {
   int f = ks_formulation_choose(m, why, sizeof why);
   printf("formulation=%s\n", ks_formulation_name(f));
   printf("formulation_reason=%s\n", why);
+  /* planar mode: three coordinates per body on the maximal path (issue #4) */
+  char pwhy[256];
+  int planar = ks_planar_detect(m, NULL, pwhy, sizeof pwhy);
+  printf("planar=%d\n", planar);
+  if (!planar) printf("planar_reason=%s\n", pwhy);
   for (int r = 0; r < m->nrow; r++)
     if (m->row_active[r] < 0)
       printf("redundant_row=%s.%s\n", m->scene->joints[m->row_joint[r]].name,
