@@ -1,0 +1,581 @@
+/* The planar engine: GGL index-2 DAE in (x, y, θ) per body on IDA + KLU. */
+#include "planar_engine.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <ida/ida.h>
+#include <ida/ida_ls.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include "kanesim/putd.h"
+#include "klu_solver.h"
+#include "planar_rows.h"
+
+/* Relative rank tolerance of the in-plane loop-block PUTD (as ks_rank_decide's KS_RANK_TOL). */
+#define PLANAR_RANK_TOL 1e-8
+/* Largest dense block (doubles) the rank decision factors; above it every row is kept. */
+#define PLANAR_DENSE_LIMIT 4e6
+
+struct ks_planar_engine {
+  const ks_model *m;
+  ks_pmodel p;
+  ks_sim_options opt;
+  int na;              /* active rows */
+  int *act;            /* (na) index into p.rows */
+  int nrow_dropped;    /* dependent rows of the rank decision */
+  int64_t ny, off_v, off_lam, off_mu;
+  ks_csc A;            /* Newton-matrix pattern */
+  double *f, *phi;     /* (np) forces, (na) workspace */
+  SUNContext ctx;
+  void *ida;
+  N_Vector yy, yp, yout, work;
+  SUNMatrix J;
+  SUNLinearSolver LS;
+  double t, t_ida, lam_relax;
+  long base[7];
+  ks_sim_stats st;
+  char ida_msg[KS_ERROR_TEXT];
+};
+
+/* Monotonic wall clock in seconds. */
+static double wall_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* The GGL residual. */
+void ks_planar_engine_residual(ks_planar_engine *pe, double t, const double *y, const double *yp,
+                               double *F) {
+  const ks_pmodel *p = &pe->p;
+  int np = p->np;
+  const double *q = y, *v = y + pe->off_v, *lam = y + pe->off_lam, *mu = y + pe->off_mu;
+  double *Fq = F, *Fv = F + pe->off_v, *Fl = F + pe->off_lam, *Fm = F + pe->off_mu;
+  ks_pmodel_forces(p, q, v, pe->f);
+  for (int i = 0; i < np; i++) {
+    Fq[i] = yp[i] - v[i];
+    Fv[i] = p->mdiag[i] * yp[pe->off_v + i] - pe->f[i];
+  }
+  for (int a = 0; a < pe->na; a++) {
+    const ks_prow *r = p->rows + pe->act[a];
+    double phi, g[6], jv = 0;
+    ks_prow_eval(r, q, &phi, g, NULL);
+    for (int z = 0; z < 6; z++) {
+      int i = r->loc[z];
+      if (i < 0) continue;
+      jv += g[z] * v[i];
+      Fq[i] -= g[z] * mu[a];
+      Fv[i] -= g[z] * lam[a];
+    }
+    Fl[a] = jv;
+    Fm[a] = phi;
+  }
+  (void)t;
+}
+
+/* Add val at (row, col) of the pattern (entries outside it are structurally zero). */
+static void put(const ks_csc *A, double *val, int64_t row, int64_t col, double x) {
+  int64_t k = ks_csc_find(A, row, col);
+  if (k >= 0) val[k] += x;
+}
+
+/* Newton matrix ∂F/∂y + cj ∂F/∂ẏ. */
+void ks_planar_engine_newton(ks_planar_engine *pe, double t, double cj, const double *y,
+                             const double *yp, const ks_csc **Aout, double *val) {
+  const ks_pmodel *p = &pe->p;
+  const ks_csc *A = &pe->A;
+  int np = p->np;
+  int64_t ov = pe->off_v, ol = pe->off_lam, om = pe->off_mu;
+  const double *q = y, *v = y + ov, *lam = y + ol, *mu = y + om;
+  if (Aout) *Aout = A;
+  memset(val, 0, sizeof(double) * (size_t)A->nnz);
+  for (int i = 0; i < np; i++) {
+    put(A, val, i, i, cj);
+    put(A, val, i, ov + i, -1.0);
+    put(A, val, ov + i, ov + i, cj * p->mdiag[i]);
+  }
+  for (int a = 0; a < pe->na; a++) {
+    const ks_prow *r = p->rows + pe->act[a];
+    double phi, g[6], H[36];
+    ks_prow_eval(r, q, &phi, g, H);
+    for (int z = 0; z < 6; z++) {
+      int64_t i = r->loc[z];
+      if (i < 0) continue;
+      put(A, val, ol + a, ov + i, g[z]);
+      put(A, val, om + a, i, g[z]);
+      put(A, val, i, om + a, -g[z]);
+      put(A, val, ov + i, ol + a, -g[z]);
+      double hv = 0;
+      for (int zz = 0; zz < 6; zz++) {
+        int64_t k = r->loc[zz];
+        if (k < 0 || !ks_prow_hess_mask(r->kind, z, zz)) continue;
+        hv += H[6 * zz + z] * v[k];
+        put(A, val, i, k, -mu[a] * H[6 * z + zz]);
+        put(A, val, ov + i, k, -lam[a] * H[6 * z + zz]);
+      }
+      put(A, val, ol + a, i, hv);
+    }
+  }
+  /* state-dependent forces: −∂f/∂q, −∂f/∂v of each element by central
+   * differences over its 6 + 6 local unknowns (springs, prismatic forces: few,
+   * O(1) each); everything else above is analytic */
+  double *qw = (double *)q, *vw = (double *)v;
+  for (int k = 0; k < p->nforce; k++) {
+    const int *loc = p->force_loc + 6 * k;
+    for (int c = 0; c < 12; c++) {
+      int64_t i = loc[c % 6];
+      if (i < 0) continue;
+      double *x = c < 6 ? qw + i : vw + i, x0 = *x, h = 6e-6 * fmax(1.0, fabs(x0)), fp[6], fm[6];
+      *x = x0 + h;
+      ks_pforce_eval(p, k, q, v, fp);
+      *x = x0 - h;
+      ks_pforce_eval(p, k, q, v, fm);
+      *x = x0;
+      for (int rr = 0; rr < 6; rr++)
+        if (loc[rr] >= 0) put(A, val, ov + loc[rr], (c < 6 ? 0 : ov) + i, -(fp[rr] - fm[rr]) / (2 * h));
+    }
+  }
+  (void)t;
+  (void)yp;
+}
+
+/* The Newton-matrix pattern (fixed for the run). */
+static int build_pattern(ks_planar_engine *pe) {
+  const ks_pmodel *p = &pe->p;
+  int np = p->np;
+  int64_t ov = pe->off_v, ol = pe->off_lam, om = pe->off_mu;
+  ks_pattern_builder pb = {0, 0, NULL};
+  int rc = 0;
+  for (int i = 0; i < np && !rc; i++)
+    rc = ks_pattern_add(&pb, i, i) | ks_pattern_add(&pb, i, ov + i) | ks_pattern_add(&pb, ov + i, ov + i);
+  for (int a = 0; a < pe->na && !rc; a++) {
+    const ks_prow *r = p->rows + pe->act[a];
+    for (int z = 0; z < 6 && !rc; z++) {
+      int64_t i = r->loc[z];
+      if (i < 0) continue;
+      rc |= ks_pattern_add(&pb, ol + a, ov + i) | ks_pattern_add(&pb, om + a, i) |
+            ks_pattern_add(&pb, i, om + a) | ks_pattern_add(&pb, ov + i, ol + a) |
+            ks_pattern_add(&pb, ol + a, i);
+      for (int zz = 0; zz < 6; zz++) {
+        int64_t k = r->loc[zz];
+        if (k < 0 || !ks_prow_hess_mask(r->kind, z, zz)) continue;
+        rc |= ks_pattern_add(&pb, i, k) | ks_pattern_add(&pb, ov + i, k);
+      }
+    }
+  }
+  for (int k = 0; k < p->nforce && !rc; k++) {
+    const int *loc = p->force_loc + 6 * k;
+    for (int r = 0; r < 6; r++)
+      for (int c = 0; c < 6; c++)
+        if (loc[r] >= 0 && loc[c] >= 0)
+          rc |= ks_pattern_add(&pb, ov + loc[r], loc[c]) | ks_pattern_add(&pb, ov + loc[r], ov + loc[c]);
+  }
+  if (rc) {
+    free(pb.pairs);
+    return KS_ERR_MEMORY;
+  }
+  return ks_pattern_finish(&pb, pe->ny, pe->ny, &pe->A);
+}
+
+/* Drop the dependent in-plane rows of each loop block: ordered PUTD of the
+ * block's rows (tree joints' rows first, θ columns divided by the length
+ * scale, as ks_rank_decide does in 3-D) at the initial state. */
+static int rank_decide(ks_planar_engine *pe, const double *q) {
+  const ks_model *m = pe->m;
+  const ks_pmodel *p = &pe->p;
+  int *on = malloc(sizeof(int) * ((size_t)p->nrow + 1));
+  int *col = malloc(sizeof(int) * ((size_t)p->np + 1));
+  int *rows = malloc(sizeof(int) * ((size_t)p->nrow + 1));
+  if (!on || !col || !rows) {
+    free(on); free(col); free(rows);
+    return KS_ERR_MEMORY;
+  }
+  for (int i = 0; i < p->nrow; i++) on[i] = 1;
+  for (int i = 0; i < p->np; i++) col[i] = -1;
+  int rc = 0;
+  for (int k = 0; k < m->nblock && !rc; k++) {
+    int nr = 0, n = 0;
+    for (int pass = 0; pass < 2; pass++) /* tree rows first */
+      for (int i = 0; i < p->nrow; i++) {
+        int j = p->rows[i].joint;
+        if (m->joint_block[j] == k && m->joint_in_tree[j] == (pass == 0)) rows[nr++] = i;
+      }
+    for (int i = 0; i < nr; i++)
+      for (int z = 0; z < 6; z++) {
+        int c = p->rows[rows[i]].loc[z];
+        if (c >= 0 && col[c] < 0) col[c] = n++;
+      }
+    if (nr > 0 && (double)n * nr <= PLANAR_DENSE_LIMIT) {
+      double *Bt = calloc((size_t)n * nr + 1, sizeof(double));
+      double *work = malloc(sizeof(double) * (ks_putd_workspace(n, nr) + 1));
+      int *iwork = malloc(sizeof(int) * (ks_putd_iworkspace(n, nr) + 1));
+      if (!Bt || !work || !iwork) {
+        rc = KS_ERR_MEMORY;
+      } else {
+        for (int i = 0; i < nr; i++) {
+          const ks_prow *r = p->rows + rows[i];
+          double phi, g[6];
+          ks_prow_eval(r, q, &phi, g, NULL);
+          double wr = r->kind == KS_PROW_ANGLE ? m->length_scale : 1.0; /* an angle row: length x angle */
+          for (int z = 0; z < 6; z++)
+            if (r->loc[z] >= 0) Bt[(size_t)i * n + col[r->loc[z]]] += g[z] * wr / (z % 3 == 2 ? m->length_scale : 1.0);
+        }
+        ks_putd f;
+        ks_putd_options opt = {KS_PUTD_STABLE, KS_PUTD_PIVOT_ORDERED, PLANAR_RANK_TOL};
+        if (ks_putd_factor(&f, n, nr, Bt, n, &opt, work, iwork) < 0) rc = KS_ERR_ARGUMENT;
+        else
+          for (int i = f.rank; i < nr; i++) on[rows[f.perm[i]]] = 0;
+      }
+      free(Bt); free(work); free(iwork);
+    }
+    for (int i = 0; i < nr; i++)
+      for (int z = 0; z < 6; z++) {
+        int c = p->rows[rows[i]].loc[z];
+        if (c >= 0) col[c] = -1;
+      }
+  }
+  pe->na = 0;
+  for (int i = 0; i < p->nrow; i++)
+    if (on[i]) pe->act[pe->na++] = i;
+  pe->nrow_dropped = p->nrow - pe->na;
+  free(on); free(col); free(rows);
+  return rc;
+}
+
+/* Consistent ẏ, λ (μ = 0) for the q, v in y at time t: the acceleration-level
+ * system [M Jᵀ; J 0] [v̇; −λ] = [f; −J̇v], factored once by KLU here (only at
+ * the start and at restarts, never in the step loop). */
+static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double *yp) {
+  const ks_pmodel *p = &pe->p;
+  int np = p->np, na = pe->na;
+  int64_t n = np + na;
+  const double *q = y, *v = y + pe->off_v;
+  ks_pattern_builder pb = {0, 0, NULL};
+  int rc = 0;
+  for (int i = 0; i < np && !rc; i++) rc = ks_pattern_add(&pb, i, i);
+  for (int a = 0; a < na && !rc; a++)
+    for (int z = 0; z < 6; z++) {
+      int i = p->rows[pe->act[a]].loc[z];
+      if (i >= 0) rc |= ks_pattern_add(&pb, np + a, i) | ks_pattern_add(&pb, i, np + a);
+    }
+  ks_csc K = {0};
+  if (rc || ks_pattern_finish(&pb, n, n, &K)) {
+    free(pb.pairs);
+    return KS_ERR_MEMORY;
+  }
+  double *val = calloc((size_t)K.nnz + 1, sizeof(double));
+  double *rhs = malloc(sizeof(double) * ((size_t)n + 1));
+  if (!val || !rhs) rc = KS_ERR_MEMORY;
+  if (!rc) {
+    for (int i = 0; i < np; i++) val[ks_csc_find(&K, i, i)] = p->mdiag[i];
+    ks_pmodel_forces(p, q, v, rhs);
+    for (int a = 0; a < na; a++) {
+      const ks_prow *r = p->rows + pe->act[a];
+      double phi, g[6], H[36], gam = 0;
+      ks_prow_eval(r, q, &phi, g, H);
+      for (int z = 0; z < 6; z++) {
+        if (r->loc[z] < 0) continue;
+        val[ks_csc_find(&K, np + a, r->loc[z])] += g[z];
+        val[ks_csc_find(&K, r->loc[z], np + a)] += g[z];
+        for (int zz = 0; zz < 6; zz++)
+          if (r->loc[zz] >= 0) gam += H[6 * z + zz] * v[r->loc[z]] * v[r->loc[zz]];
+      }
+      rhs[np + a] = -gam;
+    }
+    klu_l_common c;
+    klu_l_defaults(&c);
+    klu_l_symbolic *sym = klu_l_analyze(n, K.colptr, K.rowind, &c);
+    klu_l_numeric *num = sym ? klu_l_factor(K.colptr, K.rowind, val, sym, &c) : NULL;
+    if (!num || !klu_l_solve(sym, num, n, 1, rhs, &c)) rc = KS_ERR_SINGULAR;
+    if (num) klu_l_free_numeric(&num, &c);
+    if (sym) klu_l_free_symbolic(&sym, &c);
+  }
+  if (!rc) {
+    memset(y + pe->off_lam, 0, sizeof(double) * (size_t)(pe->ny - pe->off_lam));
+    memset(yp, 0, sizeof(double) * (size_t)pe->ny);
+    for (int i = 0; i < np; i++) {
+      yp[i] = v[i];
+      yp[pe->off_v + i] = rhs[i];
+    }
+    for (int a = 0; a < na; a++) y[pe->off_lam + a] = -rhs[np + a];
+  }
+  free(val);
+  free(rhs);
+  ks_csc_free(&K);
+  (void)t;
+  return rc;
+}
+
+/* Per-component absolute tolerances as sim.c's set_tolerances: coordinates and
+ * speeds atol; λ rtol x the force scale (weight, or the largest start load),
+ * times the length scale for angle rows (moments), relaxed by lam_relax; μ
+ * 1e6 x the length scale. */
+static void set_tolerances(ks_planar_engine *pe, double *a) {
+  const ks_model *m = pe->m;
+  const double *y = N_VGetArrayPointer(pe->yy);
+  double F = 0;
+  for (int b = 0; b < m->nbody; b++) F += m->body_mass[b];
+  F *= sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
+  for (int k = 0; k < pe->na; k++) {
+    double l = fabs(y[pe->off_lam + k]) /
+               (pe->p.rows[pe->act[k]].kind == KS_PROW_ANGLE ? m->length_scale : 1.0);
+    if (l > F) F = l;
+  }
+  if (F <= 0) F = 1.0;
+  double fl = (getenv("KS_ATOL_LAM") ? atof(getenv("KS_ATOL_LAM")) : pe->opt.rtol) * pe->lam_relax;
+  double fm = getenv("KS_ATOL_MU") ? atof(getenv("KS_ATOL_MU")) : 1e6;
+  for (int64_t i = 0; i < pe->off_lam; i++) a[i] = pe->opt.atol;
+  for (int k = 0; k < pe->na; k++)
+    a[pe->off_lam + k] =
+        fl * F * (pe->p.rows[pe->act[k]].kind == KS_PROW_ANGLE ? m->length_scale : 1.0);
+  for (int64_t i = pe->off_mu; i < pe->ny; i++) a[i] = fm * m->length_scale;
+}
+
+/* IDA residual callback. */
+static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data) {
+  ks_planar_engine *pe = data;
+  ks_planar_engine_residual(pe, t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
+  const double *F = N_VGetArrayPointer(r);
+  for (int64_t i = 0; i < pe->ny; i++)
+    if (!isfinite(F[i])) return 1;
+  return 0;
+}
+
+/* IDA Jacobian callback. */
+static int jacobian_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
+                       void *data, N_Vector t1, N_Vector t2, N_Vector t3) {
+  ks_planar_engine *pe = data;
+  sunindextype *cp = SUNSparseMatrix_IndexPointers(J), *ri = SUNSparseMatrix_IndexValues(J);
+  memcpy(cp, pe->A.colptr, sizeof(sunindextype) * (size_t)(pe->A.ncol + 1));
+  memcpy(ri, pe->A.rowind, sizeof(sunindextype) * (size_t)pe->A.nnz);
+  ks_planar_engine_newton(pe, t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), NULL,
+                          SUNSparseMatrix_Data(J));
+  (void)r; (void)t1; (void)t2; (void)t3;
+  return 0;
+}
+
+/* Keep IDA's messages for our error line. */
+static void error_cb(int code, const char *module, const char *function, char *msg, void *data) {
+  ks_planar_engine *pe = data;
+  snprintf(pe->ida_msg, sizeof pe->ida_msg, "%s", msg);
+  (void)code; (void)module; (void)function;
+}
+
+/* Create at the model's initial state. */
+int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_options *o,
+                            ks_planar_engine **out, ks_error *err) {
+  *out = NULL;
+  ks_planar_engine *pe = calloc(1, sizeof *pe);
+  if (!pe) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+  pe->m = m;
+  pe->lam_relax = 1.0;
+  if (o) pe->opt = *o; else ks_sim_options_default(&pe->opt);
+  int rc = ks_pmodel_init(&pe->p, m, pl);
+  if (rc) goto fail_rc;
+  int np = pe->p.np;
+  pe->act = malloc(sizeof(int) * ((size_t)pe->p.nrow + 1));
+  pe->f = malloc(sizeof(double) * ((size_t)np + 1));
+  if (!pe->act || !pe->f) { rc = KS_ERR_MEMORY; goto fail_rc; }
+  {
+    double *q = malloc(sizeof(double) * 2 * ((size_t)np + 1));
+    if (!q) { rc = KS_ERR_MEMORY; goto fail_rc; }
+    ks_pmodel_from_maximal(&pe->p, m->q0, m->v0, q, q + np);
+    rc = rank_decide(pe, q);
+    free(q);
+    if (rc) goto fail_rc;
+  }
+  pe->off_v = np;
+  pe->off_lam = 2 * (int64_t)np;
+  pe->off_mu = pe->off_lam + pe->na;
+  pe->ny = pe->off_mu + pe->na;
+  if ((rc = build_pattern(pe))) goto fail_rc;
+  sunindextype ny = pe->ny;
+  if (SUNContext_Create(NULL, &pe->ctx)) goto fail;
+  pe->yy = N_VNew_Serial(ny, pe->ctx);
+  pe->yp = N_VNew_Serial(ny, pe->ctx);
+  pe->yout = N_VNew_Serial(ny, pe->ctx);
+  pe->work = N_VNew_Serial(ny, pe->ctx);
+  if (!pe->yy || !pe->yp || !pe->yout || !pe->work) goto fail;
+  double *y = N_VGetArrayPointer(pe->yy);
+  memset(y, 0, sizeof(double) * (size_t)ny);
+  ks_pmodel_from_maximal(&pe->p, m->q0, m->v0, y, y + pe->off_v);
+  rc = consistent_vectors(pe, 0.0, y, N_VGetArrayPointer(pe->yp));
+  if (rc) {
+    ks_planar_engine_free(&pe);
+    return ks_error_set(err, rc, "%s: planar mode: singular acceleration system at t = 0", m->scene->source);
+  }
+  N_VScale(1.0, pe->yy, pe->yout);
+  pe->ida = IDACreate(pe->ctx);
+  if (!pe->ida) goto fail;
+  IDASetErrHandlerFn(pe->ida, error_cb, pe);
+  if (IDAInit(pe->ida, residual_cb, 0.0, pe->yy, pe->yp)) goto fail;
+  set_tolerances(pe, N_VGetArrayPointer(pe->work));
+  if (IDASVtolerances(pe->ida, pe->opt.rtol, pe->work)) goto fail;
+  IDASetUserData(pe->ida, pe);
+  double *id = N_VGetArrayPointer(pe->work);
+  for (sunindextype i = 0; i < ny; i++) id[i] = i < pe->off_lam ? 1.0 : 0.0;
+  IDASetId(pe->ida, pe->work);
+  IDASetSuppressAlg(pe->ida, SUNTRUE);
+  if (pe->opt.t_stop > 0) {
+    IDASetStopTime(pe->ida, pe->opt.t_stop);
+    IDASetMinStep(pe->ida, 1e-14 * pe->opt.t_stop);
+  }
+  IDASetMaxNumSteps(pe->ida, pe->opt.max_steps > 0 ? pe->opt.max_steps : 100000000L);
+  pe->J = SUNSparseMatrix(ny, ny, pe->A.nnz, CSC_MAT, pe->ctx);
+  if (!pe->J) goto fail;
+  pe->LS = ks_klu_solver_new(pe->ctx, ny, NULL, NULL);
+  if (!pe->LS || IDASetLinearSolver(pe->ida, pe->LS, pe->J)) goto fail;
+  IDASetJacFn(pe->ida, jacobian_cb);
+  pe->st.formulation = KS_FORMULATION_MAXIMAL;
+  *out = pe;
+  return 0;
+fail_rc:
+  ks_planar_engine_free(&pe);
+  return ks_error_set(err, rc, "out of memory setting up the planar engine");
+fail:
+  ks_planar_engine_free(&pe);
+  return ks_error_set(err, KS_ERR_SOLVER, "cannot set up the integrator (SUNDIALS IDA / KLU)");
+}
+
+/* IDA's counters added to c (see sim.c). */
+static void ida_counters(const ks_planar_engine *pe, long c[7]) {
+  long v[7] = {0, 0, 0, 0, 0, 0, 0};
+  IDAGetNumSteps(pe->ida, &v[0]);
+  IDAGetNumResEvals(pe->ida, &v[1]);
+  IDAGetNumJacEvals(pe->ida, &v[2]);
+  IDAGetNumLinSolvSetups(pe->ida, &v[3]);
+  IDAGetNumNonlinSolvIters(pe->ida, &v[4]);
+  IDAGetNumNonlinSolvConvFails(pe->ida, &v[5]);
+  IDAGetNumErrTestFails(pe->ida, &v[6]);
+  for (int i = 0; i < 7; i++) c[i] += v[i];
+}
+
+/* Newton stalled: loosen the multipliers' tolerance 100-fold and restart from
+ * the last accepted state (as sim.c's retry_looser). */
+static int retry_looser(ks_planar_engine *pe) {
+  pe->lam_relax *= 100.0;
+  pe->st.tolerance_relaxations++;
+  if (consistent_vectors(pe, pe->t_ida, N_VGetArrayPointer(pe->yy), N_VGetArrayPointer(pe->yp))) return -1;
+  ida_counters(pe, pe->base);
+  IDAReInit(pe->ida, pe->t_ida, pe->yy, pe->yp);
+  set_tolerances(pe, N_VGetArrayPointer(pe->work));
+  IDASVtolerances(pe->ida, pe->opt.rtol, pe->work);
+  if (pe->opt.t_stop > 0) IDASetStopTime(pe->ida, pe->opt.t_stop);
+  return 0;
+}
+
+/* Largest |φ| and |J v| of the active rows after a step. */
+static void track_violation(ks_planar_engine *pe) {
+  const double *y = N_VGetArrayPointer(pe->yy);
+  for (int a = 0; a < pe->na; a++) {
+    const ks_prow *r = pe->p.rows + pe->act[a];
+    double phi, g[6], jv = 0;
+    ks_prow_eval(r, y, &phi, g, NULL);
+    for (int z = 0; z < 6; z++)
+      if (r->loc[z] >= 0) jv += g[z] * y[pe->off_v + r->loc[z]];
+    double w = r->kind == KS_PROW_ANGLE ? pe->m->length_scale : 1.0;
+    if (fabs(phi) * w > pe->st.max_position_violation) pe->st.max_position_violation = fabs(phi) * w;
+    if (fabs(jv) * w > pe->st.max_velocity_violation) pe->st.max_velocity_violation = fabs(jv) * w;
+  }
+}
+
+/* Integrate to tout. */
+int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
+  double t0 = wall_now();
+  int rc = 0;
+  while (pe->t_ida < tout * (1 - 1e-15) - 1e-300) {
+    realtype tret;
+    if (pe->opt.cancel && *pe->opt.cancel) {
+      rc = ks_error_set(err, KS_ERR_SOLVER, "interrupted at t = %.9g", pe->t_ida);
+      break;
+    }
+    int flag = IDASolve(pe->ida, tout, &tret, pe->yy, pe->yp, IDA_ONE_STEP);
+    if (flag == IDA_CONV_FAIL && pe->lam_relax < 1e6 && !retry_looser(pe)) continue;
+    if (flag < 0) {
+      realtype tcur = pe->t_ida;
+      IDAGetCurrentTime(pe->ida, &tcur);
+      char *flagname = IDAGetReturnFlagName(flag);
+      rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration failed at t = %.9g (planar mode): %s (%s)",
+                        pe->m->scene->source, tcur, flagname ? flagname : "?", pe->ida_msg);
+      free(flagname);
+      break;
+    }
+    pe->t_ida = tret;
+    track_violation(pe);
+    if (flag == IDA_TSTOP_RETURN) break;
+  }
+  if (!rc) {
+    if (fabs(pe->t_ida - tout) <= 1e-12 * fmax(1.0, fabs(tout)))
+      N_VScale(1.0, pe->yy, pe->yout);
+    else
+      IDAGetDky(pe->ida, tout, 0, pe->yout);
+    pe->t = tout;
+  }
+  pe->st.wall_s += wall_now() - t0;
+  return rc;
+}
+
+/* The current state in maximal coordinates. */
+void ks_planar_engine_maximal_state(const ks_planar_engine *pe, double *q, double *v) {
+  const double *y = N_VGetArrayPointer(pe->yout);
+  ks_pmodel_to_maximal(&pe->p, y, y + pe->off_v, q, v);
+}
+
+/* Current time. */
+double ks_planar_engine_time(const ks_planar_engine *pe) { return pe->t; }
+
+/* Statistics so far. */
+void ks_planar_engine_stats(const ks_planar_engine *pe, ks_sim_stats *st) {
+  *st = pe->st;
+  long c[7];
+  for (int i = 0; i < 7; i++) c[i] = pe->base[i];
+  if (pe->ida) ida_counters(pe, c);
+  st->steps = c[0];
+  st->res_evals = c[1];
+  st->jac_evals = c[2];
+  st->lin_setups = c[3];
+  st->newton_iters = c[4];
+  st->newton_fails = c[5];
+  st->error_test_fails = c[6];
+  st->t = pe->t;
+  st->formulation = KS_FORMULATION_MAXIMAL;
+}
+
+/* Unknowns of the DAE. */
+int64_t ks_planar_engine_size(const ks_planar_engine *pe) { return pe->ny; }
+
+/* In-plane rows and active rows. */
+void ks_planar_engine_rows(const ks_planar_engine *pe, int *nrow, int *nactive) {
+  *nrow = pe->p.nrow;
+  *nactive = pe->na;
+}
+
+/* IDA's current y, ẏ. */
+const double *ks_planar_engine_y(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->yy); }
+const double *ks_planar_engine_yp(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->yp); }
+
+/* Free and set to NULL. */
+void ks_planar_engine_free(ks_planar_engine **ppe) {
+  if (!ppe || !*ppe) return;
+  ks_planar_engine *pe = *ppe;
+  if (pe->ida) IDAFree(&pe->ida);
+  if (pe->LS) SUNLinSolFree(pe->LS);
+  if (pe->J) SUNMatDestroy(pe->J);
+  if (pe->yy) N_VDestroy(pe->yy);
+  if (pe->yp) N_VDestroy(pe->yp);
+  if (pe->yout) N_VDestroy(pe->yout);
+  if (pe->work) N_VDestroy(pe->work);
+  if (pe->ctx) SUNContext_Free(&pe->ctx);
+  ks_csc_free(&pe->A);
+  ks_pmodel_free(&pe->p);
+  free(pe->act);
+  free(pe->f);
+  free(pe);
+  *ppe = NULL;
+}
