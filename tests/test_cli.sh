@@ -86,7 +86,8 @@ interrupt)
   ;;
 formulation)
   # auto takes the joint path on a tree and on a small loop (with the reason), the
-  # maximal one above 40 closure rows; joint declines a particle at once with one
+  # maximal one above 24 closure rows on planar scenes; joint declines nothing here
+  # but a ladder too large for its dense closure Jacobian, at once with one
   # error line; both paths give the same chain and the same rhombic linkage
   "$cli" gen chain --n 3 > chain3.json
   "$cli" check chain3.json | grep -qx 'formulation=joint' || fail "check: auto does not pick joint for a chain"
@@ -97,9 +98,10 @@ formulation)
   "$cli" check ladder30.json > lad.txt
   grep -qx 'formulation=maximal' lad.txt && grep -q '^formulation_reason=60 loop-closure rows' lad.txt \
     || fail "check: ladder 30 not maximal: $(cat lad.txt)"
-  "$cli" run "$scenes/iftomm_simple_pendulum.json" --formulation joint -o x.csv 2> err.txt && fail "joint accepted a particle"
-  [ "$(wc -l < err.txt)" = 1 ] && grep -q "^error: .*--formulation joint declines this scene: body 'P1' is a particle" err.txt \
-    || fail "joint on a particle: $(cat err.txt)"
+  "$cli" gen ladder --n 600 > ladder600.json
+  "$cli" run ladder600.json --formulation joint -o x.csv 2> err.txt && fail "joint accepted a 1200-row closure"
+  [ "$(wc -l < err.txt)" = 1 ] && grep -q "^error: .*--formulation joint declines this scene: 1200 loop-closure rows" err.txt \
+    || fail "joint on ladder 600: $(cat err.txt)"
   "$cli" run "$scenes/rhombic_linkage.json" --formulation joint -o rj.csv --stats 2> rjs.txt || fail "joint rhombic"
   "$cli" run "$scenes/rhombic_linkage.json" --formulation maximal -o rm.csv || fail "maximal rhombic"
   grep -qx 'stat.formulation=joint' rjs.txt || fail "rhombic stat.formulation"

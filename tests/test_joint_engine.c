@@ -378,6 +378,14 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     unload(&L);
     return INFINITY;
   }
+  if (mode == STATE && !sim->yout) { /* the maximal path runs another engine (planar mode): no KKT state */
+    printf("%s (same states): the maximal path has no IDA state of its own here; skipped\n", label);
+    ks_joint_engine_free(&je);
+    ks_joint_engine_free(&ref);
+    ks_sim_free(&sim);
+    unload(&L);
+    return 0;
+  }
   int nc = ks_sim_ncolumns(sim);
   double *r1 = calloc((size_t)nc, sizeof(double)), *r2 = calloc((size_t)nc + 8, sizeof(double));
   double *r3 = calloc((size_t)nc + 8, sizeof(double)), eref[2][6] = {{0}};

@@ -215,6 +215,12 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   }
   const ks_model *m = J.model;
   ks_error err = {0};
+  if (state && !M.sim->yout) { /* the maximal path runs another engine (planar mode): no KKT state to set */
+    printf("%s (same states): the maximal path has no IDA state of its own here; skipped\n", label);
+    tu_close(&J);
+    tu_close(&M);
+    return 0;
+  }
   /* [0, 1] s, or the scene's own shorter span (Andrews' squeezer: 0.03 s, the
    * Test Set's, in which the crank already turns 15 rad) */
   double t_end = J.scene->has_t_end && J.scene->t_end < 1.0 ? J.scene->t_end : 1.0, dt = t_end / 100;

@@ -5,15 +5,22 @@
 #include "kanesim/sim.h"
 #include "joint_engine.h"
 #include "joint_loops.h"
+#include "planar.h"
 
 /* Most active loop-closure rows for which auto takes the joint path. Its cost per
  * Newton refresh grows as nc solves of O(N) plus dense nc x nu products (nc² N),
- * the maximal path's stays linear. Measured (bench_joint_loops --scale, rtol 1e-6,
- * 0.5 s, CPU time): gen ladder nc = 20: joint 0.038 s, maximal 0.50 s; nc = 60:
- * 0.41 s both; nc = 200: 9.4 s against 2.2 s. gen fourbars nc = 20: 0.0084 s against
- * 0.094 s; nc = 60: 0.083 against 0.066 s; nc = 200: 1.6 against 0.24 s. The
- * crossover is at nc ~ 60 on both; 40 keeps a margin. */
+ * the maximal path's stays linear. Measured with bench_joint_loops --scale (rtol
+ * 1e-6, 0.5 s, CPU time, medians of 3), joint against maximal:
+ *   maximal path in 3-D coordinates (before planar mode): gen ladder nc = 20:
+ *   0.038 s against 0.50 s, nc = 60: 0.41 s both, nc = 200: 9.4 against 2.2 s; gen
+ *   fourbars nc = 20: 0.0084 against 0.094 s, nc = 60: 0.083 against 0.066 s:
+ *   crossover ~60, so 40 for scenes the maximal path runs in 3-D;
+ *   planar scenes (the maximal path's planar mode, three coordinates per body):
+ *   ladder nc = 20: 0.0126 against 0.0179 s, nc = 60: 0.134 against 0.062 s;
+ *   fourbars nc = 20: 0.0030 against 0.0056 s, nc = 60: 0.038 against 0.020 s:
+ *   crossover ~30, so 24 there. */
 #define KS_AUTO_MAX_CLOSURE_ROWS 40
+#define KS_AUTO_MAX_CLOSURE_ROWS_PLANAR 24
 
 /* "auto", "maximal", "joint". */
 const char *ks_formulation_name(int f) {
@@ -21,10 +28,10 @@ const char *ks_formulation_name(int f) {
 }
 
 /* The formulation auto picks: the joint-coordinate path wherever it applies and
- * has at most KS_AUTO_MAX_CLOSURE_ROWS closure rows (trees: two states per degree
- * of freedom instead of ~24 unknowns per body; small loops: 10x faster measured
- * on the rhombic linkage, the four-bars and ladders up to 20 rows), the maximal
- * path otherwise. */
+ * has at most KS_AUTO_MAX_CLOSURE_ROWS (planar: _PLANAR) closure rows (trees: two
+ * states per degree of freedom instead of ~24 unknowns per body; small loops:
+ * faster measured on the rhombic linkage, the four-bars and ladders up to 20
+ * rows), the maximal path otherwise. */
 int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
   char reason[160];
   if (!ks_joint_engine_supports(m, reason, sizeof reason)) {
@@ -36,14 +43,16 @@ int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
     snprintf(why, (size_t)nwhy, "the joint-coordinate path applies (no loop closures)");
     return KS_FORMULATION_JOINT;
   }
-  if (nc > KS_AUTO_MAX_CLOSURE_ROWS) {
+  int planar = ks_planar_detect(m, NULL, NULL, 0);
+  int cap = planar ? KS_AUTO_MAX_CLOSURE_ROWS_PLANAR : KS_AUTO_MAX_CLOSURE_ROWS;
+  if (nc > cap) {
     snprintf(why, (size_t)nwhy,
              "%d loop-closure rows: above %d the joint path's dense closure solves cost more than the maximal "
-             "path (measured crossover ~60)", nc, KS_AUTO_MAX_CLOSURE_ROWS);
+             "path%s (measured crossover ~%d)", nc, cap, planar ? " in planar mode" : "", planar ? 30 : 60);
     return KS_FORMULATION_MAXIMAL;
   }
   snprintf(why, (size_t)nwhy,
            "the joint-coordinate path applies (%d loop-closure rows <= %d: tree coordinates plus closure rows)", nc,
-           KS_AUTO_MAX_CLOSURE_ROWS);
+           cap);
   return KS_FORMULATION_JOINT;
 }

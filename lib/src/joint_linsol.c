@@ -320,7 +320,8 @@ static int loops_refresh(ks_jlinsol *d, const double *y) {
   memcpy(d->uref, y + d->off_u, sizeof(double) * nu);
   ks_jtree_velocities(T, d->qref, d->uref);
   ks_jloops_velocity(L, d->vref);
-  for (int k = 0; k < nc; k++) hdir(d, L->Jc + nu * (size_t)k, d->HJ + (size_t)k * nc);
+  if (d->hfull)
+    for (int k = 0; k < nc; k++) hdir(d, L->Jc + nu * (size_t)k, d->HJ + (size_t)k * nc);
   d->cj_S = 0;
   d->cj_S2 = 0;
   return 0;
@@ -344,7 +345,7 @@ static int loops_schur(ks_jlinsol *d, double cj) {
         if (springs_correct(d, cj, yk)) return SUNLS_PACKAGE_FAIL_REC;
       }
       jc_mul(d, yk, d->Sc + (size_t)k * nc);
-      hdir(d, yk, d->HY + (size_t)k * nc);
+      if (d->hfull) hdir(d, yk, d->HY + (size_t)k * nc);
     }
     d->cj_S = key;
     d->cj_S2 = 0;
@@ -356,8 +357,11 @@ static int loops_schur(ks_jlinsol *d, double cj) {
   if (info) return SUNLS_PACKAGE_FAIL_REC;
   for (int c = 0; c < nc; c++)
     for (int r = 0; r < nc; r++) {
-      double v = (d->Sc[(size_t)c * nc + r] + d->HY[(size_t)c * nc + r] / cj) * ysc;
-      for (int k = 0; k < nc; k++) v -= d->HJ[(size_t)k * nc + r] / cj * d->GB[(size_t)c * nc + k];
+      double v = d->Sc[(size_t)c * nc + r] * ysc;
+      if (d->hfull) {
+        v += d->HY[(size_t)c * nc + r] / cj * ysc;
+        for (int k = 0; k < nc; k++) v -= d->HJ[(size_t)k * nc + r] / cj * d->GB[(size_t)c * nc + k];
+      }
       d->S2[(size_t)c * nc + r] = v;
     }
   dgetrf_(&nc, &nc, d->S2, &nc, d->S2_piv, &info);
@@ -434,19 +438,19 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
     if (d->ns && springs_correct(d, cj, xu)) return SUNLS_PACKAGE_FAIL_REC;
     jc_mul(d, t, jt);
     jc_mul(d, xu, ju);
-    for (size_t k = 0; k < nu; k++) d->lw[k] = t[k] + xu[k];
-    hdir(d, d->lw, ha);
-    for (int k = 0; k < nc; k++) {
-      g[k] = cj * b[d->off_muc + k] - jt[k] - ju[k];
-      xlam[k] = b[d->off_lam + k] - ha[k] / cj - ju[k];
-    }
+    for (int k = 0; k < nc; k++) g[k] = cj * b[d->off_muc + k] - jt[k] - ju[k];
     dgetrs_("N", &nc, &one, d->Gc, &nc, d->Gc_piv, g, &nc, &info, 1);
     if (info) return SUNLS_PACKAGE_FAIL_REC;
-    for (int r = 0; r < nc; r++) {
-      double v = 0;
-      for (int k = 0; k < nc; k++) v += d->HJ[(size_t)k * nc + r] * g[k];
-      xlam[r] -= v / cj;
-    }
+    for (size_t k = 0; k < nu; k++) d->lw[k] = t[k] + xu[k];
+    if (!d->hfull) jct_add(d, g, d->lw); /* Ĥ (t + δu0 + J_cᵀ g): the δλ parts are O(h u / L) */
+    hdir(d, d->lw, ha);
+    for (int k = 0; k < nc; k++) xlam[k] = b[d->off_lam + k] - ha[k] / cj - ju[k];
+    if (d->hfull)
+      for (int r = 0; r < nc; r++) {
+        double v = 0;
+        for (int k = 0; k < nc; k++) v += d->HJ[(size_t)k * nc + r] * g[k];
+        xlam[r] -= v / cj;
+      }
     dgetrs_("N", &nc, &one, d->S2, &nc, d->S2_piv, xlam, &nc, &info, 1);
     if (info) return SUNLS_PACKAGE_FAIL_REC;
     double ysc = d->ns ? 1.0 : 1.0 / cj;
@@ -592,6 +596,7 @@ int ks_jlinsol_init_loops(ks_jlinsol *d, ks_jloops *L, int off_lam, int off_muc)
   d->uref = malloc(sizeof(double) * nu);
   d->vref = malloc(sizeof(double) * nc);
   d->cj_S = d->cj_S2 = 0;
+  d->hfull = getenv("KS_JOINT_HFULL") && atoi(getenv("KS_JOINT_HFULL")); /* experiments */
   if (!d->Y || !d->Sc || !d->Gc || !d->Sc_piv || !d->Gc_piv || !d->lt || !d->lw || !d->lr || !d->HJ || !d->HY ||
       !d->S2 || !d->GB || !d->S2_piv || !d->qref || !d->qtmp || !d->uref || !d->vref)
     return KS_ERR_MEMORY;
