@@ -139,8 +139,8 @@ h2h() { # case n rounds kanesim-settings simbody-settings
 if [ $QUICK -eq 0 ]; then
   [ $H2H -eq 1 ] && echo "# bench/peers/run.sh --h2h $(date -u +%Y-%m-%dT%H:%M:%SZ) kanesim $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')" >> "$LOG"
   h2h rhombic 3 7 rtol_1e-6,rtol_3e-7,rtol_1e-7 rkm_1e-7,rkf_1e-7,cpodes_1e-7,cpodes_1e-8
-  h2h chain 1000 7 rtol_1e-4,rtol_3e-5,rtol_1e-5 rkm_1e-3,rkm_3e-4,rkm_1e-4,rkm_3e-5
-  h2h chain 10000 3 rtol_1e-4,rtol_3e-5,rtol_1e-5 rkm_1e-3,rkm_3e-4,rkm_1e-4,rkm_3e-5
+  h2h chain 1000 7 rtol_1e-4,rtol_5e-5,rtol_3e-5,rtol_1e-5 rkm_3e-4,rkm_1.5e-4,rkm_1e-4,rkm_3e-5
+  h2h chain 10000 3 rtol_1e-4,rtol_5e-5,rtol_3e-5 rkm_3e-4,rkm_1e-4,rkm_5e-5,rkm_3e-5
 fi
 
 sh "$ROOT/bench/peers/report.sh" "$LOG" "$OUT/$NAME"
