@@ -16,9 +16,11 @@
  *           scene's t_end if shorter (Andrews: 0.03 s): two checks, as
  *           test_joint_engine.c makes them for trees —
  *             same states: the joint path integrates (rtol 1e-9); at each output
- *               time the maximal path computes its row at the joint path's state
- *               (its own KKT solve): accelerations and determinate loads within
- *               1e-8 (two different linear solves; measured 1e-12 or better);
+ *               time the maximal path's acceleration-level KKT solve
+ *               (ks_maximal_accelerations) at the joint path's state gives the
+ *               joint accelerations and, from its multipliers, the determinate
+ *               loads: within 1e-8 (two different linear solves; measured 1e-12
+ *               or better);
  *             trajectories: both integrate at rtol 1e-9, atol 1e-11: joint
  *               q, u, x within 1000 rtol of each other, accelerations and
  *               determinate loads 10x that (the header of test_joint_engine.c
@@ -31,7 +33,7 @@
  *           the dense B at the compared state); the others (out-of-plane loads of
  *           planar loops built from 3-D joints) are a choice of each path.
  * scenes    every scene in SCENE_DIR and the generators (chain 4, tree 3x2, rope 4,
- *           fourbars 3, ladder 2) through both paths: the trajectory check above
+ *           fourbars 3, ladder 2) through both paths: both checks above
  *           (rtol 1e-9 joint; maximal at the tightest rtol in 1e-9 .. 1e-6 at
  *           which it starts: 3-D scenes fail to start below 1e-7 there,
  *           test_joint_engine.c), tolerance 1000 x the maximal rtol (10^4 on the
@@ -66,6 +68,7 @@
 #include "joint_tree.h"
 #include "kanesim/exact.h"
 #include "kinematics.h"
+#include "maximal.h"
 #include "sim_internal.h"
 #include "spatial.h"
 
@@ -117,8 +120,10 @@ static void scene_path(char *buf, size_t n, const char *dir, const char *name) {
 
 /* Whether each joint's six load components (njoint x 6) are determinate at the
  * maximal state q: the component's multiplier functional is orthogonal to every
- * self-stress λ (Bᵀ λ = 0, B all rows x nv). Returns 0 or -1 (no memory / LAPACK). */
-static int determinate(const ks_model *m, const double *q, int *det) {
+ * self-stress λ (Bᵀ λ = 0, B all rows x nv). With lam_full (nrow, may be NULL):
+ * the components' values for those multipliers into load (njoint x 6).
+ * Returns 0 or -1 (no memory / LAPACK). */
+static int determinate(const ks_model *m, const double *q, int *det, const double *lam_full, double *load) {
   int nr = m->nrow, nv = m->nv, info = 0;
   double *xpos = calloc(3 * (size_t)m->nbody + 3, sizeof(double)), *xmat = calloc(9 * (size_t)m->nbody + 9, sizeof(double));
   double *B = calloc((size_t)nr * nv + 1, sizeof(double)), *U = calloc((size_t)nr * nr + 1, sizeof(double));
@@ -159,7 +164,7 @@ static int determinate(const ks_model *m, const double *q, int *det) {
         ks_vec3_sub(arm, xpos + 3 * body, pC);
         ks_vec3_cross(t, arm, lin);
         ks_vec3_add(mw, mw, t);
-        ell[r] = c < 3 ? lin[c] : mw[c - 3];
+        ell[r] = (side ? 1.0 : -1.0) * (c < 3 ? lin[c] : mw[c - 3]); /* child is the ground: output.c's sign */
         norm += ell[r] * ell[r];
       }
       double worst = 0;
@@ -169,6 +174,11 @@ static int determinate(const ks_model *m, const double *q, int *det) {
         worst = fmax(worst, fabs(s));
       }
       det[6 * j + c] = norm == 0 || worst <= 1e-7 * sqrt(norm);
+      if (lam_full) {
+        double v = 0;
+        for (int r = 0; r < nr; r++) v += ell[r] * lam_full[r];
+        load[6 * j + c] = v;
+      }
     }
   }
 done:
@@ -262,7 +272,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
         break;
       }
     }
-    if (determinate(m, ks_sim_q(M.sim), det)) {
+    if (determinate(m, ks_sim_q(M.sim), det, NULL, NULL)) {
       CHECK(0, "%s: determinacy", label);
       break;
     }
@@ -314,6 +324,71 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   return worst;
 }
 
+/* The dynamics alone: the joint path integrates (rtol 1e-9) and at each output
+ * time the maximal path's acceleration-level KKT solve (ks_maximal_accelerations,
+ * whatever engine ks_sim would run) at the joint path's state gives the joint
+ * accelerations (ks_joint_rates_accels) and, from its multipliers (dependent rows
+ * zero), every determinate load component. Scaled as compare(); within tol. */
+static double same_states(const char *label, const char *text_or_path, int is_path, double tol) {
+  tu_run J;
+  if (open_f(&J, text_or_path, is_path, KS_FORMULATION_JOINT, 1e-9)) return INFINITY;
+  const ks_model *m = J.model;
+  ks_maximal e;
+  if (ks_maximal_init(&e, m)) {
+    CHECK(0, "%s: ks_maximal_init", label);
+    tu_close(&J);
+    return INFINITY;
+  }
+  double t_end = J.scene->has_t_end && J.scene->t_end < 1.0 ? J.scene->t_end : 1.0, dt = t_end / 100;
+  double *vdot = calloc((size_t)m->nv + 1, sizeof(double)), *lam = calloc((size_t)m->nrow_active + 1, sizeof(double));
+  double *lam_full = calloc((size_t)m->nrow + 1, sizeof(double)), *load = calloc(6 * (size_t)m->njoint + 1, sizeof(double));
+  int *det = calloc(6 * (size_t)m->njoint + 1, sizeof(int)), load0 = J.ncol - 6 * m->njoint;
+  double da = 0, df = 0, dm = 0, ba = 0, bf = 0, bm = 0;
+  ks_error err = {0};
+  for (int k = 0; k <= 100; k++) {
+    double t = k * dt;
+    if (k > 0 && tu_advance(&J, t)) break;
+    const double *q = ks_sim_q(J.sim), *v = ks_sim_v(J.sim);
+    if (ks_maximal_accelerations(&e, t, q, v, vdot, lam)) {
+      CHECK(0, "%s: singular KKT at t = %.3g", label, t);
+      break;
+    }
+    for (int r = 0; r < m->nrow; r++) lam_full[r] = m->row_active[r] >= 0 ? lam[m->row_active[r]] : 0.0;
+    if (determinate(m, q, det, lam_full, load)) break;
+    int c = 1;
+    for (int j = 0; j < m->njoint; j++) {
+      int nq = m->joint_nq[j], nu = m->joint_nu[j];
+      if (nq == 0) continue;
+      double uj[6], aj[6];
+      ks_joint_rates_accels(m, j, q, v, vdot, uj, aj);
+      c += nq + nu;
+      for (int i = 0; i < nu; i++, c++) {
+        da = fmax(da, fabs(J.row[c] - aj[i]));
+        ba = fmax(ba, fabs(aj[i]));
+      }
+    }
+    for (int i = 0; i < 6 * m->njoint; i++) {
+      if (!det[i]) continue;
+      double d = fabs(J.row[load0 + i] - load[i]), *dd = i % 6 < 3 ? &df : &dm, *bb = i % 6 < 3 ? &bf : &bm;
+      *dd = fmax(*dd, d);
+      *bb = fmax(*bb, fabs(load[i]));
+    }
+  }
+  double W = 0;
+  for (int b = 0; b < m->nbody; b++) W += m->body_mass[b];
+  W = fmax(1.0, W * ks_vec3_norm(m->gravity));
+  double L0 = fmax(1.0, m->length_scale);
+  double ea = da / fmax(1, ba), ef = df / fmax(W, bf), em = dm / fmax(W * L0, bm);
+  printf("%s (same states, KKT of the maximal path at the joint path's states): a %.3e, F %.3e, M %.3e (scaled)  "
+         "tol %.0e\n", label, ea, ef, em, tol);
+  CHECK(ea <= tol && ef <= tol && em <= tol, "%s: same states: a %.3e F %.3e M %.3e > %.0e", label, ea, ef, em, tol);
+  (void)err;
+  free(vdot); free(lam); free(lam_full); free(load); free(det);
+  ks_maximal_free(&e);
+  tu_close(&J);
+  return fmax(ea, fmax(ef, em));
+}
+
 /* The tightest rtol in 1e-9 .. 1e-6 at which the maximal path gets through its
  * first 0.01 s (it fails to start below 1e-7 on several 3-D scenes;
  * test_joint_engine.c). */
@@ -343,7 +418,7 @@ static double traj_tol(const char *label, double rm) {
 
 /* Both checks on one scene. */
 static void both(const char *label, const char *text_or_path, int is_path) {
-  compare(label, text_or_path, is_path, 1, 1e-9, 1e-9, 1e-8);
+  same_states(label, text_or_path, is_path, 1e-8);
   double rm = maximal_rtol(text_or_path, is_path);
   compare(label, text_or_path, is_path, 0, 1e-9, rm, traj_tol(label, rm));
 }
@@ -470,6 +545,7 @@ static void case_scenes(const char *dir) {
       continue;
     }
     double rm = maximal_rtol(path, 1);
+    same_states(e->d_name, path, 1, 1e-8);
     compare(e->d_name, path, 1, 0, 1e-9, rm, traj_tol(e->d_name, rm));
   }
   closedir(d);
@@ -482,6 +558,7 @@ static void case_scenes(const char *dir) {
     if (!text) continue;
     snprintf(label, sizeof label, "gen %s %ld", gens[i].kind, gens[i].a);
     double rm = maximal_rtol(text, 0);
+    same_states(label, text, 0, 1e-8);
     compare(label, text, 0, 0, 1e-9, rm, 1000 * rm);
     free(text);
   }
