@@ -70,6 +70,8 @@
 
 #include "joint_engine.h"
 #include "joint_linsol.h"
+#include "joint_rows.h"
+#include "kinematics.h"
 #include "maximal.h"
 #include "sim_internal.h"
 #include "spatial.h"
@@ -349,6 +351,58 @@ static void sim_set_state(ks_sim *s, double t, const double *q, const double *v)
   s->t = t;
 }
 
+/* The maximal path's row at (t, q, v) from its acceleration-level KKT solve
+ * (ks_maximal_accelerations), for when ks_sim runs another engine: the joint
+ * columns' accelerations (ks_joint_rates_accels) and every joint's load
+ * (output.c's convention: rows' child-side coefficients times λ, moment about the
+ * child frame origin, negated when the child is the ground) into out; the other
+ * columns copied from like. Trees only (no dependent rows). 0 or -1. */
+static int kkt_row(const ks_model *m, ks_maximal *e, double t, const double *q, const double *v, const double *like,
+                   double *out) {
+  int ncol = 1;
+  for (int j = 0; j < m->njoint; j++) ncol += m->joint_nq[j] + 2 * m->joint_nu[j];
+  ncol += 3 * m->nbody;
+  double *vdot = calloc((size_t)m->nv + 1, sizeof(double)), *lam = calloc((size_t)m->nrow_active + 1, sizeof(double));
+  int rc = ks_maximal_accelerations(e, t, q, v, vdot, lam) ? -1 : 0;
+  memcpy(out, like, sizeof(double) * (size_t)(ncol + 6 * m->njoint));
+  int c = 1;
+  for (int j = 0; j < m->njoint && !rc; j++) {
+    int nq = m->joint_nq[j], nu = m->joint_nu[j];
+    if (nq == 0) continue;
+    double uj[6], aj[6];
+    ks_joint_rates_accels(m, j, q, v, vdot, uj, aj);
+    c += nq + nu;
+    for (int i = 0; i < nu; i++) out[c++] = aj[i];
+  }
+  for (int j = 0; j < m->njoint && !rc; j++) { /* e's poses are at q after the solve */
+    int a = m->joint_parent[j], b = m->joint_child[j], side = b >= 0, body = side ? b : a;
+    double f[3] = {0, 0, 0}, mb[3] = {0, 0, 0}, mw[3] = {0, 0, 0}, pC[3], FC[9], arm[3], tq[3];
+    for (int k = 0; k < m->joint_nrow[j]; k++) {
+      int r = m->joint_rowadr[j] + k, ra = m->row_active[r];
+      double phi, J[12];
+      if (ra < 0) continue;
+      ks_row_eval(m, r, e->xpos, e->xmat, &phi, J, J + 6);
+      for (int i = 0; i < 3; i++) {
+        f[i] += J[6 * side + i] * lam[ra];
+        mb[i] += J[6 * side + 3 + i] * lam[ra];
+      }
+    }
+    ks_joint_frame(m, j, 1, e->xpos, e->xmat, pC, FC);
+    if (!m->body_particle[body]) ks_mat3_mulvec(mw, e->xmat + 9 * body, mb);
+    ks_vec3_sub(arm, e->xpos + 3 * body, pC);
+    ks_vec3_cross(tq, arm, f);
+    ks_vec3_add(mw, mw, tq);
+    double sg = side ? 1.0 : -1.0;
+    for (int i = 0; i < 3; i++) {
+      out[ncol + 6 * j + i] = sg * f[i];
+      out[ncol + 6 * j + 3 + i] = sg * mw[i];
+    }
+  }
+  free(vdot);
+  free(lam);
+  return rc;
+}
+
 /* What compare checks. */
 typedef enum {
   TRAJ,  /* both engines integrate; rows compared at the output times */
@@ -378,13 +432,10 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     unload(&L);
     return INFINITY;
   }
-  if (mode == STATE && !sim->yout) { /* the maximal path runs another engine (planar mode): no KKT state */
-    printf("%s (same states): the maximal path has no IDA state of its own here; skipped\n", label);
-    ks_joint_engine_free(&je);
-    ks_joint_engine_free(&ref);
-    ks_sim_free(&sim);
-    unload(&L);
-    return 0;
+  ks_maximal kkt;
+  if (ks_maximal_init(&kkt, m)) {
+    CHECK(0, "%s: ks_maximal_init", label);
+    return INFINITY;
   }
   int nc = ks_sim_ncolumns(sim);
   double *r1 = calloc((size_t)nc, sizeof(double)), *r2 = calloc((size_t)nc + 8, sizeof(double));
@@ -406,9 +457,14 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     }
     if (mode == STATE) {
       ks_joint_engine_maximal_state(je, qm, vm);
-      sim_set_state(sim, t, qm, vm);
+      if (sim->yout) sim_set_state(sim, t, qm, vm);
     }
-    if (ks_sim_output_row(sim, r1, &err) || ks_joint_engine_output_row(je, r2, &err)) {
+    if (mode == STATE && !sim->yout) { /* ks_sim runs another engine (planar mode): the KKT row directly */
+      if (ks_joint_engine_output_row(je, r2, &err) || kkt_row(m, &kkt, t, qm, vm, r2, r1)) {
+        CHECK(0, "%s: %s", label, err.text);
+        break;
+      }
+    } else if (ks_sim_output_row(sim, r1, &err) || ks_joint_engine_output_row(je, r2, &err)) {
       CHECK(0, "%s: %s", label, err.text);
       break;
     }
@@ -461,6 +517,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     }
   }
   free(r1); free(r2); free(r3); free(grp); free(qm); free(vm);
+  ks_maximal_free(&kkt);
   ks_joint_engine_free(&je);
   ks_joint_engine_free(&ref);
   ks_sim_free(&sim);
