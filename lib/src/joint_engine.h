@@ -1,8 +1,9 @@
 /* The joint-coordinate engine (DESIGN.md §2b, issue #6): Kane's equations in
  * the coordinates of the spanning-tree joints, O(N) recursions for the
  * residual and the Newton solves, on IDA with a custom SUNLinearSolver.
- * It shares the model, the output columns and the conventions of the maximal
- * engine; ks_sim (sim.c) dispatches to it when the formulation is "joint"
+ * Loop closures: the active rows of the cut joints as GGL constraint rows on the
+ * tree coordinates (joint_loops.h). It shares the model, the output columns and
+ * the conventions of the maximal engine; ks_sim (sim.c) dispatches to it when the formulation is "joint"
  * (or "auto" picks it). */
 #ifndef KANESIM_JOINT_ENGINE_H
 #define KANESIM_JOINT_ENGINE_H
@@ -12,8 +13,10 @@
 
 typedef struct ks_joint_engine ks_joint_engine;
 
-/* Whether the engine can simulate model m; when not, why (one line, no
- * "error:" prefix, e.g. "scene has loop closures" ) into why. */
+/* Whether the engine can simulate model m (trees, loop closures as constraint
+ * rows, particles as floating roots); when not, why (one line, no "error:"
+ * prefix, e.g. "1200 loop-closure rows: the dense ... closure Jacobian is too
+ * large") into why. */
 int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy);
 
 /* Create at the model's consistent initial state (m->q0, m->v0, t = 0).
