@@ -16,9 +16,9 @@
  *   fourbars nc = 20: 0.0084 against 0.094 s, nc = 60: 0.083 against 0.066 s:
  *   crossover ~60, so 40 for scenes the maximal path runs in 3-D;
  *   planar scenes (the maximal path's planar mode, three coordinates per body):
- *   ladder nc = 20: 0.0126 against 0.0179 s, nc = 60: 0.134 against 0.062 s;
- *   fourbars nc = 20: 0.0030 against 0.0056 s, nc = 60: 0.038 against 0.020 s:
- *   crossover ~30, so 24 there. */
+ *   ladder nc = 20: 0.0110 against 0.0167 s, nc = 60: 0.130 against 0.060 s;
+ *   fourbars nc = 20: 0.0019 against 0.0047 s, nc = 60: 0.018 against 0.015 s:
+ *   crossover ~30 (ladder) to ~50 (fourbars), so 24 there. */
 #define KS_AUTO_MAX_CLOSURE_ROWS 40
 #define KS_AUTO_MAX_CLOSURE_ROWS_PLANAR 24
 

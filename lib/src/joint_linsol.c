@@ -350,6 +350,14 @@ static int loops_schur(ks_jlinsol *d, double cj) {
     d->cj_S = key;
     d->cj_S2 = 0;
   }
+  if (!d->hfull) { /* S2 = Sc ysc: factor Sc once per Y (ysc applied in the solve), no GB */
+    if (d->cj_S2 == key) return 0;
+    memcpy(d->S2, d->Sc, sizeof(double) * nn);
+    dgetrf_(&nc, &nc, d->S2, &nc, d->S2_piv, &info);
+    if (info) return SUNLS_PACKAGE_FAIL_REC;
+    d->cj_S2 = key;
+    return 0;
+  }
   if (d->cj_S2 == cj) return 0;
   double ysc = d->ns ? 1.0 : 1.0 / cj;
   for (size_t k = 0; k < nn; k++) d->GB[k] = d->Sc[k] * ysc;
@@ -454,10 +462,22 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
     dgetrs_("N", &nc, &one, d->S2, &nc, d->S2_piv, xlam, &nc, &info, 1);
     if (info) return SUNLS_PACKAGE_FAIL_REC;
     double ysc = d->ns ? 1.0 : 1.0 / cj;
-    for (int r = 0; r < nc; r++) {
-      double v = g[r];
-      for (int k = 0; k < nc; k++) v -= d->GB[(size_t)k * nc + r] * xlam[k];
-      xmuc[r] = v;
+    if (d->hfull) {
+      for (int r = 0; r < nc; r++) {
+        double v = g[r];
+        for (int k = 0; k < nc; k++) v -= d->GB[(size_t)k * nc + r] * xlam[k];
+        xmuc[r] = v;
+      }
+    } else { /* S2 = Sc ysc was factored as Sc: δλ = Sc⁻¹ rhs / ysc; δμ_c = g − ysc (J_c J_cᵀ)⁻¹ Sc δλ */
+      for (int k = 0; k < nc; k++) xlam[k] /= ysc;
+      for (int r = 0; r < nc; r++) {
+        double v = 0;
+        for (int k = 0; k < nc; k++) v += d->Sc[(size_t)k * nc + r] * xlam[k];
+        xmuc[r] = v * ysc;
+      }
+      dgetrs_("N", &nc, &one, d->Gc, &nc, d->Gc_piv, xmuc, &nc, &info, 1);
+      if (info) return SUNLS_PACKAGE_FAIL_REC;
+      for (int r = 0; r < nc; r++) xmuc[r] = g[r] - xmuc[r];
     }
     for (int k = 0; k < nc; k++) {
       const double *yk = d->Y + nu * (size_t)k;
