@@ -11,8 +11,8 @@
 # PEERS_OUT (results directory, default bench/results), PEERS_LIMIT (seconds a
 # setting may take, default 60). --quick: N = 10 and 100 and the rhombic
 # linkage only, 3 repeats (a smoke test; results go to $PEERS_OUT/peers_quick.*).
-# --h2h: only the interleaved head-to-head rounds, appended to an existing
-# peers.log (its references are reused), then the report.
+# --h2h: only the interleaved head-to-head rounds, in place of the earlier
+# ones in an existing peers.log (its references are reused), then the report.
 set -eu
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${PEERS_BUILD:-/tmp/build-peers}
@@ -137,6 +137,9 @@ h2h() { # case n rounds kanesim-settings simbody-settings
   done
 }
 if [ $QUICK -eq 0 ]; then
+  if [ $H2H -eq 1 ]; then # a rerun replaces the earlier rounds
+    grep -v -e '^mode=interleaved ' -e '^# bench/peers/run.sh --h2h' "$LOG" > "$LOG.tmp" && mv "$LOG.tmp" "$LOG"
+  fi
   [ $H2H -eq 1 ] && echo "# bench/peers/run.sh --h2h $(date -u +%Y-%m-%dT%H:%M:%SZ) kanesim $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')" >> "$LOG"
   h2h rhombic 3 7 rtol_1e-6,rtol_3e-7,rtol_1e-7 rkm_1e-7,rkf_1e-7,cpodes_1e-7,cpodes_1e-8
   h2h chain 1000 7 rtol_1e-4,rtol_5e-5,rtol_3e-5,rtol_1e-5 rkm_3e-4,rkm_1.5e-4,rkm_1e-4,rkm_3e-5
