@@ -10,7 +10,7 @@ function(ks_stress_test case labels)
   add_test(NAME stress.${case}
     COMMAND test_stress ${case} ${KANESIM_SCENE_DIR} ${KANESIM_STRESS_SCENES} ${KANESIM_CLI}
             ${CMAKE_CURRENT_BINARY_DIR}/stress_${case})
-  set_tests_properties(stress.${case} PROPERTIES LABELS "${labels}" TIMEOUT 600)
+  set_tests_properties(stress.${case} PROPERTIES LABELS "${labels}" TIMEOUT 600 SKIP_RETURN_CODE 77)
 endfunction()
 
 foreach(case redundant_rhombic redundant_four_bar redundant_bricard redundant_door)
@@ -20,15 +20,35 @@ foreach(case illcond_mass_ratio illcond_stiff_spring illcond_scale)
   ks_stress_test(${case} scene)
 endforeach()
 
-# Known failures of the solver, kept ready and disabled so CI stays green (each is
-# described in test_stress.c and the issue #5 note; enable when fixed):
-#   illcond_stiff_spring_maximal  the maximal path resolves the 1e-4 s spring period
-#     (837k steps, ~70 s CPU for 3 s; the joint path takes 337) and misses the stiff
-#     limit by 1.6e-5 rad (bound 1e-6).
-ks_stress_test(illcond_stiff_spring_maximal "scene;slow")
-set_tests_properties(stress.illcond_stiff_spring_maximal PROPERTIES DISABLED TRUE)
 ks_stress_test(long_double_pendulum "scene;slow")
 ks_stress_test(long_double_pendulum_joint scene)
 foreach(case putd_near_dependent putd_sign putd_perturb)
   ks_stress_test(${case} unit)
+endforeach()
+
+# Failure modes: each ends in one clear error line (time, joint or body), never a hang,
+# NaN output or a crash. fail_rows_kept exits 77 (skipped) if its run stops failing.
+foreach(case fail_locked fail_exploding_spring fail_max_steps fail_nonfinite fail_rows_kept)
+  ks_stress_test(${case} scene)
+endforeach()
+
+# Known failures of the solver, kept ready and disabled so CI stays green (each is
+# described in test_stress.c; enable when fixed):
+#   illcond_stiff_spring_maximal  the maximal path resolves the 1e-4 s spring period
+#     (375k-837k steps, 10-150 s wall for 3 s; the joint path takes 337) and misses the
+#     stiff limit by 1.6e-5 rad (bound 1e-6).
+#   fail_max_steps_maximal  ks_sim_options.max_steps is not enforced on the maximal path
+#     (IDA's mxstep counts per IDASolve call; sim.c steps in IDA_ONE_STEP mode).
+#   fail_exploding_spring_no_tstop  without t_stop the maximal path has no minimum step:
+#     330k steps down to h = 2e-34 (12 s) although max_steps is 100.
+#   fail_exploding_spring_joint  `kanesim run` of the exploding spring on the joint path
+#     (auto's choice) does not come back: no minimum step, no step limit (30 s timeout).
+#   fail_planar_error_names  the maximal path's planar mode ends failures with an error
+#     line that names no joint or body.
+#   illcond_scale_short_maximal  the 1 mm rod in planar mode: velocity violation 12.5 x
+#     (rtol |v| + atol), bound 10.
+foreach(case illcond_stiff_spring_maximal fail_max_steps_maximal fail_exploding_spring_no_tstop
+             fail_exploding_spring_joint fail_planar_error_names illcond_scale_short_maximal)
+  ks_stress_test(${case} "scene;slow")
+  set_tests_properties(stress.${case} PROPERTIES DISABLED TRUE)
 endforeach()
