@@ -13,7 +13,8 @@ function(ks_stress_test case labels)
   set_tests_properties(stress.${case} PROPERTIES LABELS "${labels}" TIMEOUT 600 SKIP_RETURN_CODE 77)
 endfunction()
 
-foreach(case redundant_rhombic redundant_four_bar redundant_bricard redundant_door)
+foreach(case redundant_rhombic redundant_four_bar redundant_bricard redundant_door
+             redundant_rhombic_joint redundant_four_bar_joint redundant_bricard_joint)
   ks_stress_test(${case} scene)
 endforeach()
 foreach(case illcond_mass_ratio illcond_stiff_spring illcond_scale)
@@ -21,7 +22,7 @@ foreach(case illcond_mass_ratio illcond_stiff_spring illcond_scale)
 endforeach()
 
 ks_stress_test(long_double_pendulum "scene;slow")
-ks_stress_test(long_double_pendulum_joint scene)
+ks_stress_test(long_double_pendulum_joint "scene;slow")
 foreach(case putd_near_dependent putd_sign putd_perturb)
   ks_stress_test(${case} unit)
 endforeach()
@@ -47,8 +48,12 @@ endforeach()
 #     line that names no joint or body.
 #   illcond_scale_short_maximal  the 1 mm rod in planar mode: velocity violation 12.5 x
 #     (rtol |v| + atol), bound 10.
+#   redundant_door_joint  the joint path (auto's choice for the door) puts the whole
+#     weight on the upper hinge and nothing on the lower (its rows are all dependent and
+#     dropped): not the minimum-norm split the contract requires (98.1 N off).
 foreach(case illcond_stiff_spring_maximal fail_max_steps_maximal fail_exploding_spring_no_tstop
-             fail_exploding_spring_joint fail_planar_error_names illcond_scale_short_maximal)
+             fail_exploding_spring_joint fail_planar_error_names illcond_scale_short_maximal
+             redundant_door_joint)
   ks_stress_test(${case} "scene;slow")
   set_tests_properties(stress.${case} PROPERTIES DISABLED TRUE)
 endforeach()

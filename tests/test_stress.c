@@ -244,6 +244,17 @@ static void momentum(const tu_run *r, double P[3]) {
 
 static const double RTOL = 1e-8, ATOL = 1e-10;
 
+/* Formulation of the redundant-constraint cases: maximal, or joint for their _joint
+ * entries (the joint path takes loops with few closure rows, auto's choice for them). */
+static int g_formulation = KS_FORMULATION_MAXIMAL;
+
+/* Options of a redundant-constraint case. */
+static ks_sim_options redundant_options(void) {
+  ks_sim_options o = tu_options(RTOL, ATOL);
+  o.formulation = g_formulation;
+  return o;
+}
+
 /* The paper's rhombic linkage of 3-D revolute joints: 20 rows, 3 redundant, dof 1.
  * θ (pin1.q) against eq. (83); the total ground load (pin1 + pin4) against the
  * momentum balance written with θ: rods 1 and 3 swing about the ground pins, rod 2
@@ -253,7 +264,7 @@ static const double RTOL = 1e-8, ATOL = 1e-10;
  * so their min-norm value is 0, and Mz is 0 (the axis is free). */
 static void case_rhombic(void) {
   char path[4096];
-  ks_sim_options o = tu_options(RTOL, ATOL);
+  ks_sim_options o = redundant_options();
   o.t_stop = 2.0;
   tu_run r;
   if (tu_open(&r, scene_path(path, sizeof path, 0, "rhombic_linkage.json"), 1, &o)) return;
@@ -306,7 +317,7 @@ static double cross2(const double a[2], const double b[2]) { return a[0] * b[1] 
  * α k×r − ω² r), solved by least squares; out-of-plane loads min-norm 0. */
 static void case_four_bar(void) {
   char path[4096];
-  ks_sim_options o = tu_options(RTOL, ATOL);
+  ks_sim_options o = redundant_options();
   o.t_stop = 2.0;
   tu_run r;
   if (tu_open(&r, scene_path(path, sizeof path, 0, "four_bar.json"), 1, &o)) return;
@@ -421,7 +432,7 @@ static void case_four_bar(void) {
  * Simpson's rule on the 0.01 s samples, P = Σ m v from the state. */
 static void case_bricard(void) {
   char path[4096];
-  ks_sim_options o = tu_options(RTOL, ATOL);
+  ks_sim_options o = redundant_options();
   const double T = 2.0, h = 0.01;
   o.t_stop = T;
   tu_run r;
@@ -466,7 +477,7 @@ static void case_bricard(void) {
  * the principal axis y, is constant), no moment along the hinge axis. */
 static void case_door(void) {
   char path[4096];
-  ks_sim_options o = tu_options(RTOL, ATOL);
+  ks_sim_options o = redundant_options();
   const double T = 5.0, omega = 2.0, m = 20.0, cw = 0.4, yh[2] = {0.5, -0.5};
   o.t_stop = T;
   tu_run r;
@@ -1270,7 +1281,7 @@ static void case_putd_perturb(void) {
 static int g_timeout = 120; /* seconds a CLI run may take */
 static int run_cli(const char *args, const char *tag) {
   char cmd[16384];
-  snprintf(cmd, sizeof cmd, "cd '%s' && timeout %d '%s' %s > %s.out 2> %s.err", g_work, g_timeout, g_cli, args, tag,
+  snprintf(cmd, sizeof cmd, "cd '%s' && timeout -k 10 %d '%s' %s > %s.out 2> %s.err", g_work, g_timeout, g_cli, args, tag,
            tag);
   int st = system(cmd);
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
@@ -1420,7 +1431,8 @@ static void cli_explode(const char *formulation, int timeout_s) {
   int rc = run_cli(args, tag);
   g_timeout = 120;
   double tf;
-  CHECK(rc != 0 && rc != 124, "%s: exit %d (124: no answer within %d s, a hang)", label, rc, timeout_s);
+  CHECK(rc != 0 && rc != 124 && rc < 128, "%s: exit %d (124 or 137: no answer within %d s, a hang; SIGTERM was "
+        "not obeyed if 137)", label, rc, timeout_s);
   clear_error(label, errf, &tf);
   int complete;
   double tl;
@@ -1483,8 +1495,9 @@ static void library_explode(int with_tstop, int formulation) {
 }
 static void case_fail_exploding_spring_no_tstop(void) { library_explode(0, KS_FORMULATION_MAXIMAL); }
 /* The CLI on the joint path (auto's choice for this tree since particles became floating
- * roots there): no minimum step and no step limit, so it does not come back (killed by
- * the 30 s timeout here). */
+ * roots there): no minimum step and no step limit, so it does not come back; it does not
+ * obey the SIGTERM of the 30 s timeout either (one IDASolve call never returns to the
+ * cancel check) and is killed 10 s later (exit 137). */
 static void case_fail_exploding_spring_joint(void) { cli_explode("joint", 30); }
 
 /* max_steps exhausted (library; the CLI has no option for it): the double pendulum
@@ -1661,7 +1674,14 @@ typedef struct {
   void (*fn)(void);
 } stress_case;
 
+static void case_rhombic_joint(void) { g_formulation = KS_FORMULATION_JOINT; case_rhombic(); }
+static void case_four_bar_joint(void) { g_formulation = KS_FORMULATION_JOINT; case_four_bar(); }
+static void case_bricard_joint(void) { g_formulation = KS_FORMULATION_JOINT; case_bricard(); }
+static void case_door_joint(void) { g_formulation = KS_FORMULATION_JOINT; case_door(); }
+
 static const stress_case g_cases[] = {
+    {"redundant_rhombic_joint", case_rhombic_joint}, {"redundant_four_bar_joint", case_four_bar_joint},
+    {"redundant_bricard_joint", case_bricard_joint}, {"redundant_door_joint", case_door_joint},
     {"redundant_rhombic", case_rhombic}, {"redundant_four_bar", case_four_bar},
     {"redundant_bricard", case_bricard}, {"redundant_door", case_door},
     {"illcond_mass_ratio", case_mass_ratio}, {"illcond_stiff_spring", case_stiff_spring},
