@@ -36,12 +36,14 @@ endforeach()
 # Known failures of the solver, kept ready and disabled so CI stays green (each is
 # described in test_stress.c; enable when fixed):
 #   illcond_stiff_spring_maximal  the maximal path resolves the 1e-4 s spring period
-#     (375k-837k steps, 10-150 s wall for 3 s; the joint path takes 337) and misses the
-#     stiff limit by 1.6e-5 rad (bound 1e-6).
+#     (341k steps in planar mode, 22 s wall for 3 s; 837k steps in 3-D before planar
+#     mode; the joint path takes 337) and misses the stiff limit by 1.7e-6 rad (3-D:
+#     1.6e-5; bound 1e-6).
 #   fail_max_steps_maximal  ks_sim_options.max_steps is not enforced on the maximal path
 #     (IDA's mxstep counts per IDASolve call; sim.c steps in IDA_ONE_STEP mode).
 #   fail_exploding_spring_no_tstop  without t_stop the maximal path has no minimum step:
-#     330k steps down to h = 2e-34 (12 s) although max_steps is 100.
+#     581k steps in 20 s (cancelled by the test's watchdog at t = 1.4e-11) although
+#     max_steps is 100.
 #   fail_exploding_spring_joint  `kanesim run` of the exploding spring on the joint path
 #     (auto's choice) does not come back: no minimum step, no step limit (30 s timeout).
 #   fail_planar_error_names  the maximal path's planar mode ends failures with an error
