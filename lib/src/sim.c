@@ -329,6 +329,14 @@ static void ida_counters(const ks_sim *s, long c[7]) {
   for (int i = 0; i < 7; i++) c[i] += v[i];
 }
 
+/* Steps taken since the start, across IDAReInit (IDA's own limit counts per
+ * IDASolve call, and the loop below calls it once per step). */
+static long steps_so_far(const ks_sim *s) {
+  long n = 0;
+  IDAGetNumSteps(s->ida, &n);
+  return s->base[0] + n;
+}
+
 /* Rows were switched off or on: the equations changed, so project the state
  * onto the rows now enforced (a row coming back on may have drifted while it
  * was off), make multipliers and ẏ consistent, and restart IDA there. */
@@ -380,6 +388,13 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
       rc = ks_error_set(err, KS_ERR_SOLVER, "interrupted at t = %.9g", s->t_ida);
       break;
     }
+    if (s->opt.max_steps > 0 && steps_so_far(s) >= s->opt.max_steps) {
+      rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration stopped at t = %.9g: max_steps (%ld) reached",
+                        s->m->scene->source, s->t_ida, s->opt.max_steps);
+      break;
+    }
+    if (s->opt.t_stop <= 0) /* no end time given: the floor on the step follows the output time */
+      IDASetMinStep(s->ida, 1e-14 * fmax(fabs(tout), fabs(s->t_ida)));
     int flag = IDASolve(s->ida, tout, &tret, s->yy, s->yp, IDA_ONE_STEP);
     if (flag == IDA_CONV_FAIL && s->lam_relax < 1e6 && !retry_looser(s, err)) continue;
     if (flag < 0) {
