@@ -29,7 +29,9 @@ typedef struct {
  * pivot sequence that meets a small pivot shows up as growth in U; at 1e-2 the
  * solve loses at most two more digits than a fresh factorisation would. */
 #define KS_KLU_RCOND 1e-13
+#ifndef KS_KLU_GROWTH /* -DKS_KLU_GROWTH=1e300 restores the pivot-ratio test alone (for comparisons) */
 #define KS_KLU_GROWTH 1e-2
+#endif
 
 #define CONTENT(S) ((klu_content *)(S)->content)
 

@@ -40,12 +40,18 @@ int ks_ordering_resolve(int ordering) { return ordering == KS_ORDER_AUTO ? KS_OR
  * AMD and natural orders and 4 - 5 x over body-level METIS; unmeasured
  * topologies get the same. */
 int ks_ordering_resolve_model(int ordering, const ks_model *m) {
+  (void)m;
   if (ordering != KS_ORDER_AUTO) return ordering;
-  /* Whole runs of the maximal path (0.1 s, default tolerances): a chain of
-   * 1000 rods 2.66 s natural vs 4.41 s COLAMD (COLAMD's off-diagonal pivots
-   * break refactorisations down); a ladder of 50 loops 0.33 s COLAMD vs 0.75 s
-   * natural. So trees take the natural body order, loops COLAMD. */
-  return m && m->nblock == 0 ? KS_ORDER_NATURAL : KS_ORDER_COLAMD;
+  /* Trees took the natural body order while COLAMD's refactorisations were
+   * rejected for a pivot ratio below 1e-13 (every setup a full factorisation,
+   * a chain of 1000 rods 2.66 s natural vs 4.41 s COLAMD over 0.1 s). With the
+   * KLU solver's pivot-growth test (klu_solver.c) COLAMD keeps its
+   * refactorisations, and is as fast or faster on trees too
+   * (bench/results/scaling.md, CPU per step, same run: chain 10^3 0.96 x,
+   * 10^4 0.88 x natural; rope 10^4 0.99 x) with 16 - 24 % fewer entries in L + U;
+   * on ladders and four-bars 1.4 - 1.8 x faster than natural. So COLAMD
+   * everywhere. */
+  return KS_ORDER_COLAMD;
 }
 
 /* The graph of A + Aᵀ without the diagonal in METIS' form (each edge in both

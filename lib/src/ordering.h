@@ -34,7 +34,7 @@
 #include "maximal.h"
 
 typedef enum {
-  KS_ORDER_AUTO = 0,   /* the measured default (ks_ordering_resolve_model): natural for trees, COLAMD with loops */
+  KS_ORDER_AUTO = 0,   /* the measured default (ks_ordering_resolve_model): COLAMD */
   KS_ORDER_METIS = 1,  /* nested dissection (METIS_NodeND) */
   KS_ORDER_AMD = 2,    /* approximate minimum degree */
   KS_ORDER_COLAMD = 3, /* KLU ordering 1: COLAMD on the columns of A */
