@@ -15,6 +15,7 @@
 
 #include "kanesim/putd.h"
 #include "klu_solver.h"
+#include "planar_rank.h"
 #include "planar_rows.h"
 
 /* Relative rank tolerance of the in-plane loop-block PUTD (as ks_rank_decide's KS_RANK_TOL). */
@@ -30,7 +31,13 @@ struct ks_planar_engine {
   int *act;            /* (na) index into p.rows */
   int nrow_dropped;    /* dependent rows of the rank decision */
   int64_t ny, off_v, off_lam, off_mu;
+  int *row_on;         /* (na) 1: enforced; 0: switched off by the rank monitor (λ = μ = 0) */
+  ks_planar_rank rank; /* the loop blocks' rank monitor over the active rows */
   ks_csc A;            /* Newton-matrix pattern */
+  ks_csc K;            /* acceleration-level / projection system [W Jᵀ; J 0] pattern */
+  double *kval, *krhs; /* (K.nnz), (np + na) */
+  klu_l_common kcommon;
+  klu_l_symbolic *ksym;
   double *f, *phi;     /* (np) forces, (na) workspace */
   SUNContext ctx;
   void *ida;
@@ -63,6 +70,11 @@ void ks_planar_engine_residual(ks_planar_engine *pe, double t, const double *y, 
     Fv[i] = p->mdiag[i] * yp[pe->off_v + i] - pe->f[i];
   }
   for (int a = 0; a < pe->na; a++) {
+    if (!pe->row_on[a]) { /* switched off: λ = μ = 0 */
+      Fl[a] = lam[a];
+      Fm[a] = mu[a];
+      continue;
+    }
     const ks_prow *r = p->rows + pe->act[a];
     double phi, g[6], jv = 0;
     ks_prow_eval(r, q, &phi, g, NULL);
@@ -101,6 +113,11 @@ void ks_planar_engine_newton(ks_planar_engine *pe, double t, double cj, const do
     put(A, val, ov + i, ov + i, cj * p->mdiag[i]);
   }
   for (int a = 0; a < pe->na; a++) {
+    if (!pe->row_on[a]) {
+      put(A, val, ol + a, ol + a, 1.0);
+      put(A, val, om + a, om + a, 1.0);
+      continue;
+    }
     const ks_prow *r = p->rows + pe->act[a];
     double phi, g[6], H[36];
     ks_prow_eval(r, q, &phi, g, H);
@@ -156,6 +173,8 @@ static int build_pattern(ks_planar_engine *pe) {
     rc = ks_pattern_add(&pb, i, i) | ks_pattern_add(&pb, i, ov + i) | ks_pattern_add(&pb, ov + i, ov + i);
   for (int a = 0; a < pe->na && !rc; a++) {
     const ks_prow *r = p->rows + pe->act[a];
+    if (pe->m->joint_block[r->joint] >= 0) /* the monitor may switch it off: λ = μ = 0 rows */
+      rc |= ks_pattern_add(&pb, ol + a, ol + a) | ks_pattern_add(&pb, om + a, om + a);
     for (int z = 0; z < 6 && !rc; z++) {
       int64_t i = r->loc[z];
       if (i < 0) continue;
@@ -183,35 +202,38 @@ static int build_pattern(ks_planar_engine *pe) {
   return ks_pattern_finish(&pb, pe->ny, pe->ny, &pe->A);
 }
 
-/* Drop the dependent in-plane rows of each loop block: ordered PUTD of the
- * block's rows (tree joints' rows first, θ columns divided by the length
- * scale, as ks_rank_decide does in 3-D) at the initial state. */
+/* Drop the dependent in-plane rows of each loop block: ordered decision on
+ * the block's rows (tree joints' rows first, θ columns divided by the length
+ * scale, as ks_rank_decide does in 3-D) at the initial state: the dense
+ * ordered PUTD, or for a block too large for it the same decision from the
+ * sparse Gram factor (planar_rank.h). */
 static int rank_decide(ks_planar_engine *pe, const double *q) {
   const ks_model *m = pe->m;
   const ks_pmodel *p = &pe->p;
+  int *all = malloc(sizeof(int) * ((size_t)p->nrow + 1));
   int *on = malloc(sizeof(int) * ((size_t)p->nrow + 1));
   int *col = malloc(sizeof(int) * ((size_t)p->np + 1));
-  int *rows = malloc(sizeof(int) * ((size_t)p->nrow + 1));
-  if (!on || !col || !rows) {
-    free(on); free(col); free(rows);
-    return KS_ERR_MEMORY;
+  ks_planar_rank pr;
+  memset(&pr, 0, sizeof pr);
+  int rc = !all || !on || !col ? KS_ERR_MEMORY : 0;
+  if (!rc) {
+    for (int i = 0; i < p->nrow; i++) all[i] = i, on[i] = 1;
+    for (int i = 0; i < p->np; i++) col[i] = -1;
+    rc = ks_planar_rank_init(&pr, p, all, p->nrow);
   }
-  for (int i = 0; i < p->nrow; i++) on[i] = 1;
-  for (int i = 0; i < p->np; i++) col[i] = -1;
-  int rc = 0;
-  for (int k = 0; k < m->nblock && !rc; k++) {
-    int nr = 0, n = 0;
-    for (int pass = 0; pass < 2; pass++) /* tree rows first */
-      for (int i = 0; i < p->nrow; i++) {
-        int j = p->rows[i].joint;
-        if (m->joint_block[j] == k && m->joint_in_tree[j] == (pass == 0)) rows[nr++] = i;
-      }
+  for (int k = 0; k < pr.nblock && !rc; k++) {
+    int r0 = pr.adr[k], nr = pr.adr[k + 1] - r0, n = 0;
+    const int *rows = pr.rows + r0;
     for (int i = 0; i < nr; i++)
       for (int z = 0; z < 6; z++) {
         int c = p->rows[rows[i]].loc[z];
         if (c >= 0 && col[c] < 0) col[c] = n++;
       }
-    if (nr > 0 && (double)n * nr <= PLANAR_DENSE_LIMIT) {
+    if (nr > 0 && (double)n * nr > PLANAR_DENSE_LIMIT) {
+      ks_planar_rank_block(&pr, p, all, k, q, PLANAR_RANK_TOL, pr.dep);
+      for (int i = 0; i < nr; i++)
+        if (pr.dep[i]) on[rows[i]] = 0;
+    } else if (nr > 0) {
       double *Bt = calloc((size_t)n * nr + 1, sizeof(double));
       double *work = malloc(sizeof(double) * (ks_putd_workspace(n, nr) + 1));
       int *iwork = malloc(sizeof(int) * (ks_putd_iworkspace(n, nr) + 1));
@@ -241,75 +263,136 @@ static int rank_decide(ks_planar_engine *pe, const double *q) {
       }
   }
   pe->na = 0;
-  for (int i = 0; i < p->nrow; i++)
-    if (on[i]) pe->act[pe->na++] = i;
+  if (!rc)
+    for (int i = 0; i < p->nrow; i++)
+      if (on[i]) pe->act[pe->na++] = i;
   pe->nrow_dropped = p->nrow - pe->na;
-  free(on); free(col); free(rows);
+  ks_planar_rank_free(&pr);
+  free(all); free(on); free(col);
   return rc;
 }
 
-/* Consistent ẏ, λ (μ = 0) for the q, v in y at time t: the acceleration-level
- * system [M Jᵀ; J 0] [v̇; −λ] = [f; −J̇v], factored once by KLU here (only at
- * the start and at restarts, never in the step loop). */
-static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double *yp) {
+/* Pattern of [W Jᵀ; J 0] (diagonal entries for the rows the monitor may switch
+ * off) and its KLU analysis, once at create. */
+static int kkt_init(ks_planar_engine *pe) {
   const ks_pmodel *p = &pe->p;
   int np = p->np, na = pe->na;
   int64_t n = np + na;
-  const double *q = y, *v = y + pe->off_v;
   ks_pattern_builder pb = {0, 0, NULL};
   int rc = 0;
   for (int i = 0; i < np && !rc; i++) rc = ks_pattern_add(&pb, i, i);
-  for (int a = 0; a < na && !rc; a++)
-    for (int z = 0; z < 6; z++) {
-      int i = p->rows[pe->act[a]].loc[z];
-      if (i >= 0) rc |= ks_pattern_add(&pb, np + a, i) | ks_pattern_add(&pb, i, np + a);
-    }
-  ks_csc K = {0};
-  if (rc || ks_pattern_finish(&pb, n, n, &K)) {
+  for (int a = 0; a < na && !rc; a++) {
+    const ks_prow *r = p->rows + pe->act[a];
+    if (pe->m->joint_block[r->joint] >= 0) rc |= ks_pattern_add(&pb, np + a, np + a);
+    for (int z = 0; z < 6; z++)
+      if (r->loc[z] >= 0) rc |= ks_pattern_add(&pb, np + a, r->loc[z]) | ks_pattern_add(&pb, r->loc[z], np + a);
+  }
+  if (rc || ks_pattern_finish(&pb, n, n, &pe->K)) {
     free(pb.pairs);
     return KS_ERR_MEMORY;
   }
-  double *val = calloc((size_t)K.nnz + 1, sizeof(double));
-  double *rhs = malloc(sizeof(double) * ((size_t)n + 1));
-  if (!val || !rhs) rc = KS_ERR_MEMORY;
-  if (!rc) {
-    for (int i = 0; i < np; i++) val[ks_csc_find(&K, i, i)] = p->mdiag[i];
-    ks_pmodel_forces(p, q, v, rhs);
-    for (int a = 0; a < na; a++) {
-      const ks_prow *r = p->rows + pe->act[a];
-      double phi, g[6], H[36], gam = 0;
-      ks_prow_eval(r, q, &phi, g, H);
-      for (int z = 0; z < 6; z++) {
-        if (r->loc[z] < 0) continue;
-        val[ks_csc_find(&K, np + a, r->loc[z])] += g[z];
-        val[ks_csc_find(&K, r->loc[z], np + a)] += g[z];
-        for (int zz = 0; zz < 6; zz++)
-          if (r->loc[zz] >= 0) gam += H[6 * z + zz] * v[r->loc[z]] * v[r->loc[zz]];
-      }
-      rhs[np + a] = -gam;
+  pe->kval = malloc(sizeof(double) * ((size_t)pe->K.nnz + 1));
+  pe->krhs = malloc(sizeof(double) * ((size_t)n + 1));
+  if (!pe->kval || !pe->krhs) return KS_ERR_MEMORY;
+  klu_l_defaults(&pe->kcommon);
+  pe->ksym = klu_l_analyze(n, pe->K.colptr, pe->K.rowind, &pe->kcommon);
+  return pe->ksym ? 0 : KS_ERR_MEMORY;
+}
+
+/* Solve [W Jᵀ; J 0] x = krhs in place at q (W = the mass diagonal; rows off:
+ * J = 0 and 1 on the diagonal). Returns 0 or KS_ERR_SINGULAR. */
+static int kkt_solve(ks_planar_engine *pe, const double *q) {
+  const ks_pmodel *p = &pe->p;
+  int np = p->np;
+  const ks_csc *K = &pe->K;
+  memset(pe->kval, 0, sizeof(double) * (size_t)K->nnz);
+  for (int i = 0; i < np; i++) pe->kval[ks_csc_find(K, i, i)] = p->mdiag[i];
+  for (int a = 0; a < pe->na; a++) {
+    const ks_prow *r = p->rows + pe->act[a];
+    if (!pe->row_on[a]) {
+      pe->kval[ks_csc_find(K, np + a, np + a)] = 1.0;
+      continue;
     }
-    klu_l_common c;
-    klu_l_defaults(&c);
-    klu_l_symbolic *sym = klu_l_analyze(n, K.colptr, K.rowind, &c);
-    klu_l_numeric *num = sym ? klu_l_factor(K.colptr, K.rowind, val, sym, &c) : NULL;
-    if (!num || !klu_l_solve(sym, num, n, 1, rhs, &c)) rc = KS_ERR_SINGULAR;
-    if (num) klu_l_free_numeric(&num, &c);
-    if (sym) klu_l_free_symbolic(&sym, &c);
-  }
-  if (!rc) {
-    memset(y + pe->off_lam, 0, sizeof(double) * (size_t)(pe->ny - pe->off_lam));
-    memset(yp, 0, sizeof(double) * (size_t)pe->ny);
-    for (int i = 0; i < np; i++) {
-      yp[i] = v[i];
-      yp[pe->off_v + i] = rhs[i];
+    double phi, g[6];
+    ks_prow_eval(r, q, &phi, g, NULL);
+    for (int z = 0; z < 6; z++) {
+      if (r->loc[z] < 0) continue;
+      pe->kval[ks_csc_find(K, np + a, r->loc[z])] += g[z];
+      pe->kval[ks_csc_find(K, r->loc[z], np + a)] += g[z];
     }
-    for (int a = 0; a < na; a++) y[pe->off_lam + a] = -rhs[np + a];
   }
-  free(val);
-  free(rhs);
-  ks_csc_free(&K);
+  klu_l_numeric *num = klu_l_factor(K->colptr, K->rowind, pe->kval, pe->ksym, &pe->kcommon);
+  int ok = num && klu_l_solve(pe->ksym, num, K->ncol, 1, pe->krhs, &pe->kcommon);
+  if (num) klu_l_free_numeric(&num, &pe->kcommon);
+  return ok ? 0 : KS_ERR_SINGULAR;
+}
+
+/* Consistent ẏ, λ (μ = 0) for the q, v in y: the acceleration-level system
+ * [M Jᵀ; J 0] [v̇; −λ] = [f; −J̇v] (only at the start and at restarts). */
+static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double *yp) {
+  const ks_pmodel *p = &pe->p;
+  int np = p->np, na = pe->na;
+  const double *q = y, *v = y + pe->off_v;
+  double *rhs = pe->krhs;
+  ks_pmodel_forces(p, q, v, rhs);
+  for (int a = 0; a < na; a++) {
+    const ks_prow *r = p->rows + pe->act[a];
+    double phi, g[6], H[36], gam = 0;
+    rhs[np + a] = 0;
+    if (!pe->row_on[a]) continue;
+    ks_prow_eval(r, q, &phi, g, H);
+    for (int z = 0; z < 6; z++)
+      for (int zz = 0; zz < 6; zz++)
+        if (r->loc[z] >= 0 && r->loc[zz] >= 0) gam += H[6 * z + zz] * v[r->loc[z]] * v[r->loc[zz]];
+    rhs[np + a] = -gam;
+  }
+  int rc = kkt_solve(pe, q);
+  if (rc) return rc;
+  memset(y + pe->off_lam, 0, sizeof(double) * (size_t)(pe->ny - pe->off_lam));
+  memset(yp, 0, sizeof(double) * (size_t)pe->ny);
+  for (int i = 0; i < np; i++) {
+    yp[i] = v[i];
+    yp[pe->off_v + i] = rhs[i];
+  }
+  for (int a = 0; a < na; a++) y[pe->off_lam + a] = -rhs[np + a];
   (void)t;
-  return rc;
+  return 0;
+}
+
+/* Project q, v of y onto the enforced rows (mass-weighted least change):
+ * Gauss-Newton on φ = 0 to 1e-13 x the length scale, then J v = 0. */
+static int project_state(ks_planar_engine *pe, double *y) {
+  const ks_pmodel *p = &pe->p;
+  int np = p->np;
+  double *q = y, *v = y + pe->off_v, tol = 1e-13 * pe->m->length_scale;
+  for (int it = 0; it < 31; it++) {
+    double worst = 0;
+    for (int a = 0; a < pe->na; a++) {
+      double phi = 0, g[6];
+      if (pe->row_on[a]) ks_prow_eval(p->rows + pe->act[a], q, &phi, g, NULL);
+      pe->krhs[np + a] = -phi;
+      worst = fmax(worst, fabs(phi));
+    }
+    if (worst <= tol) break;
+    if (it == 30) return KS_ERR_ASSEMBLY;
+    memset(pe->krhs, 0, sizeof(double) * (size_t)np);
+    if (kkt_solve(pe, q)) return KS_ERR_SINGULAR;
+    for (int i = 0; i < np; i++) q[i] += pe->krhs[i];
+  }
+  memset(pe->krhs, 0, sizeof(double) * (size_t)np);
+  for (int a = 0; a < pe->na; a++) {
+    const ks_prow *r = p->rows + pe->act[a];
+    double phi, g[6], jv = 0;
+    if (pe->row_on[a]) {
+      ks_prow_eval(r, q, &phi, g, NULL);
+      for (int z = 0; z < 6; z++)
+        if (r->loc[z] >= 0) jv += g[z] * v[r->loc[z]];
+    }
+    pe->krhs[np + a] = -jv;
+  }
+  if (kkt_solve(pe, q)) return KS_ERR_SINGULAR;
+  for (int i = 0; i < np; i++) v[i] += pe->krhs[i];
+  return 0;
 }
 
 /* Per-component absolute tolerances as sim.c's set_tolerances: coordinates and
@@ -394,7 +477,12 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   pe->off_lam = 2 * (int64_t)np;
   pe->off_mu = pe->off_lam + pe->na;
   pe->ny = pe->off_mu + pe->na;
+  pe->row_on = malloc(sizeof(int) * ((size_t)pe->na + 1));
+  if (!pe->row_on) { rc = KS_ERR_MEMORY; goto fail_rc; }
+  for (int a = 0; a < pe->na; a++) pe->row_on[a] = 1;
   if ((rc = build_pattern(pe))) goto fail_rc;
+  if ((rc = kkt_init(pe))) goto fail_rc;
+  if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na))) goto fail_rc;
   sunindextype ny = pe->ny;
   if (SUNContext_Create(NULL, &pe->ctx)) goto fail;
   pe->yy = N_VNew_Serial(ny, pe->ctx);
@@ -470,12 +558,27 @@ static int retry_looser(ks_planar_engine *pe) {
   return 0;
 }
 
+/* Rows were switched off or on: project onto the rows now enforced, make λ,
+ * μ and ẏ consistent and restart IDA there (as sim.c's restart_after_switch). */
+static int restart_after_switch(ks_planar_engine *pe, ks_error *err) {
+  double *y = N_VGetArrayPointer(pe->yy);
+  if (project_state(pe, y) || consistent_vectors(pe, pe->t_ida, y, N_VGetArrayPointer(pe->yp)))
+    return ks_error_set(err, KS_ERR_SOLVER,
+                        "%s: at t = %.9g a loop block changed rank and the planar state could not be "
+                        "projected back onto its constraints", pe->m->scene->source, pe->t_ida);
+  ida_counters(pe, pe->base);
+  IDAReInit(pe->ida, pe->t_ida, pe->yy, pe->yp);
+  if (pe->opt.t_stop > 0) IDASetStopTime(pe->ida, pe->opt.t_stop);
+  return 0;
+}
+
 /* Largest |φ| and |J v| of the active rows after a step. */
 static void track_violation(ks_planar_engine *pe) {
   const double *y = N_VGetArrayPointer(pe->yy);
   for (int a = 0; a < pe->na; a++) {
     const ks_prow *r = pe->p.rows + pe->act[a];
     double phi, g[6], jv = 0;
+    if (!pe->row_on[a]) continue;
     ks_prow_eval(r, y, &phi, g, NULL);
     for (int z = 0; z < 6; z++)
       if (r->loc[z] >= 0) jv += g[z] * y[pe->off_v + r->loc[z]];
@@ -508,6 +611,11 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
     }
     pe->t_ida = tret;
     track_violation(pe);
+    if (pe->rank.nblock &&
+        ks_planar_rank_update(&pe->rank, &pe->p, pe->act, N_VGetArrayPointer(pe->yy), pe->row_on) > 0) {
+      rc = restart_after_switch(pe, err);
+      if (rc) break;
+    }
     if (flag == IDA_TSTOP_RETURN) break;
   }
   if (!rc) {
@@ -545,6 +653,8 @@ void ks_planar_engine_stats(const ks_planar_engine *pe, ks_sim_stats *st) {
   st->error_test_fails = c[6];
   st->t = pe->t;
   st->formulation = KS_FORMULATION_MAXIMAL;
+  st->rank_checks = pe->rank.checks;
+  st->rank_switches = pe->rank.switches;
 }
 
 /* Unknowns of the DAE. */
@@ -560,6 +670,9 @@ void ks_planar_engine_rows(const ks_planar_engine *pe, int *nrow, int *nactive) 
 const double *ks_planar_engine_y(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->yy); }
 const double *ks_planar_engine_yp(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->yp); }
 
+/* The Newton-matrix pattern. */
+const ks_csc *ks_planar_engine_pattern(const ks_planar_engine *pe) { return &pe->A; }
+
 /* Free and set to NULL. */
 void ks_planar_engine_free(ks_planar_engine **ppe) {
   if (!ppe || !*ppe) return;
@@ -573,6 +686,12 @@ void ks_planar_engine_free(ks_planar_engine **ppe) {
   if (pe->work) N_VDestroy(pe->work);
   if (pe->ctx) SUNContext_Free(&pe->ctx);
   ks_csc_free(&pe->A);
+  if (pe->ksym) klu_l_free_symbolic(&pe->ksym, &pe->kcommon);
+  ks_csc_free(&pe->K);
+  free(pe->kval);
+  free(pe->krhs);
+  free(pe->row_on);
+  ks_planar_rank_free(&pe->rank);
   ks_pmodel_free(&pe->p);
   free(pe->act);
   free(pe->f);

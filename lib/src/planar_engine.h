@@ -56,6 +56,9 @@ void ks_planar_engine_residual(ks_planar_engine *pe, double t, const double *y, 
 void ks_planar_engine_newton(ks_planar_engine *pe, double t, double cj, const double *y,
                              const double *yp, const ks_csc **A, double *val);
 
+/* The Newton-matrix pattern (fixed for the run). */
+const ks_csc *ks_planar_engine_pattern(const ks_planar_engine *pe);
+
 /* Free and set to NULL. */
 void ks_planar_engine_free(ks_planar_engine **pe);
 
