@@ -70,6 +70,9 @@ struct ks_joint_engine {
   char ida_msg[KS_ERROR_TEXT];
 };
 
+/* Steps per IDASolve call between looks at the cancel flag. */
+#define KS_JOINT_STEP_CHUNK 2000
+
 /* Most entries of the dense closure Jacobian (nc x nu, bounded by nc x nv) the
  * engine accepts: 80 MB. */
 #define KS_JOINT_MAX_DENSE 1e7
@@ -322,7 +325,9 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   IDASetId(je->ida, je->work);
   IDASetSuppressAlg(je->ida, SUNTRUE);
   if (je->opt.t_stop > 0) IDASetStopTime(je->ida, je->opt.t_stop);
-  IDASetMaxNumSteps(je->ida, je->opt.max_steps > 0 ? je->opt.max_steps : 100000000L);
+  /* a step below 1e-14 of the run is a failure, not progress (as sim.c: an exploding
+   * spring, k = 1e30, otherwise crawls at h ~ 1e-20 for ever) */
+  if (je->opt.t_stop > 0) IDASetMinStep(je->ida, 1e-14 * je->opt.t_stop);
   je->ls.T = T;
   je->ls.ida = je->ida;
   je->ls.ny = je->ny;
@@ -436,12 +441,35 @@ static int retry_looser(ks_joint_engine *je, double tret, double relax) {
   return 0;
 }
 
+/* All IDA steps so far (across restarts). */
+static long steps_so_far(const ks_joint_engine *je) {
+  long k = 0;
+  if (je->ida) IDAGetNumSteps(je->ida, &k);
+  return k + je->base[0];
+}
+
+/* IDASolve to tout in chunks of at most KS_JOINT_STEP_CHUNK steps, so that the
+ * cancel flag is seen and max_steps counts over the whole run. */
+static int solve_chunked(ks_joint_engine *je, double tout, realtype *tret, int *cancelled) {
+  long max = je->opt.max_steps > 0 ? je->opt.max_steps : 100000000L;
+  for (;;) {
+    long left = max - steps_so_far(je);
+    IDASetMaxNumSteps(je->ida, left < KS_JOINT_STEP_CHUNK ? (left > 0 ? left : 1) : KS_JOINT_STEP_CHUNK);
+    int flag = IDASolve(je->ida, tout, tret, je->yy, je->yp, IDA_NORMAL);
+    if (flag != IDA_TOO_MUCH_WORK || steps_so_far(je) >= max) return flag;
+    if (je->opt.cancel && *je->opt.cancel) {
+      *cancelled = 1;
+      return flag;
+    }
+  }
+}
+
 /* Integrate to tout. */
 int ks_joint_engine_advance(ks_joint_engine *je, double tout, ks_error *err) {
   double t0 = wall_now();
-  int rc = 0;
+  int rc = 0, cancelled = 0;
   realtype tret = tout;
-  int flag = je->ida ? IDASolve(je->ida, tout, &tret, je->yy, je->yp, IDA_NORMAL) : IDA_SUCCESS;
+  int flag = je->ida ? solve_chunked(je, tout, &tret, &cancelled) : IDA_SUCCESS;
   /* Newton stalled with loop closures: as on the maximal path (round-off in λ at
    * small h, eps F / h, meets its tolerance), λ's tolerance 100-fold looser and a
    * restart at IDA's last accepted state with the last step size. Andrews' squeezer
@@ -450,8 +478,12 @@ int ks_joint_engine_advance(ks_joint_engine *je, double tout, ks_error *err) {
    * shrinks to nothing); a restart with IDA's own first step (~1e-16 there, from
    * |ẏ| / atol) fails even on the exact dense matrix. */
   while (flag == IDA_CONV_FAIL && je->nc > 0 && je->lam_relax < 1e6 && !retry_looser(je, tret, 100.0))
-    flag = IDASolve(je->ida, tout, &tret, je->yy, je->yp, IDA_NORMAL);
-  if (flag < 0) {
+    flag = solve_chunked(je, tout, &tret, &cancelled);
+  if (cancelled) {
+    realtype tcur = je->t;
+    IDAGetCurrentTime(je->ida, &tcur);
+    rc = ks_error_set(err, KS_ERR_SOLVER, "interrupted at t = %.9g", tcur);
+  } else if (flag < 0) {
     realtype tcur = je->t;
     IDAGetCurrentTime(je->ida, &tcur);
     char who[256] = "";
