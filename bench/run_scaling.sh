@@ -85,7 +85,7 @@ sweep() {
       case $n in
         100 | 1000) run_case $scene $n maximal auto 1 10 30 3 ;;
         10000 | 30000) run_case $scene $n maximal auto 1 10 30 1 ;;
-        *) run_case $scene $n maximal auto 1 10 10 1 ;;
+        *) run_case $scene $n maximal auto 1 10 30 1 ;;
       esac
     done
     # joint path (trees: chain and rope)
@@ -112,6 +112,8 @@ sweep() {
 # Medians per case (scene n formulation ordering threads) into scaling.md and scaling.dat.
 report() {
   awk -v md="$RES/scaling.md" -v dat="$RES/scaling.dat" "$(report_awk)" "$LOG"
+  # the findings written by hand from these numbers and the profiles
+  [ -f "$RES/scaling.notes.md" ] && { echo; cat "$RES/scaling.notes.md"; } >>"$RES/scaling.md"
   (cd "$RES" && gnuplot "$ROOT/bench/plot/scaling.gp")
 }
 
@@ -156,7 +158,7 @@ function find(scene, n, form, ord, thr) { return scene SUBSEP n SUBSEP form SUBS
 END {
   for (i = 2; i <= nkey; i++) { t = keys[i]; for (j = i - 1; j >= 1 && sk[keys[j]] > sk[t]; j--) keys[j + 1] = keys[j]; keys[j + 1] = t }
   print "# Scaling: cost per step against N (issue #4)\n" > md
-  print "`bench/run_scaling.sh` (bench/bench_scaling.c; raw lines in `scaling.log`). Each case is one process under `/usr/bin/time -v`; the scene is `kanesim gen SCENE --n N`, integrated at the CLI defaults (rtol 1e-6, atol 1e-8) from its initial state; the first 10 steps (IDA growing its first step) are not measured, then a window of 30 steps (10 at N = 10^5; 20 in the ordering sweep). Medians over the runs (3 for N <= 10^3 on the main grid, else 1). *CPU* is the process CPU time of the window (all threads): the machine is 2 cores shared by other work, so wall time includes waiting for a core and is printed beside it. *setups/step*, *solves/step*: Newton-matrix factorisations and KLU solves per step. *refactor*, *factor*, *solve*: wall time of one klu_l_refactor (+ rcond estimate) in the window, of one full klu_l_factor over the run (the first at t = 0, plus any that replaced a refactorisation whose rcond was <= 1e-13: *rejected*), of one KLU solve. *residual*, *Newton fill*: one ks_maximal_residual and one analytic Newton-matrix fill at the final state, median of 5 calls. *peak*: maximum resident set (whole process: scene, model, integrator). The joint path has no KLU Newton matrix (–).\n" > md
+  print "`bench/run_scaling.sh` (bench/bench_scaling.c; raw lines in `scaling.log`). Each case is one process under `/usr/bin/time -v`; the scene is `kanesim gen SCENE --n N`, integrated at the CLI defaults (rtol 1e-6, atol 1e-8) from its initial state; the first 10 steps (IDA growing its first step) are not measured, then a window of 30 steps (20 in the ordering sweep). Medians over the runs (3 for N <= 10^3 on the main grid, else 1). *CPU* is the process CPU time of the window (all threads): the machine is 2 cores shared by other work, so wall time includes waiting for a core and is printed beside it. *setups/step*, *solves/step*: Newton-matrix factorisations and KLU solves per step. *refactor*, *factor*, *solve*: wall time of one klu_l_refactor in the window (with its rcond estimate, and its pivot growth when rcond <= 1e-13; – when the window had none), of one full klu_l_factor over the run (the first at t = 0, plus any that replaced a refactorisation in the window: *rejected*, a zero pivot or pivot growth over 100 x that of the last full factorisation, lib/src/klu_solver.c), of one KLU solve. *residual*, *Newton fill*: one ks_maximal_residual and one analytic Newton-matrix fill at the final state, median of 5 calls. *peak*: maximum resident set (whole process: scene, model, integrator). The joint path has no KLU Newton matrix (–).\n" > md
   print "| scene | N | bodies | formulation | ordering | threads | runs | wall ms/step | CPU ms/step | CPU µs/step/body | setups/step | solves/step | refactor ms | factor ms | rejected | solve ms | residual ms | Newton fill ms | nnz(L+U)/body | peak MB | KB/body |" > md
   print "|---|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|" > md
   for (i = 1; i <= nkey; i++) {
@@ -209,6 +211,7 @@ END {
     printf "- %s, N = %d:%s auto = %s\n", sc[s], n, line, ((a in cnt) ? first[a, "ordering"] : "?") > md
   }
   if (nnot) { print "\n## Not measured\n" > md; for (i = 1; i <= nnot; i++) print "- " notrun[i] > md }
+  close(md)
   # plot data: one block per series, a title line first (gnuplot columnheader)
   split("chain:maximal ladder:maximal fourbars:maximal rope:maximal chain:joint rope:joint", ser, " ")
   for (s = 1; s <= 6; s++) {
