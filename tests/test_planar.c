@@ -123,8 +123,10 @@ static void test_detect(const char *dir) {
         ", \"bodies\": [{\"name\": \"rod\", \"mass\": 1, \"inertia\": [1, 1, 1, 0, 0, 0], \"position\": [0.5, 0, 0]}]";
     snprintf(text, sizeof text,
              "{%s%s, \"joints\": [{\"name\": \"pin\", \"type\": \"revolute\", \"parent\": \"ground\", "
-             "\"child\": \"rod\", \"parent_pos\": [0, 0, 0], \"child_pos\": [-0.5, 0, 0]}%s]}", bad[k][0], bodies,
-             k == 1 ? ", {\"name\": \"fly\", \"type\": \"free\", \"parent\": \"ground\", \"child\": \"ball\"}" : "");
+             "\"child\": \"rod\", \"parent_frame\": {\"position\": [0, 0, 0]}, \"child_frame\": {\"position\": "
+             "[-0.5, 0, 0]}}%s]}", bad[k][0], bodies,
+             k == 1 ? ", {\"name\": \"fly\", \"type\": \"free\", \"parent\": \"ground\", \"child\": \"ball\", "
+                      "\"q0\": [3, 0, 0, 1, 0, 0, 0], \"u0\": [0, 0, 0.1, 0, 0, 0]}" : "");
     ks_scene *sc = NULL;
     ks_model *m = NULL;
     ks_error err = {0};

@@ -9,7 +9,13 @@
  * PUTD (tree rows first), as ks_rank_decide does for the 3-D rows.
  * ks_sim (sim.c) dispatches to it on the maximal path of a planar scene unless
  * ks_sim_options.no_planar; its state is mapped back to the model's maximal
- * q / v, so ks_sim's columns, energies and loads work unchanged. */
+ * q / v (positions with the constant offset along n, quaternion of the
+ * rotation about n times the initial one), so ks_sim's columns, energies and
+ * loads work unchanged: output rows take accelerations and loads from
+ * output.c's acceleration-level solve at that state. Their in-plane components
+ * are those of the planar λ (the same equations); the out-of-plane ones are
+ * zero for planar loading or indeterminate (the redundant out-of-plane rows of
+ * a planar loop), where output.c reports its minimum-norm value, zero here. */
 #ifndef KANESIM_PLANAR_ENGINE_H
 #define KANESIM_PLANAR_ENGINE_H
 

@@ -54,6 +54,15 @@ int ks_planar_rank_init(ks_planar_rank *pr, const ks_pmodel *p, const int *list,
     if (nr > 0) rc = ks_rank_gram_init(&pr->gram[k], nr, rb);
   }
   free(rb);
+  /* a switched row keeps its state for 30 checks: without it a row of gen
+   * fourbars --n 10 near the all-horizontal configuration chattered off / on at
+   * every step (the projection on switching on moves its remaining norm across
+   * the band), 2e5 switches in 1.25 s; measured with KS_PLANAR_HOLD: 8 checks
+   * leave 1496 switches (fourbars 40 does not finish in 30 s), 30 give 60, 126,
+   * 468 switches on fourbars 10, 20, 40 (the 3-D path: 60, 120, -) */
+  pr->hold = calloc((size_t)n + 1, sizeof(int));
+  pr->hold_steps = getenv("KS_PLANAR_HOLD") ? atoi(getenv("KS_PLANAR_HOLD")) : 30;
+  if (!pr->hold) return KS_ERR_MEMORY;
   pr->rowvec = malloc(sizeof(double) * 6 * ((size_t)maxr + 1));
   pr->dep = malloc(sizeof(int) * 2 * ((size_t)maxr + 1));
   if (rc || !pr->rowvec || !pr->dep) return KS_ERR_MEMORY;
@@ -111,7 +120,13 @@ int ks_planar_rank_update(ks_planar_rank *pr, const ks_pmodel *p, const int *lis
     for (int i = 0; i < nr; i++) {
       int a = pr->rows[r0 + i];
       int want = row_on[a] ? !pr->dep[i] : !pr->dep[nr + i];
-      if (want != row_on[a]) { row_on[a] = want; switched++; }
+      if (pr->hold[a] > 0) { /* switched within the last KS_PLANAR_HOLD checks */
+        pr->hold[a]--;
+        continue;
+      }
+      if (want != row_on[a]) {
+        pr->hold[a] = pr->hold_steps;
+        row_on[a] = want; switched++; }
     }
   }
   pr->checks++;
@@ -123,6 +138,6 @@ int ks_planar_rank_update(ks_planar_rank *pr, const ks_pmodel *p, const int *lis
 void ks_planar_rank_free(ks_planar_rank *pr) {
   if (pr->gram)
     for (int k = 0; k < pr->nblock; k++) ks_rank_gram_free(&pr->gram[k]);
-  free(pr->adr); free(pr->rows); free(pr->gram); free(pr->rowvec); free(pr->dep);
+  free(pr->adr); free(pr->rows); free(pr->gram); free(pr->rowvec); free(pr->dep); free(pr->hold);
   memset(pr, 0, sizeof *pr);
 }

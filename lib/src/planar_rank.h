@@ -20,6 +20,8 @@ typedef struct {
   double *rowvec;    /* (6 x rows of the largest block) normalised gradients */
   int *dep;          /* (2 x rows of the largest block) */
   double tau_off, tau_on;
+  int *hold;         /* (rows) checks left before a switched row may switch again */
+  int hold_steps;
   long checks, switches;
 } ks_planar_rank;
 
