@@ -12,6 +12,7 @@
 
 #include "klu_solver.h"
 #include "newton_analytic.h"
+#include "planar.h"
 #include "projection.h"
 #include "kinematics.h"
 #include "spatial.h"
@@ -175,6 +176,23 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
       return rc;
     }
     ks_joint_engine_maximal_state(s->je, s->jq, s->jv);
+    *out = s;
+    return 0;
+  }
+  ks_plane plane; /* planar scenes: three coordinates per body (planar_engine.h) */
+  if (!rc && form == KS_FORMULATION_MAXIMAL && !s->opt.no_planar && ks_planar_detect(m, &plane, NULL, 0)) {
+    rc = ks_planar_engine_create(m, &plane, &s->opt, &s->pe, err);
+    if (!rc) {
+      s->jq = malloc(sizeof(double) * ((size_t)m->nq + 1));
+      s->jv = malloc(sizeof(double) * ((size_t)m->nv + 1));
+      if (!s->jq || !s->jv) rc = ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+    }
+    if (!rc) rc = ks_sim_columns_init(s);
+    if (rc) {
+      ks_sim_free(&s);
+      return rc;
+    }
+    ks_planar_engine_maximal_state(s->pe, s->jq, s->jv);
     *out = s;
     return 0;
   }
@@ -380,6 +398,12 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
     ks_joint_engine_maximal_state(s->je, s->jq, s->jv);
     return rc;
   }
+  if (s->pe) {
+    int rc = ks_planar_engine_advance(s->pe, tout, err);
+    s->t = ks_planar_engine_time(s->pe);
+    ks_planar_engine_maximal_state(s->pe, s->jq, s->jv);
+    return rc;
+  }
   double t0 = wall_now();
   int rc = 0;
   while (s->t_ida < tout * (1 - 1e-15) - 1e-300) {
@@ -434,9 +458,9 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
 double ks_sim_time(const ks_sim *s) { return s->t; }
 
 /* Maximal state at the current time. */
-const double *ks_sim_q(const ks_sim *s) { return s->je ? s->jq : N_VGetArrayPointer(s->yout); }
+const double *ks_sim_q(const ks_sim *s) { return s->je || s->pe ? s->jq : N_VGetArrayPointer(s->yout); }
 const double *ks_sim_v(const ks_sim *s) {
-  return s->je ? s->jv : N_VGetArrayPointer(s->yout) + s->eng.off_v;
+  return s->je || s->pe ? s->jv : N_VGetArrayPointer(s->yout) + s->eng.off_v;
 }
 
 /* Kinetic and potential energy at the current state. */
@@ -449,6 +473,13 @@ void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st) {
   if (s->je) {
     ks_joint_engine_stats(s->je, st);
     st->formulation = KS_FORMULATION_JOINT;
+    st->t = s->t;
+    return;
+  }
+  if (s->pe) {
+    ks_planar_engine_stats(s->pe, st);
+    st->accel_solves = s->eng.nkkt; /* output rows: the 3-D acceleration system (output.c) */
+    st->planar = 1;
     st->t = s->t;
     return;
   }
@@ -478,6 +509,7 @@ void ks_sim_free(ks_sim **ps) {
   if (!ps || !*ps) return;
   ks_sim *s = *ps;
   if (s->je) ks_joint_engine_free(&s->je);
+  if (s->pe) ks_planar_engine_free(&s->pe);
   free(s->jq);
   free(s->jv);
   if (s->ida) IDAFree(&s->ida);

@@ -11,12 +11,14 @@
 #include "maximal.h"
 #include "newton_matrix.h"
 #include "ordering.h"
+#include "planar_engine.h"
 #include "rank_monitor.h"
 
 struct ks_sim {
   const ks_model *m;
   ks_joint_engine *je;  /* the joint-coordinate engine when it runs this simulation, else NULL */
-  double *jq, *jv;      /* (nq), (nv) its state in maximal coordinates */
+  ks_planar_engine *pe; /* the planar engine (maximal path of a planar scene), else NULL */
+  double *jq, *jv;      /* (nq), (nv) the state of je or pe in maximal coordinates */
   ks_sim_options opt;
   ks_maximal eng;
   ks_newton_matrix nm;

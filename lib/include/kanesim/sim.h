@@ -26,6 +26,7 @@ typedef struct {
   int ordering;     /* KLU ordering of the maximal Newton matrix: 0 auto (COLAMD, the fastest
                        measured, bench/results/ordering.md), 1 metis, 2 amd, 3 colamd, 4 natural */
   volatile int *cancel; /* when set and nonzero (e.g. by a signal handler), advance stops */
+  int no_planar;    /* 1: never use planar mode (3 coordinates per body) on the maximal path */
 } ks_sim_options;
 
 /* Integrator statistics. */
@@ -38,6 +39,7 @@ typedef struct {
   double max_position_violation, max_velocity_violation; /* over all steps, every row */
   double t;
   int formulation;  /* the one in use: KS_FORMULATION_MAXIMAL or KS_FORMULATION_JOINT */
+  int planar;       /* 1: the maximal path ran in planar mode (issue #4) */
 } ks_sim_stats;
 
 /* The formulation `auto` picks for model m, and why (one line) into why. */
