@@ -19,6 +19,7 @@ typedef struct {
   const char *scene, *output, *formulation, *ordering;
   double t_end, dt_out, rtol, atol;
   int threads, reactions, stats, quiet;
+  int no_planar; /* --no-planar: the 3-D maximal path even for a planar scene */
 } run_args;
 
 static volatile int interrupted = 0; /* set by the signal handler; int stores are atomic here */
@@ -67,6 +68,7 @@ static int parse_args(int argc, char **argv, run_args *a) {
     } else if (!strcmp(o, "--reactions")) a->reactions = 1;
     else if (!strcmp(o, "--stats")) a->stats = 1;
     else if (!strcmp(o, "--quiet")) a->quiet = 1;
+    else if (!strcmp(o, "--no-planar")) a->no_planar = 1;
     else if (o[0] == '-' && o[1]) return ks_cli_error("run: unknown option '%s'", o);
     else if (!a->scene) a->scene = o;
     else return ks_cli_error("run: more than one scene given ('%s', '%s')", a->scene, o);
@@ -137,6 +139,7 @@ static void print_stats(const ks_sim *s) {
   fprintf(stderr, "stat.rank_checks=%ld\nstat.rank_switches=%ld\n", st.rank_checks, st.rank_switches);
   fprintf(stderr, "stat.tolerance_relaxations=%ld\n", st.tolerance_relaxations);
   fprintf(stderr, "stat.t_end=%.17g\nstat.formulation=%s\n", st.t, ks_formulation_name(st.formulation));
+  fprintf(stderr, "stat.planar=%d\n", st.planar);
 }
 
 /* Index of column name, -1 if absent. */
@@ -202,6 +205,7 @@ int ks_cmd_run(int argc, char **argv) {
   if (a.atol > 0) o.atol = a.atol;
   o.threads = a.threads;
   o.reactions = a.reactions;
+  o.no_planar = a.no_planar;
   o.t_stop = t_end;
   o.cancel = &interrupted;
   o.ordering = a.ordering ? ks_ordering_parse_name(a.ordering) : 0;
