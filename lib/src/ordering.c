@@ -47,7 +47,7 @@ int ks_ordering_resolve_model(int ordering, const ks_model *m) {
    * a chain of 1000 rods 2.66 s natural vs 4.41 s COLAMD over 0.1 s). With the
    * KLU solver's pivot-growth test (klu_solver.c) COLAMD keeps its
    * refactorisations, and is as fast or faster on trees too
-   * (bench/results/scaling.md, CPU per step, same run: chain 10^3 0.96 x,
+   * (bench/results/scaling.md, CPU per step, same run: chain 10^3 0.95 x,
    * 10^4 0.88 x natural; rope 10^4 0.99 x) with 16 - 24 % fewer entries in L + U;
    * on ladders and four-bars 1.4 - 1.8 x faster than natural. So COLAMD
    * everywhere. */
