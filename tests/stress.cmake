@@ -14,7 +14,7 @@ function(ks_stress_test case labels)
 endfunction()
 
 foreach(case redundant_rhombic redundant_four_bar redundant_bricard redundant_door
-             redundant_rhombic_joint redundant_four_bar_joint redundant_bricard_joint)
+             redundant_rhombic_joint redundant_four_bar_joint redundant_bricard_joint redundant_door_joint)
   ks_stress_test(${case} scene)
 endforeach()
 foreach(case illcond_mass_ratio illcond_stiff_spring illcond_scale)
@@ -29,7 +29,8 @@ endforeach()
 
 # Failure modes: each ends in one clear error line (time, joint or body), never a hang,
 # NaN output or a crash. fail_rows_kept exits 77 (skipped) if its run stops failing.
-foreach(case fail_locked fail_exploding_spring fail_max_steps fail_nonfinite fail_rows_kept)
+foreach(case fail_locked fail_exploding_spring fail_exploding_spring_no_tstop fail_exploding_spring_joint
+             fail_max_steps fail_nonfinite fail_rows_kept)
   ks_stress_test(${case} scene)
 endforeach()
 
@@ -39,23 +40,14 @@ endforeach()
 #     (341k steps in planar mode, 22 s wall for 3 s; 837k steps in 3-D before planar
 #     mode; the joint path takes 337) and misses the stiff limit by 1.7e-6 rad (3-D:
 #     1.6e-5; bound 1e-6).
-#   fail_max_steps_maximal  ks_sim_options.max_steps is not enforced on the maximal path
-#     (IDA's mxstep counts per IDASolve call; sim.c steps in IDA_ONE_STEP mode).
-#   fail_exploding_spring_no_tstop  without t_stop the maximal path has no minimum step:
-#     581k steps in 20 s (cancelled by the test's watchdog at t = 1.4e-11) although
-#     max_steps is 100.
-#   fail_exploding_spring_joint  `kanesim run` of the exploding spring on the joint path
-#     (auto's choice) does not come back: no minimum step, no step limit (30 s timeout).
+#   fail_max_steps_maximal  ks_sim_options.max_steps is not enforced in planar mode (the
+#     3-D maximal path counts its steps in sim.c now; fail_max_steps checks it).
 #   fail_planar_error_names  the maximal path's planar mode ends failures with an error
 #     line that names no joint or body.
 #   illcond_scale_short_maximal  the 1 mm rod in planar mode: velocity violation 12.5 x
 #     (rtol |v| + atol), bound 10.
-#   redundant_door_joint  the joint path (auto's choice for the door) puts the whole
-#     weight on the upper hinge and nothing on the lower (its rows are all dependent and
-#     dropped): not the minimum-norm split the contract requires (98.1 N off).
-foreach(case illcond_stiff_spring_maximal fail_max_steps_maximal fail_exploding_spring_no_tstop
-             fail_exploding_spring_joint fail_planar_error_names illcond_scale_short_maximal
-             redundant_door_joint)
+foreach(case illcond_stiff_spring_maximal fail_max_steps_maximal fail_planar_error_names
+             illcond_scale_short_maximal)
   ks_stress_test(${case} "scene;slow")
   set_tests_properties(stress.${case} PROPERTIES DISABLED TRUE)
 endforeach()

@@ -1417,9 +1417,9 @@ static void library_explode(int with_tstop, int formulation);
  * t = 0 row in the CSV and nothing else, no NaN; through the library with max_steps
  * 100 and t_stop 1 (as the CLI runs it) the same on both formulations, and on the joint
  * path without t_stop too; each within its timeout (no hang). On the maximal path without
- * t_stop the library run does not come back (fail_exploding_spring_no_tstop, disabled):
- * sim.c sets IDA's minimum step only from t_stop (1e-14 t_stop), so with t_stop = 0 IDA
- * takes ever smaller steps, and max_steps does not stop it (see fail_max_steps_maximal). */
+ * t_stop too (fail_exploding_spring_no_tstop): sim.c then floors IDA's step at 1e-14 of
+ * the output time (it used to set the floor only from t_stop: 581k steps down to
+ * h = 2e-34 before this test's watchdog). */
 static void cli_explode(const char *formulation, int timeout_s) {
   char args[4096], label[96], tag[64], errf[80], csv[80];
   snprintf(label, sizeof label, "exploding spring (CLI, %s)", formulation);
@@ -1503,13 +1503,14 @@ static void case_fail_exploding_spring_joint(void) { cli_explode("joint", 30); }
 /* max_steps exhausted (library; the CLI has no option for it): the double pendulum
  * needs ~500-1900 steps for 1 s at rtol 1e-8; with max_steps 50 one advance to 1 s must
  * fail with an error naming the time, after at most 50 steps (+5: steps a restart may
- * add). The joint path passes (registered as fail_max_steps); the maximal path does not
- * enforce the limit (fail_max_steps_maximal, disabled: IDASetMaxNumSteps counts steps
- * per IDASolve call, and sim.c calls IDASolve in IDA_ONE_STEP mode, one step a call). */
-static void max_steps_run(int formulation, const char *label) {
+ * add). The joint path and the 3-D maximal path pass (fail_max_steps; IDASetMaxNumSteps
+ * counts steps per IDASolve call and sim.c steps in IDA_ONE_STEP mode, so sim.c counts
+ * them itself); planar mode does not enforce it yet (fail_max_steps_maximal, disabled). */
+static void max_steps_run(int formulation, int no_planar, const char *label) {
   char path[4096];
   ks_sim_options o = tu_options(1e-8, 1e-10);
   o.formulation = formulation;
+  o.no_planar = no_planar;
   o.max_steps = 50;
   o.t_stop = 1.0;
   tu_run r;
@@ -1525,8 +1526,11 @@ static void max_steps_run(int formulation, const char *label) {
   CHECK(st.steps <= 50 + 5, "%s: %ld steps taken with max_steps 50", label, st.steps);
   tu_close(&r);
 }
-static void case_fail_max_steps(void) { max_steps_run(KS_FORMULATION_JOINT, "max_steps joint"); }
-static void case_fail_max_steps_maximal(void) { max_steps_run(KS_FORMULATION_MAXIMAL, "max_steps maximal"); }
+static void case_fail_max_steps(void) {
+  max_steps_run(KS_FORMULATION_JOINT, 0, "max_steps joint");
+  max_steps_run(KS_FORMULATION_MAXIMAL, 1, "max_steps maximal 3-D"); /* enforced in sim.c's step loop */
+}
+static void case_fail_max_steps_maximal(void) { max_steps_run(KS_FORMULATION_MAXIMAL, 0, "max_steps planar"); }
 
 /* Write the double pendulum with one text substitution into the work directory as
  * NAME.json; returns 0, or -1 if from was not found. */

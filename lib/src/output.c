@@ -185,9 +185,42 @@ static void joint_load(ks_sim *s, int j, double F[3], double M[3]) {
   ks_vec3_scale(M, mw, sign);
 }
 
+/* Each joint's force and moment (6 columns a joint) from s->lambda, with the
+ * minimum-norm split over the dependent rows of small loop blocks. */
+static int fill_loads(ks_sim *s, double *out) {
+  const ks_model *m = s->m;
+  for (int r = 0; r < m->nrow; r++) s->lam_full[r] = m->row_active[r] >= 0 ? s->lambda[m->row_active[r]] : 0.0;
+  int rc = minnorm_blocks(s);
+  if (rc) return rc;
+  int c = 0;
+  for (int j = 0; j < m->njoint; j++) {
+    double F[3], M[3];
+    joint_load(s, j, F, M);
+    for (int k = 0; k < 3; k++) out[c++] = F[k];
+    for (int k = 0; k < 3; k++) out[c++] = M[k];
+  }
+  return 0;
+}
+
+/* An output row of the joint-coordinate path. Where the scene has dependent
+ * rows its loads are statically indeterminate: the engine's recursion puts
+ * them all on the rows it keeps, so the load columns are recomputed here from
+ * the acceleration-level system at the same state, with the minimum-norm split
+ * the contract asks for (the determinate parts agree to 1e-12,
+ * tests/test_joint_loops.c; stress.redundant_door_joint). */
+static int joint_path_row(ks_sim *s, double *row, ks_error *err) {
+  const ks_model *m = s->m;
+  int rc = ks_joint_engine_output_row(s->je, row, err);
+  if (rc || !s->opt.reactions || m->nrow_active == m->nrow) return rc;
+  if (ks_maximal_accelerations(&s->eng, s->t, ks_sim_q(s), ks_sim_v(s), s->vdot, s->lambda))
+    return 0; /* singular at this instant: the engine's own loads stay */
+  rc = fill_loads(s, row + s->ncol - 6 * m->njoint);
+  return rc ? ks_error_set(err, rc, "out of memory computing joint loads") : 0;
+}
+
 /* The output row at the current state. */
 int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
-  if (s->je) return ks_joint_engine_output_row(s->je, row, err);
+  if (s->je) return joint_path_row(s, row, err);
   const ks_model *m = s->m;
   ks_maximal *e = &s->eng;
   const double *q = ks_sim_q(s), *v = ks_sim_v(s);
@@ -212,16 +245,8 @@ int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
   for (int b = 0; b < m->nbody; b++)
     for (int k = 0; k < 3; k++) row[c++] = q[m->body_qadr[b] + k];
   if (s->opt.reactions) {
-    for (int r = 0; r < m->nrow; r++)
-      s->lam_full[r] = m->row_active[r] >= 0 ? s->lambda[m->row_active[r]] : 0.0;
-    rc = minnorm_blocks(s);
+    rc = fill_loads(s, row + c);
     if (rc) return ks_error_set(err, rc, "out of memory computing joint loads");
-    for (int j = 0; j < m->njoint; j++) {
-      double F[3], M[3];
-      joint_load(s, j, F, M);
-      for (int k = 0; k < 3; k++) row[c++] = F[k];
-      for (int k = 0; k < 3; k++) row[c++] = M[k];
-    }
   }
   return 0;
 }
