@@ -456,7 +456,8 @@ static void fourbar_reference(long n, double t_end, double dt, double *theta_out
 }
 
 /* The IFToMM N-four-bar through its all-horizontal (singular) positions for
- * 20 s at rtol 1e-8 on both formulations: no failure, max |E - E0| <= 1e-4 of
+ * 20 s at rtol 1e-8 on both formulations (the maximal one in planar mode and in
+ * 3-D): no failure, max |E - E0| <= 1e-4 of
  * the largest kinetic energy (issue #5), and every crank at the one-DOF
  * reference angle. */
 static void test_fourbars(void) {
@@ -469,10 +470,14 @@ static void test_fourbars(void) {
   fclose(f);
   double th_ref;
   fourbar_reference(n, t_end, 1e-4, &th_ref);
-  const int forms[2] = {KS_FORMULATION_MAXIMAL, KS_FORMULATION_JOINT};
-  for (int fi = 0; fi < 2; fi++) {
+  /* the maximal path in planar mode and in 3-D (its rank monitor on the 486 x 605
+   * block through the sparse Gram factor), and the joint path */
+  const int forms[3] = {KS_FORMULATION_MAXIMAL, KS_FORMULATION_MAXIMAL, KS_FORMULATION_JOINT};
+  const int no_planar[3] = {0, 1, 0};
+  for (int fi = 0; fi < 3; fi++) {
     ks_sim_options o = tu_options(rtol, 1e-8);
     o.formulation = forms[fi];
+    o.no_planar = no_planar[fi];
     o.reactions = 0;
     o.t_stop = t_end;
     tu_run r;
@@ -488,7 +493,7 @@ static void test_fourbars(void) {
       dE = fmax(dE, fabs(T + V - E0));
       Tmax = fmax(Tmax, T);
     }
-    const char *name = ks_formulation_name(forms[fi]);
+    const char *name = no_planar[fi] ? "maximal 3-D" : ks_formulation_name(forms[fi]);
     CHECK(ok, "%s: the run stopped before t = %g", name, t_end);
     double worst = 0;
     char col[32];
@@ -504,7 +509,8 @@ static void test_fourbars(void) {
     CHECK(dE <= 1e-4 * Tmax, "%s: energy error %.3g of max T (bound 1e-4)", name, dE / Tmax);
     /* 1e-3 rad: the crank turns ~60 rad through ~38 singular positions; the
      * maximal path drops the nearly dependent rows for ~3 degrees around each
-     * (rank_monitor.c), where the loops drift by ~2e-5 m */
+     * (rank_monitor.c), where the loops drift by ~2e-5 m. Measured: 3.0e-4
+     * (planar mode), 4.3e-5 (3-D), 2.2e-5 (joint) */
     CHECK(worst < 1e-3, "%s: crank angle off the reference by %.3g rad", name, worst);
     tu_close(&r);
   }
