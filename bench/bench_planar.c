@@ -4,7 +4,7 @@
  * Peak memory: run one mode per process under /usr/bin/time -v (--mode).
  *
  *   bench_planar --gen chain|ladder --n N [--t-end T] [--reps R] [--rtol X]
- *                [--mode both|planar|3d]
+ *                [--mode both|planar|3d|none]   (none: scene and model only, the memory baseline)
  * One line per mode: bench=planar scene=... n=... mode=... steps=...
  * cpu_us_per_step=... wall_us_per_step=...; then bench=planar_ratio. */
 #define _POSIX_C_SOURCE 200809L
@@ -97,7 +97,8 @@ int main(int argc, char **argv) {
     fprintf(stderr, "bench_planar: %s\n", err.text);
     return 1;
   }
-  int modes[2] = {strcmp(mode, "3d") != 0, strcmp(mode, "planar") != 0}; /* planar, 3-D */
+  int none = !strcmp(mode, "none");
+  int modes[2] = {!none && strcmp(mode, "3d") != 0, !none && strcmp(mode, "planar") != 0}; /* planar, 3-D */
   double cpu[2][99], wall[2][99], per[2] = {0, 0};
   long steps[2] = {0, 0};
   for (int r = 0; r < reps; r++)
