@@ -7,3 +7,13 @@ foreach(case detect rhombic compare energy jacobian switch)
   add_test(NAME planar.${case} COMMAND test_planar ${case} ${KANESIM_SCENE_DIR})
   set_tests_properties(planar.${case} PROPERTIES LABELS unit)
 endforeach()
+# The CLI: check prints planar=1 for the rhombic linkage, planar=0 with its
+# reason for the rope; run --stats reports planar mode on the maximal path and
+# not with --no-planar.
+add_test(NAME planar.cli_check
+  COMMAND sh -c "\"$0\" check \"$1/rhombic_linkage.json\" | grep -qx 'planar=1' && \"$0\" gen rope --n 3 > rope3.json && \"$0\" check rope3.json | grep -qx 'planar=0' && \"$0\" check rope3.json | grep -q '^planar_reason=joint .* is spherical$'"
+          ${KANESIM_CLI} ${KANESIM_SCENE_DIR})
+add_test(NAME planar.cli_run
+  COMMAND sh -c "\"$0\" run \"$1/four_bar.json\" --formulation maximal --t-end 0.1 --stats -o /dev/null 2>&1 | grep -qx 'stat.planar=1' && \"$0\" run \"$1/four_bar.json\" --formulation maximal --no-planar --t-end 0.1 --stats -o /dev/null 2>&1 | grep -qx 'stat.planar=0'"
+          ${KANESIM_CLI} ${KANESIM_SCENE_DIR})
+set_tests_properties(planar.cli_check planar.cli_run PROPERTIES LABELS unit WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
