@@ -588,6 +588,49 @@ static void track_violation(ks_planar_engine *pe) {
   }
 }
 
+/* The body or joint of unknown i, as text. */
+static void describe_unknown(const ks_planar_engine *pe, int64_t i, char *buf, size_t n) {
+  const ks_model *m = pe->m;
+  if (i < pe->off_lam) {
+    int64_t k = i < pe->off_v ? i : i - pe->off_v;
+    int b = 0;
+    while (b + 1 < m->nbody && pe->p.padr[b + 1] <= k) b++;
+    snprintf(buf, n, "body '%s' (%s)", m->scene->bodies[b].name, i < pe->off_v ? "coordinates" : "speeds");
+  } else {
+    int64_t a = i < pe->off_mu ? i - pe->off_lam : i - pe->off_mu;
+    const ks_prow *r = pe->p.rows + pe->act[a];
+    static const char *kind[4] = {"in-plane position", "in-plane position", "angle", "distance"};
+    snprintf(buf, n, "joint '%s' (%s constraint)", m->scene->joints[r->joint].name, kind[r->kind]);
+  }
+}
+
+/* The unknown with the largest weighted local error (else the largest residual), -1 if none. */
+static int64_t most_involved(ks_planar_engine *pe) {
+  N_Vector ele = N_VClone(pe->work);
+  if (!ele) return -1;
+  int64_t best = -1;
+  double worst = 0;
+  if (!IDAGetErrWeights(pe->ida, pe->work) && !IDAGetEstLocalErrors(pe->ida, ele)) {
+    const double *w = N_VGetArrayPointer(pe->work), *le = N_VGetArrayPointer(ele);
+    for (int64_t i = 0; i < pe->ny; i++) {
+      double v = fabs(le[i] * w[i]);
+      if (isfinite(v) && v > worst) { worst = v; best = i; }
+    }
+  }
+  if (best < 0) {
+    ks_planar_engine_residual(pe, pe->t_ida, N_VGetArrayPointer(pe->yy), N_VGetArrayPointer(pe->yp),
+                              N_VGetArrayPointer(ele));
+    const double *F = N_VGetArrayPointer(ele);
+    for (int64_t i = 0; i < pe->ny; i++) {
+      double v = fabs(F[i]);
+      if (!isfinite(v)) { best = i; break; }
+      if (v > worst) { worst = v; best = i; }
+    }
+  }
+  N_VDestroy(ele);
+  return best;
+}
+
 /* Integrate to tout. */
 int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
   double t0 = wall_now();
@@ -598,14 +641,27 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
       rc = ks_error_set(err, KS_ERR_SOLVER, "interrupted at t = %.9g", pe->t_ida);
       break;
     }
+    long nst = 0; /* steps since the start across restarts (IDA's limit counts per call) */
+    IDAGetNumSteps(pe->ida, &nst);
+    if (pe->opt.max_steps > 0 && pe->base[0] + nst >= pe->opt.max_steps) {
+      rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration stopped at t = %.9g: max_steps (%ld) reached",
+                        pe->m->scene->source, pe->t_ida, pe->opt.max_steps);
+      break;
+    }
+    if (pe->opt.t_stop <= 0) /* no end time given: the floor on the step follows the output time */
+      IDASetMinStep(pe->ida, 1e-14 * fmax(fabs(tout), fabs(pe->t_ida)));
     int flag = IDASolve(pe->ida, tout, &tret, pe->yy, pe->yp, IDA_ONE_STEP);
     if (flag == IDA_CONV_FAIL && pe->lam_relax < 1e6 && !retry_looser(pe)) continue;
     if (flag < 0) {
       realtype tcur = pe->t_ida;
       IDAGetCurrentTime(pe->ida, &tcur);
+      char who[256] = "";
+      int64_t i = most_involved(pe);
+      if (i >= 0) describe_unknown(pe, i, who, sizeof who);
       char *flagname = IDAGetReturnFlagName(flag);
-      rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration failed at t = %.9g (planar mode): %s (%s)",
-                        pe->m->scene->source, tcur, flagname ? flagname : "?", pe->ida_msg);
+      rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration failed at t = %.9g (planar mode): %s (%s)%s%s",
+                        pe->m->scene->source, tcur, flagname ? flagname : "?", pe->ida_msg,
+                        who[0] ? "; most involved: " : "", who);
       free(flagname);
       break;
     }
