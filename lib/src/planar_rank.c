@@ -115,8 +115,11 @@ int ks_planar_rank_update(ks_planar_rank *pr, const ks_pmodel *p, const int *lis
     if (nr == 0) continue;
     /* as rank_monitor.c: a row on stays on unless dependent at tau_off; a row
      * off comes back when independent at tau_on (both decisions over all rows) */
+    int any_off = 0;
+    for (int i = 0; i < nr && !any_off; i++) any_off = !row_on[pr->rows[r0 + i]];
     ks_planar_rank_block(pr, p, list, k, q, pr->tau_off, pr->dep);
-    ks_planar_rank_block(pr, p, list, k, q, pr->tau_on, pr->dep + nr);
+    if (any_off) /* the decision at tau_on only matters for rows that are off */
+      ks_planar_rank_block(pr, p, list, k, q, pr->tau_on, pr->dep + nr);
     for (int i = 0; i < nr; i++) {
       int a = pr->rows[r0 + i];
       int want = row_on[a] ? !pr->dep[i] : !pr->dep[nr + i];
