@@ -4,7 +4,7 @@
  *
  *   bench_scaling --scene chain|ladder|fourbars|rope --n N [--formulation maximal|joint|auto]
  *                 [--ordering auto|metis|amd|colamd|natural] [--threads T] [--warmup W]
- *                 [--steps S] [--t-end T] [--pieces K] [--rtol R] [--atol A]
+ *                 [--steps S] [--t-end T] [--pieces K] [--rtol R] [--atol A] [--no-planar 1|0]
  *
  * The scene is the generator's (`kanesim gen SCENE --n N`: chain built
  * directly, the others through their JSON text), integrated at the CLI's
@@ -14,7 +14,9 @@
  * (default 30), or up to t_end: the same number of steps at every N, so
  * per-step figures compare like with like.
  *
- * Measured from outside the library: wall time of ks_sim_advance over the
+ * --no-planar 1 (default): the maximal path in 3-D coordinates; 0: planar
+ * scenes run the planar engine (3 coordinates per body; formulation=planar,
+ * no KLU counters or piece times). Measured from outside the library: wall time of ks_sim_advance over the
  * whole run and ks_sim_stats' counters; the KLU solver's own counters (its
  * analysis, full factorisations, refactorisations, refactorisations it
  * rejected for a tiny rcond, solves, each with its wall time, and nnz(L+U));
@@ -121,6 +123,7 @@ int main(int argc, char **argv) {
   long n = 100, steps_max = 30, warmup = 10;
   int threads = 1, pieces = 5, ordering = 0, formulation = KS_FORMULATION_MAXIMAL;
   const char *ordering_name = "auto";
+  int no_planar = 1; /* the 3-D maximal path unless --no-planar 0 (planar scenes then run planar) */
   double t_end = 1.0, rtol = 1e-6, abs_tol = 1e-8;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -134,6 +137,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(a, "--threads")) threads = atoi(v);
     else if (!strcmp(a, "--steps")) steps_max = strtol(v, NULL, 10);
     else if (!strcmp(a, "--warmup")) warmup = strtol(v, NULL, 10);
+    else if (!strcmp(a, "--no-planar")) no_planar = atoi(v);
     else if (!strcmp(a, "--t-end")) t_end = atof(v);
     else if (!strcmp(a, "--pieces")) pieces = atoi(v);
     else if (!strcmp(a, "--rtol")) rtol = atof(v);
@@ -175,6 +179,7 @@ int main(int argc, char **argv) {
   o.threads = threads;
   o.ordering = ordering;
   o.formulation = formulation;
+  o.no_planar = no_planar;
   o.t_stop = t_end;
   t0 = wall_now();
   if (ks_sim_create(m, &o, &s, &err)) {
@@ -190,7 +195,7 @@ int main(int argc, char **argv) {
   memset(&st0, 0, sizeof st0);
   memset(&kc0, 0, sizeof kc0);
   memset(&kc, 0, sizeof kc);
-  int rc = 0, maximal = s->je == NULL, in_window = warmup == 0;
+  int rc = 0, maximal = s->je == NULL && s->pe == NULL, in_window = warmup == 0;
   double wall = 0, cpu = 0, dt = t_end / 2000.0;
   ks_sim_get_stats(s, &st);
   for (int k = 1; k <= 2000; k++) {
@@ -231,7 +236,7 @@ int main(int argc, char **argv) {
   double res_s = -1, jac_s = -1;
   int64_t ny = 0, nnz = 0;
   int ord = -1;
-  if (form == KS_FORMULATION_MAXIMAL) {
+  if (maximal) {
     time_pieces(s, pieces, &res_s, &jac_s);
     ny = s->eng.ny;
     nnz = s->nm.A.nnz;
@@ -245,7 +250,7 @@ int main(int argc, char **argv) {
          "newton_fails=%ld err_fails=%ld analyse_s=%.6g run_factors=%ld factor_s=%.6g refactors=%ld "
          "refactor_s=%.6g window_factors=%ld rejected=%ld solves=%ld solve_s=%.6g lu_nnz=%lld res_s=%.6g jac_s=%.6g "
          "warmup=%ld scene_s=%.4g compile_s=%.4g create_s=%.4g\n",
-         scene_name, n, nb, ks_formulation_name(form), ordering_name, ord < 0 ? "-" : ks_ordering_name(ord), threads,
+         scene_name, n, nb, st.planar ? "planar" : ks_formulation_name(form), ordering_name, ord < 0 ? "-" : ks_ordering_name(ord), threads,
          rc == 0, (long long)ny, (long long)nnz, st.t, st.steps, wall, cpu, per_step,
          per_step > 0 ? 1e6 * per_step / (double)nb : -1, st.res_evals, st.jac_evals, st.lin_setups,
          st.newton_iters, st.newton_fails, st.error_test_fails, kc.analyse_s, factors_run,
