@@ -135,6 +135,11 @@ int ks_rank_gram_init(ks_rank_gram *g, int n, const int *rb) {
   return 0;
 }
 
+/* Whether a per-step decision is affordable (see rank_gram.h). */
+int ks_rank_gram_affordable(const ks_rank_gram *g) {
+  return g->Lp[g->n] <= (int64_t)KS_RANK_GRAM_MAX_FILL * g->n;
+}
+
 /* Up-looking Cholesky of G in row order, leaving out the dependent rows. */
 int ks_rank_gram_decide(ks_rank_gram *g, double tol, int *dependent) {
   int n = g->n, rank = 0;

@@ -37,6 +37,13 @@ typedef struct {
 /* Build G's pattern from the rows' bodies (row i touches bodies rb[2i], rb[2i+1],
  * -1 for none), its elimination tree and L's pattern. Returns 0 or KS_ERR_MEMORY. */
 int ks_rank_gram_init(ks_rank_gram *g, int n, const int *rb);
+/* Whether a per-step decision is affordable: L holds at most
+ * KS_RANK_GRAM_MAX_FILL entries per row. The tree-first order that the ordered
+ * decision needs leaves chains of loops (gen ladder) with a dense factor on the
+ * closure rows: 114, 223, 441 entries per row at 50, 100, 200 rungs (O(N³) per
+ * step: 0.78 s a step at 200 rungs), against 6.6 for a row of four-bars at any N. */
+#define KS_RANK_GRAM_MAX_FILL 32
+int ks_rank_gram_affordable(const ks_rank_gram *g);
 /* Factor G (values in g->Gx) in row order; dependent[k] = 1 when row k's
  * remaining relative norm is at most tol. Returns the rank. */
 int ks_rank_gram_decide(ks_rank_gram *g, double tol, int *dependent);

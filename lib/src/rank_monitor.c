@@ -72,6 +72,13 @@ int ks_rank_monitor_init(ks_rank_monitor *rm, const ks_model *m) {
       int rc = ks_rank_gram_init(&rm->gram[k], nr, rb);
       free(rb);
       if (rc) return rc;
+      if (!ks_rank_gram_affordable(&rm->gram[k])) { /* a chain of loops: not monitored */
+        ks_rank_gram_free(&rm->gram[k]);
+        n = rm->blk_adr[k];
+        rm->blk_ncol[k] = 0;
+        rm->unmonitored++;
+        continue;
+      }
       if (nr > max_sparse) max_sparse = nr;
       continue;
     }

@@ -25,7 +25,7 @@ typedef struct {
   int *dep_on, *dep_off; /* (nrow_active) scratch */
   double tau_off, tau_on;
   long checks, switches;
-  int unmonitored;   /* blocks not monitored (none since the Gram check) */
+  int unmonitored;   /* blocks not monitored: chains of loops, whose Gram factor is dense */
   ks_rank_gram *gram;/* (nblock) sparse check of the blocks too large for the dense kernel
                         (gram[k].n == 0 for a dense block) */
   double *rowvec;    /* (12 x rows of the largest sparse block) normalised rows */
