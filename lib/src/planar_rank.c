@@ -112,7 +112,7 @@ int ks_planar_rank_update(ks_planar_rank *pr, const ks_pmodel *p, const int *lis
   int switched = 0;
   for (int k = 0; k < pr->nblock; k++) {
     int r0 = pr->adr[k], nr = pr->adr[k + 1] - r0;
-    if (nr == 0) continue;
+    if (nr == 0 || !ks_rank_gram_affordable(&pr->gram[k])) continue; /* chains of loops: as rank_monitor.c */
     /* as rank_monitor.c: a row on stays on unless dependent at tau_off; a row
      * off comes back when independent at tau_on (both decisions over all rows) */
     int any_off = 0;
