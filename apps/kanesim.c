@@ -20,6 +20,7 @@ static const char usage[] =
     "      --reactions              add the joint-load columns\n"
     "      --threads N              OpenMP threads (default 1)\n"
     "      --formulation F          joint | maximal | auto (default auto)\n"
+    "      --no-planar              the maximal path in 3-D even for a planar scene (planar=1 in check)\n"
     "      --ordering O             KLU ordering of the maximal path: auto (COLAMD) | metis | amd |\n"
     "                               colamd | natural\n"
     "      --stats                  integrator statistics on stderr (stat.NAME=VALUE)\n"

@@ -30,7 +30,7 @@ endforeach()
 # Failure modes: each ends in one clear error line (time, joint or body), never a hang,
 # NaN output or a crash. fail_rows_kept exits 77 (skipped) if its run stops failing.
 foreach(case fail_locked fail_exploding_spring fail_exploding_spring_no_tstop fail_exploding_spring_joint
-             fail_max_steps fail_nonfinite fail_rows_kept)
+             fail_max_steps fail_max_steps_maximal fail_planar_error_names fail_nonfinite fail_rows_kept)
   ks_stress_test(${case} scene)
 endforeach()
 
@@ -40,14 +40,9 @@ endforeach()
 #     (341k steps in planar mode, 22 s wall for 3 s; 837k steps in 3-D before planar
 #     mode; the joint path takes 337) and misses the stiff limit by 1.7e-6 rad (3-D:
 #     1.6e-5; bound 1e-6).
-#   fail_max_steps_maximal  ks_sim_options.max_steps is not enforced in planar mode (the
-#     3-D maximal path counts its steps in sim.c now; fail_max_steps checks it).
-#   fail_planar_error_names  the maximal path's planar mode ends failures with an error
-#     line that names no joint or body.
 #   illcond_scale_short_maximal  the 1 mm rod in planar mode: velocity violation 12.5 x
 #     (rtol |v| + atol), bound 10.
-foreach(case illcond_stiff_spring_maximal fail_max_steps_maximal fail_planar_error_names
-             illcond_scale_short_maximal)
+foreach(case illcond_stiff_spring_maximal illcond_scale_short_maximal)
   ks_stress_test(${case} "scene;slow")
   set_tests_properties(stress.${case} PROPERTIES DISABLED TRUE)
 endforeach()

@@ -1505,7 +1505,7 @@ static void case_fail_exploding_spring_joint(void) { cli_explode("joint", 30); }
  * fail with an error naming the time, after at most 50 steps (+5: steps a restart may
  * add). The joint path and the 3-D maximal path pass (fail_max_steps; IDASetMaxNumSteps
  * counts steps per IDASolve call and sim.c steps in IDA_ONE_STEP mode, so sim.c counts
- * them itself); planar mode does not enforce it yet (fail_max_steps_maximal, disabled). */
+ * them itself); planar mode too (fail_max_steps_maximal). */
 static void max_steps_run(int formulation, int no_planar, const char *label) {
   char path[4096];
   ks_sim_options o = tu_options(1e-8, 1e-10);
@@ -1642,12 +1642,11 @@ static void case_fail_rows_kept(void) {
   CHECK(rows == (int)floor(tf / 0.01 + 1e-9) + 1, "rows kept: %d rows for a failure at %g (dt_out 0.01)", rows, tf);
 }
 
-/* The maximal path's planar mode (planar scenes: three coordinates per body) ends its
- * integration failures with "integration failed at t = T (planar mode): IDA_... (...)"
- * and no joint or body (planar_engine.c), against the contract's "names the time and
- * the joint". Three planar failures, each must name a joint or body: the exploding spring
- * in the plane, the double pendulum with 1e308 inertias, the double pendulum at rtol
- * 1e-14 (disabled until the planar engine says where). */
+/* The maximal path's planar mode (planar scenes: three coordinates per body) must end
+ * its integration failures naming the time and the joint or body most involved, as the
+ * contract asks (it named neither until planar_engine.c f4aa956). Three planar
+ * failures: the exploding spring in the plane, the double pendulum with 1e308
+ * inertias, the double pendulum at rtol 1e-14. */
 static void case_fail_planar_error_names(void) {
   char path[4096];
   char *t = slurp(scene_path(path, sizeof path, 1, "exploding_spring.json"));
