@@ -90,6 +90,13 @@ static int *ialloc(size_t n, int *fail) {
   return p;
 }
 
+static void joint_subspace(int type, int nu, const double *qj, const double R_rel[9], double Sw[18], double Sv[18]);
+
+/* Whether a joint type's subspace (Sw, Sv) depends on its coordinates. */
+static int subspace_varies(int type) {
+  return type == KS_JOINT_SPHERICAL || type == KS_JOINT_UNIVERSAL || type == KS_JOINT_FREE;
+}
+
 /* Build the tree layout. */
 int ks_jtree_init(ks_jtree *T, const ks_model *m) {
   memset(T, 0, sizeof *T);
@@ -110,6 +117,7 @@ int ks_jtree_init(ks_jtree *T, const ks_model *m) {
   T->node_quat = ialloc(N, &fail);
   T->node_frame_id = ialloc(N, &fail);
   T->body_node = ialloc(N, &fail);
+  T->node_idiag = ialloc(N, &fail);
   T->joint_node = ialloc((size_t)m->njoint, &fail);
   if (fail) return KS_ERR_MEMORY;
   for (int j = 0; j < m->njoint; j++) T->joint_node[j] = -1;
@@ -131,6 +139,10 @@ int ks_jtree_init(ks_jtree *T, const ks_model *m) {
     node_shape(T->node_type[i], &nlin, &hq);
     T->node_nlin[i] = nlin;
     T->node_quat[i] = hq ? nquat++ : -1;
+    {
+      const double *Ib = m->body_inertia + 9 * b;
+      T->node_idiag[i] = Ib[1] == 0 && Ib[2] == 0 && Ib[3] == 0 && Ib[5] == 0 && Ib[6] == 0 && Ib[7] == 0;
+    }
     if (j >= 0)
       T->node_frame_id[i] = (!memcmp(m->joint_prot + 9 * j, I3, sizeof I3) ? 1 : 0) |
                             (!memcmp(m->joint_crot + 9 * j, I3, sizeof I3) ? 2 : 0);
@@ -175,14 +187,18 @@ int ks_jtree_init(ks_jtree *T, const ks_model *m) {
   T->pb = dalloc(6 * N, &fail);
   T->acc = dalloc(6 * N, &fail);
   T->tmpu = dalloc((size_t)nu, &fail);
-  return fail ? KS_ERR_MEMORY : 0;
+  if (fail) return KS_ERR_MEMORY;
+  for (int i = 0; i < n; i++) /* subspaces that do not turn with q: once here */
+    if (T->node_joint[i] >= 0 && !subspace_varies(T->node_type[i]))
+      joint_subspace(T->node_type[i], T->node_nu[i], NULL, I3, T->Sw + 18 * i, T->Sv + 18 * i);
+  return 0;
 }
 
 /* Free the layout and workspaces. */
 void ks_jtree_free(ks_jtree *T) {
   void *p[] = {T->node_body, T->node_parent, T->node_joint, T->node_type, T->node_rev, T->node_qadr,
                T->node_uadr, T->node_nq, T->node_nu, T->node_nlin, T->node_quat, T->body_node, T->joint_node,
-               T->node_frame_id, T->quat_node, T->qpos, T->xR, T->xr, T->FP, T->oC, T->dPC, T->Sw, T->Sv, T->S, T->xw, T->xv,
+               T->node_frame_id, T->node_idiag, T->quat_node, T->qpos, T->xR, T->xr, T->FP, T->oC, T->dPC, T->Sw, T->Sv, T->S, T->xw, T->xv,
                T->ww, T->pw, T->xal, T->xa, T->fext, T->wsub, T->IA, T->U, T->Dinv, T->Sf, T->dpar,
                T->xrf, T->pb, T->acc, T->tmpu};
   for (size_t k = 0; k < sizeof p / sizeof p[0]; k++) free(p[k]);
@@ -246,6 +262,47 @@ void ks_jtree_positions(ks_jtree *T, const double *q) {
     double p[3], Rr[9], F[9], t[3];
     double *FP = T->FP + 9 * i, *oC = T->oC + 3 * i, *d = T->dPC + 3 * i;
     int idP = T->node_frame_id[i] & 1, idC = T->node_frame_id[i] & 2; /* frames without rotation */
+    if (T->node_type[i] == KS_JOINT_REVOLUTE) {
+      /* rotation about the frames' common z, no offset: F Rz mixes two columns */
+      double c = cos(qi[0]), sn = sin(qi[0]);
+      if (!T->node_rev[i]) {
+        m3_mulv(t, RA, sP);
+        for (int a = 0; a < 3; a++) oC[a] = rA[a] + t[a];
+        if (idP) memcpy(FP, RA, sizeof F); else m3_mul(FP, RA, RsP);
+        double *G = idC ? R : F;
+        for (int a = 0; a < 3; a++) {
+          const double *f = FP + 3 * a;
+          G[3 * a] = f[0] * c + f[1] * sn;
+          G[3 * a + 1] = f[1] * c - f[0] * sn;
+          G[3 * a + 2] = f[2];
+        }
+        if (!idC) m3_mult(R, F, RsC);
+        m3_mulv(t, R, sC);
+        for (int a = 0; a < 3; a++) r[a] = oC[a] - t[a];
+      } else {
+        m3_mulv(t, RA, sC);
+        for (int a = 0; a < 3; a++) oC[a] = rA[a] + t[a];
+        if (idC) memcpy(F, RA, sizeof F); else m3_mul(F, RA, RsC);
+        for (int a = 0; a < 3; a++) {
+          const double *f = F + 3 * a;
+          FP[3 * a] = f[0] * c - f[1] * sn;
+          FP[3 * a + 1] = f[0] * sn + f[1] * c;
+          FP[3 * a + 2] = f[2];
+        }
+        if (idP) memcpy(R, FP, sizeof F); else m3_mult(R, FP, RsP);
+        m3_mulv(t, R, sP);
+        for (int a = 0; a < 3; a++) r[a] = oC[a] - t[a];
+      }
+      d[0] = d[1] = d[2] = 0;
+      double sg = T->node_rev[i] ? -1.0 : 1.0, arm[3], w[3] = {FP[2], FP[5], FP[8]}, v[3];
+      for (int a = 0; a < 3; a++) arm[a] = r[a] - oC[a];
+      v3_cross(v, w, arm);
+      for (int a = 0; a < 3; a++) {
+        S[a] = sg * w[a];
+        S[3 + a] = sg * v[a];
+      }
+      continue;
+    }
     ks_joint_relative_pose(T->node_type[i], qi, p, Rr);
     if (!T->node_rev[i]) {
       double oP[3];
@@ -275,7 +332,7 @@ void ks_jtree_positions(ks_jtree *T, const double *q) {
       for (int a = 0; a < 3; a++) r[a] = oP[a] - t[a];
     }
     double *Sw = T->Sw + 18 * i, *Sv = T->Sv + 18 * i;
-    joint_subspace(T->node_type[i], T->node_nu[i], qi, Rr, Sw, Sv);
+    if (subspace_varies(T->node_type[i])) joint_subspace(T->node_type[i], T->node_nu[i], qi, Rr, Sw, Sv);
     double sg = T->node_rev[i] ? -1.0 : 1.0, arm[3];
     for (int a = 0; a < 3; a++) arm[a] = r[a] - oC[a];
     for (int k = 0; k < T->node_nu[i]; k++) {
@@ -307,15 +364,22 @@ void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
     const double *wA = pi >= 0 ? T->xw + 3 * pi : Z3, *vA = pi >= 0 ? T->xv + 3 * pi : Z3;
     const double *rA = pi >= 0 ? T->xr + 3 * pi : Z3;
     const double *Sw = T->Sw + 18 * i, *Sv = T->Sv + 18 * i, *FP = T->FP + 9 * i, *oC = T->oC + 3 * i;
-    double wr[3] = {0, 0, 0}, pr[3] = {0, 0, 0};
-    for (int k = 0; k < nu; k++)
-      for (int a = 0; a < 3; a++) {
-        wr[a] += Sw[3 * k + a] * ui[k];
-        pr[a] += Sv[3 * k + a] * ui[k];
-      }
     double *ww = T->ww + 3 * i, *pw = T->pw + 3 * i, rel[3], arm[3], dr[3];
-    m3_mulv(ww, FP, wr);
-    m3_mulv(pw, FP, pr);
+    if (T->node_type[i] == KS_JOINT_REVOLUTE) { /* about the frame's z, origin fixed */
+      for (int a = 0; a < 3; a++) {
+        ww[a] = FP[3 * a + 2] * ui[0];
+        pw[a] = 0;
+      }
+    } else {
+      double wr[3] = {0, 0, 0}, pr[3] = {0, 0, 0};
+      for (int k = 0; k < nu; k++)
+        for (int a = 0; a < 3; a++) {
+          wr[a] += Sw[3 * k + a] * ui[k];
+          pr[a] += Sv[3 * k + a] * ui[k];
+        }
+      m3_mulv(ww, FP, wr);
+      m3_mulv(pw, FP, pr);
+    }
     for (int a = 0; a < 3; a++) {
       arm[a] = r[a] - oC[a];
       dr[a] = r[a] - rA[a];
@@ -432,19 +496,27 @@ void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, co
       const double *alA = pi >= 0 ? T->xal + 3 * pi : Z3, *aA = pi >= 0 ? T->xa + 3 * pi : Z3;
       const double *Sw = T->Sw + 18 * i, *Sv = T->Sv + 18 * i, *FP = T->FP + 9 * i;
       const double *oC = T->oC + 3 * i, *d = T->dPC + 3 * i, *ww = T->ww + 3 * i, *pw = T->pw + 3 * i;
-      double wdr[3] = {0, 0, 0}, pdr[3] = {0, 0, 0}, wd[3], pd[3];
-      for (int k = 0; k < nu; k++)
+      double wd[3], pd[3];
+      if (T->node_type[i] == KS_JOINT_REVOLUTE) {
         for (int a = 0; a < 3; a++) {
-          wdr[a] += Sw[3 * k + a] * udi[k];
-          pdr[a] += Sv[3 * k + a] * udi[k];
+          wd[a] = FP[3 * a + 2] * udi[0];
+          pd[a] = 0;
         }
-      if (T->node_type[i] == KS_JOINT_UNIVERSAL) { /* Ṡw u: the second axis turns with q1 */
-        const double *qi = q + T->node_qadr[i], *ui = u + T->node_uadr[i];
-        wdr[0] -= ui[0] * ui[1] * sin(qi[0]);
-        wdr[1] += ui[0] * ui[1] * cos(qi[0]);
+      } else {
+        double wdr[3] = {0, 0, 0}, pdr[3] = {0, 0, 0};
+        for (int k = 0; k < nu; k++)
+          for (int a = 0; a < 3; a++) {
+            wdr[a] += Sw[3 * k + a] * udi[k];
+            pdr[a] += Sv[3 * k + a] * udi[k];
+          }
+        if (T->node_type[i] == KS_JOINT_UNIVERSAL) { /* Ṡw u: the second axis turns with q1 */
+          const double *qi = q + T->node_qadr[i], *ui = u + T->node_uadr[i];
+          wdr[0] -= ui[0] * ui[1] * sin(qi[0]);
+          wdr[1] += ui[0] * ui[1] * cos(qi[0]);
+        }
+        m3_mulv(wd, FP, wdr);
+        m3_mulv(pd, FP, pdr);
       }
-      m3_mulv(wd, FP, wdr);
-      m3_mulv(pd, FP, pdr);
       /* acceleration of the tree parent's point at oC */
       double rhoA[3], aAo[3], t[3];
       for (int a = 0; a < 3; a++) rhoA[a] = oC[a] - rA[a];
@@ -484,8 +556,15 @@ void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, co
     double wb[3], alb[3], h[3], n[3], nb[3];
     m3_tmulv(wb, R, w);
     m3_tmulv(alb, R, al);
-    m3_mulv(nb, Ib, alb);
-    m3_mulv(h, Ib, wb);
+    if (T->node_idiag[i]) {
+      for (int a = 0; a < 3; a++) {
+        nb[a] = Ib[4 * a] * alb[a];
+        h[a] = Ib[4 * a] * wb[a];
+      }
+    } else {
+      m3_mulv(nb, Ib, alb);
+      m3_mulv(h, Ib, wb);
+    }
     v3_cross_add(nb, wb, h);
     m3_mulv(n, R, nb);
     double *W = T->wsub + 6 * i, *f = T->fext + 6 * i, mass = m->body_mass[b];
@@ -538,14 +617,22 @@ static void inertia_shift_add(double out[36], const double I[36], const double d
     v3_cross(G + 3 * i, d, B + 3 * i);
     v3_cross(H + 3 * i, d, E + 3 * i);
   }
-  for (int r = 0; r < 3; r++)
+  for (int r = 0; r < 3; r++) {
     for (int c = 0; c < 3; c++) {
       double b = B[3 * r + c] + E[3 * r + c];
-      out[6 * r + c] += I[6 * r + c] + G[3 * r + c] + G[3 * c + r] + H[3 * r + c];
       out[6 * r + 3 + c] += b;
       out[6 * (3 + c) + r] += b;
-      out[6 * (3 + r) + 3 + c] += C[3 * r + c];
     }
+    for (int c = r; c < 3; c++) { /* A' and C' are symmetric: the upper triangles, mirrored */
+      double a = I[6 * r + c] + G[3 * r + c] + G[3 * c + r] + H[3 * r + c], cc = C[3 * r + c];
+      out[6 * r + c] += a;
+      out[6 * (3 + r) + 3 + c] += cc;
+      if (c != r) {
+        out[6 * c + r] += a;
+        out[6 * (3 + c) + 3 + r] += cc;
+      }
+    }
+  }
 }
 
 /* Inverse of a symmetric positive definite n x n matrix (n <= 6) by Cholesky.
@@ -585,13 +672,23 @@ static int spd_inverse(double *Ainv, const double *A, int n) {
 int ks_jtree_factor(ks_jtree *T) {
   const ks_model *m = T->m;
   int n = T->n;
-  for (int i = 0; i < n; i++) memcpy(T->Sf + 36 * i, T->S + 36 * i, sizeof(double) * 6 * (size_t)T->node_nu[i]);
+  for (int i = 0; i < n; i++) {
+    const double *src = T->S + 36 * i;
+    double *dst = T->Sf + 36 * i;
+    for (int k = 0, e = 6 * T->node_nu[i]; k < e; k++) dst[k] = src[k];
+  }
   memcpy(T->xrf, T->xr, sizeof(double) * 3 * (size_t)n);
   for (int i = 0; i < n; i++) {
     int b = T->node_body[i], pi = T->node_parent[i];
     const double *R = T->xR + 9 * i;
     double Iw[9], t[9], *IA = T->IA + 36 * i, mass = m->body_mass[b];
-    m3_mul(t, R, m->body_inertia + 9 * b);
+    const double *Ib = m->body_inertia + 9 * b;
+    if (T->node_idiag[i]) {
+      for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) t[3 * r + c] = R[3 * r + c] * Ib[4 * c];
+    } else {
+      m3_mul(t, R, Ib);
+    }
     m3_mult(Iw, t, R);
     memset(IA, 0, 36 * sizeof(double));
     for (int r = 0; r < 3; r++) {
@@ -606,12 +703,24 @@ int ks_jtree_factor(ks_jtree *T) {
     double *IA = T->IA + 36 * i, *U = T->U + 36 * i, *Dinv = T->Dinv + 36 * i;
     const double *S = T->Sf + 36 * i;
     double Ia[36], D[36];
+    if (nu == 1) {
+      const double s0 = S[0], s1 = S[1], s2 = S[2], s3 = S[3], s4 = S[4], s5 = S[5];
+      double dd = 0;
+      for (int r = 0; r < 6; r++) {
+        const double *row = IA + 6 * r;
+        double v = row[0] * s0 + row[1] * s1 + row[2] * s2 + row[3] * s3 + row[4] * s4 + row[5] * s5;
+        U[r] = v;
+      }
+      dd = s0 * U[0] + s1 * U[1] + s2 * U[2] + s3 * U[3] + s4 * U[4] + s5 * U[5];
+      D[0] = dd;
+    } else
     for (int k = 0; k < nu; k++)
       for (int r = 0; r < 6; r++) {
         double s = 0;
         for (int c = 0; c < 6; c++) s += IA[6 * r + c] * S[6 * k + c];
         U[6 * k + r] = s;
       }
+    if (nu != 1)
     for (int k = 0; k < nu; k++)
       for (int l = 0; l < nu; l++) {
         double s = 0;
@@ -625,9 +734,10 @@ int ks_jtree_factor(ks_jtree *T) {
       if (!(D[0] > 0) || !isfinite(D[0])) return KS_ERR_SINGULAR;
       Dinv[0] = 1.0 / D[0];
       if (pi < 0) continue;
-      for (int r = 0; r < 6; r++) {
-        double ur = U[r] * Dinv[0];
+      for (int r = 0; r < 3; r++) { /* the blocks inertia_shift_add reads: rows 0-2, and 3-5 x 3-5 */
+        double ur = U[r] * Dinv[0], ul = U[3 + r] * Dinv[0];
         for (int c = 0; c < 6; c++) Ia[6 * r + c] = IA[6 * r + c] - ur * U[c];
+        for (int c = 3; c < 6; c++) Ia[6 * (3 + r) + c] = IA[6 * (3 + r) + c] - ul * U[c];
       }
       inertia_shift_add(T->IA + 36 * pi, Ia, T->dpar + 3 * i);
       continue;
@@ -667,6 +777,17 @@ void ks_jtree_solve(ks_jtree *T, const double *tau, double *x) {
     int nu = T->node_nu[i], pi = T->node_parent[i], o = T->node_uadr[i];
     const double *S = T->Sf + 36 * i, *U = T->U + 36 * i, *Dinv = T->Dinv + 36 * i;
     double *p = T->pb + 6 * i, pa[6];
+    if (nu == 1) {
+      const double *s = S;
+      double u0 = tau[o] - (s[0] * p[0] + s[1] * p[1] + s[2] * p[2] + s[3] * p[3] + s[4] * p[4] + s[5] * p[5]);
+      ut[o] = u0;
+      if (pi < 0) continue;
+      double c = Dinv[0] * u0, *pp = T->pb + 6 * pi;
+      for (int r = 0; r < 6; r++) pa[r] = p[r] + U[r] * c;
+      v3_cross_add(pp, T->dpar + 3 * i, pa + 3);
+      for (int r = 0; r < 6; r++) pp[r] += pa[r];
+      continue;
+    }
     for (int k = 0; k < nu; k++) {
       const double *s = S + 6 * k;
       ut[o + k] = tau[o + k] - (s[0] * p[0] + s[1] * p[1] + s[2] * p[2] + s[3] * p[3] + s[4] * p[4] + s[5] * p[5]);
@@ -694,6 +815,12 @@ void ks_jtree_solve(ks_jtree *T, const double *tau, double *x) {
       memset(a, 0, 6 * sizeof(double));
     }
     double y[6], xi[6];
+    if (nu == 1) {
+      double x0 = Dinv[0] * (ut[o] - (U[0] * a[0] + U[1] * a[1] + U[2] * a[2] + U[3] * a[3] + U[4] * a[4] + U[5] * a[5]));
+      x[o] = x0;
+      for (int r = 0; r < 6; r++) a[r] += S[r] * x0;
+      continue;
+    }
     for (int k = 0; k < nu; k++) {
       const double *Uk = U + 6 * k;
       y[k] = ut[o + k] - (Uk[0] * a[0] + Uk[1] * a[1] + Uk[2] * a[2] + Uk[3] * a[3] + Uk[4] * a[4] + Uk[5] * a[5]);

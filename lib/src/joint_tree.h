@@ -49,6 +49,7 @@ typedef struct {
   int *node_nlin;       /* (n) coordinates with q̇ = u before the quaternion */
   int *node_quat;       /* (n) index of its quaternion (0..nquat-1), -1: none */
   int *node_frame_id;   /* (n) bit 0: parent frame axes = body axes, bit 1: child frame axes = body axes */
+  int *node_idiag;      /* (n) 1: the body's inertia (body axes) is diagonal */
   int *body_node;       /* (nbody) node of each body */
   int *joint_node;      /* (njoint) node each joint places (the tree child's) */
   int *quat_node;       /* (nquat) node of each quaternion */
