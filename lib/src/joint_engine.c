@@ -323,7 +323,9 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   IDASetUserData(je->ida, je);
   for (sunindextype i = 0; i < ny; i++) a[i] = i < je->off_mu ? 1.0 : 0.0;
   IDASetId(je->ida, je->work);
-  IDASetSuppressAlg(je->ida, SUNTRUE);
+  /* no algebraic unknowns (no quaternions, no loops): the error test's mask would be all
+   * ones, the same norm at the cost of a masked sweep */
+  IDASetSuppressAlg(je->ida, ny > je->off_mu ? SUNTRUE : SUNFALSE);
   if (je->opt.t_stop > 0) IDASetStopTime(je->ida, je->opt.t_stop);
   /* a step below 1e-14 of the run is a failure, not progress (as sim.c: an exploding
    * spring, k = 1e30, otherwise crawls at h ~ 1e-20 for ever) */

@@ -156,6 +156,7 @@ int ks_jtree_init(ks_jtree *T, const ks_model *m) {
   }
   T->nq = nq;
   T->nu = nu;
+  T->qdot_identity = nquat == 0 && nq == nu;
   T->nquat = nquat;
   T->quat_node = ialloc((size_t)nquat, &fail);
   if (fail) return KS_ERR_MEMORY;
@@ -528,10 +529,17 @@ void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, co
       if (!T->node_rev[i]) {
         v3_cross(al, wA, ww);
         for (int a = 0; a < 3; a++) al[a] += alA[a] + wd[a];
-        v3_cross(ao, wA, pw);
-        for (int a = 0; a < 3; a++) {
-          ao[a] = aAo[a] + 2 * ao[a] + pd[a]; /* child frame origin on this body */
-          rho[a] = r[a] - oC[a];
+        if (T->node_type[i] == KS_JOINT_REVOLUTE) { /* pw = pd = 0 */
+          for (int a = 0; a < 3; a++) {
+            ao[a] = aAo[a];
+            rho[a] = r[a] - oC[a];
+          }
+        } else {
+          v3_cross(ao, wA, pw);
+          for (int a = 0; a < 3; a++) {
+            ao[a] = aAo[a] + 2 * ao[a] + pd[a]; /* child frame origin on this body */
+            rho[a] = r[a] - oC[a];
+          }
         }
       } else {
         v3_cross(al, w, ww);
@@ -772,7 +780,7 @@ int ks_jtree_factor(ks_jtree *T) {
 void ks_jtree_solve(ks_jtree *T, const double *tau, double *x) {
   int n = T->n;
   double *ut = T->tmpu;
-  memset(T->pb, 0, sizeof(double) * 6 * (size_t)n);
+  /* pb is all zero on entry: calloc'd, and each node's is cleared below once read */
   for (int i = n - 1; i >= 0; i--) {
     int nu = T->node_nu[i], pi = T->node_parent[i], o = T->node_uadr[i];
     const double *S = T->Sf + 36 * i, *U = T->U + 36 * i, *Dinv = T->Dinv + 36 * i;
@@ -781,9 +789,15 @@ void ks_jtree_solve(ks_jtree *T, const double *tau, double *x) {
       const double *s = S;
       double u0 = tau[o] - (s[0] * p[0] + s[1] * p[1] + s[2] * p[2] + s[3] * p[3] + s[4] * p[4] + s[5] * p[5]);
       ut[o] = u0;
-      if (pi < 0) continue;
+      if (pi < 0) {
+        for (int r = 0; r < 6; r++) p[r] = 0;
+        continue;
+      }
       double c = Dinv[0] * u0, *pp = T->pb + 6 * pi;
-      for (int r = 0; r < 6; r++) pa[r] = p[r] + U[r] * c;
+      for (int r = 0; r < 6; r++) {
+        pa[r] = p[r] + U[r] * c;
+        p[r] = 0;
+      }
       v3_cross_add(pp, T->dpar + 3 * i, pa + 3);
       for (int r = 0; r < 6; r++) pp[r] += pa[r];
       continue;
@@ -792,8 +806,9 @@ void ks_jtree_solve(ks_jtree *T, const double *tau, double *x) {
       const double *s = S + 6 * k;
       ut[o + k] = tau[o + k] - (s[0] * p[0] + s[1] * p[1] + s[2] * p[2] + s[3] * p[3] + s[4] * p[4] + s[5] * p[5]);
     }
-    if (pi < 0) continue;
     memcpy(pa, p, sizeof pa);
+    for (int r = 0; r < 6; r++) p[r] = 0;
+    if (pi < 0) continue;
     for (int l = 0; l < nu; l++) {
       double c = 0;
       for (int k = 0; k < nu; k++) c += Dinv[nu * l + k] * ut[o + k];
@@ -910,6 +925,10 @@ void ks_jtree_joint_load(const ks_jtree *T, int i, double F[3], double M[3]) {
 
 /* q̇ = K(q) u. */
 void ks_jtree_qdot(const ks_jtree *T, const double *q, const double *u, double *qdot) {
+  if (T->qdot_identity) { /* no quaternions: q̇ = u entry for entry */
+    memcpy(qdot, u, sizeof(double) * (size_t)T->nu);
+    return;
+  }
   for (int i = 0; i < T->n; i++) {
     int oq = T->node_qadr[i], ou = T->node_uadr[i], nl = T->node_nlin[i];
     for (int k = 0; k < nl; k++) qdot[oq + k] = u[ou + k];

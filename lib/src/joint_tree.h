@@ -36,6 +36,7 @@ typedef struct {
   int n;                /* nodes = bodies */
   int nq, nu, nquat;    /* generalized coordinates, speeds, quaternions */
   int nmax_u;           /* largest node nu */
+  int qdot_identity;    /* 1: no quaternions, q̇ = u entry for entry */
 
   /* per node, tree order */
   int *node_body;       /* (n) body */
@@ -85,7 +86,7 @@ typedef struct {
   double *Sf;           /* (n x 36) the motion subspaces the factorisation was made with */
   double *dpar;         /* (n x 3) mass centre minus the tree parent's, at the factorisation */
   double *xrf;          /* (n x 3) mass centres at the factorisation */
-  double *pb;           /* (n x 6) solve scratch: bias forces */
+  double *pb;           /* (n x 6) solve scratch: bias forces (all zero between solves) */
   double *acc;          /* (n x 6) solve scratch: accelerations */
   double *tmpu;         /* (nu) solve scratch */
   long nfactor, nsolve; /* counters */
