@@ -593,8 +593,11 @@ void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v) {
   const ks_model *m = je->m;
   ks_jtree *T = &je->T;
   const double *y = N_VGetArrayPointer(je->yout);
-  ks_jtree_positions(T, y); /* the Newton factorisation keeps its own copies: still valid */
-  ks_jtree_velocities(T, y, y + je->off_u);
+  /* the Newton factorisation keeps its own copies: still valid. The output's forward dynamics
+   * has usually just left the tree at this very state: then nothing to redo */
+  int same_q = ks_jtree_at(T, y, NULL);
+  if (!same_q) ks_jtree_positions(T, y);
+  if (!same_q || !ks_jtree_at(T, y, y + je->off_u)) ks_jtree_velocities(T, y, y + je->off_u);
   for (int b = 0; b < m->nbody; b++) {
     int i = T->body_node[b];
     double *qb = q + m->body_qadr[b], *vb = v + m->body_vadr[b], *prev = je->qbody + 4 * b;

@@ -188,6 +188,7 @@ int ks_jtree_init(ks_jtree *T, const ks_model *m) {
   T->pb = dalloc(6 * N, &fail);
   T->acc = dalloc(6 * N, &fail);
   T->tmpu = dalloc((size_t)nu, &fail);
+  T->uvel = dalloc((size_t)nu, &fail);
   if (fail) return KS_ERR_MEMORY;
   for (int i = 0; i < n; i++) /* subspaces that do not turn with q: once here */
     if (T->node_joint[i] >= 0 && !subspace_varies(T->node_type[i]))
@@ -201,7 +202,7 @@ void ks_jtree_free(ks_jtree *T) {
                T->node_uadr, T->node_nq, T->node_nu, T->node_nlin, T->node_quat, T->body_node, T->joint_node,
                T->node_frame_id, T->node_idiag, T->quat_node, T->qpos, T->xR, T->xr, T->FP, T->oC, T->dPC, T->Sw, T->Sv, T->S, T->xw, T->xv,
                T->ww, T->pw, T->xal, T->xa, T->fext, T->wsub, T->IA, T->U, T->Dinv, T->Sf, T->dpar,
-               T->xrf, T->pb, T->acc, T->tmpu};
+               T->xrf, T->pb, T->acc, T->tmpu, T->uvel};
   for (size_t k = 0; k < sizeof p / sizeof p[0]; k++) free(p[k]);
   memset(T, 0, sizeof *T);
 }
@@ -241,6 +242,8 @@ static void joint_subspace(int type, int nu, const double *qj, const double R_re
 void ks_jtree_positions(ks_jtree *T, const double *q) {
   const ks_model *m = T->m;
   memcpy(T->qpos, q, sizeof(double) * (size_t)T->nq);
+  T->have_pos = 1;
+  T->have_vel = 0;
   for (int i = 0; i < T->n; i++) {
     int j = T->node_joint[i], pi = T->node_parent[i];
     const double *qi = q + T->node_qadr[i];
@@ -351,6 +354,8 @@ void ks_jtree_positions(ks_jtree *T, const double *q) {
 
 /* Twists from the speeds. */
 void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
+  memcpy(T->uvel, u, sizeof(double) * (size_t)T->nu);
+  T->have_vel = T->have_pos;
   for (int i = 0; i < T->n; i++) {
     int j = T->node_joint[i], pi = T->node_parent[i], nu = T->node_nu[i];
     const double *ui = u + T->node_uadr[i];
@@ -895,10 +900,17 @@ void ks_jtree_point_force_f(const ks_jtree *T, int b, const double x[3], const d
   }
 }
 
+/* Whether the kinematics are those at q (and, u not NULL, the twists those at u). */
+int ks_jtree_at(const ks_jtree *T, const double *q, const double *u) {
+  if (!T->have_pos || memcmp(T->qpos, q, sizeof(double) * (size_t)T->nq)) return 0;
+  return !u || (T->have_vel && !memcmp(T->uvel, u, sizeof(double) * (size_t)T->nu));
+}
+
 /* Forward dynamics: ud = −M⁻¹ (C − f), then the loads of that motion. */
 int ks_jtree_forward_dynamics(ks_jtree *T, double t, const double *q, const double *u, double *ud) {
-  ks_jtree_positions(T, q);
-  ks_jtree_velocities(T, q, u);
+  int same_q = ks_jtree_at(T, q, NULL); /* as after an output's maximal state */
+  if (!same_q) ks_jtree_positions(T, q);
+  if (!same_q || !ks_jtree_at(T, q, u)) ks_jtree_velocities(T, q, u);
   ks_jtree_applied(T, t);
   memset(ud, 0, sizeof(double) * (size_t)T->nu);
   double *bias = T->tmpu; /* reused: the solve copies what it needs first */

@@ -69,6 +69,8 @@ typedef struct {
 
   /* velocity stage (ks_jtree_velocities) */
   double *xw, *xv;      /* (n x 3) angular velocity and mass-centre velocity, world */
+  int have_pos, have_vel; /* ks_jtree_positions has run; ks_jtree_velocities since */
+  double *uvel;         /* (nu) the speeds of the twists below */
   double *ww, *pw;      /* (n x 3) relative angular velocity and frame-origin velocity of the
                            joint, world axes (F_P Sw u, F_P Sv u) */
 
@@ -123,6 +125,9 @@ void ks_jtree_body_omega_f(const ks_jtree *T, int b, const double *u, double w[3
 /* tau += J_xᵀ F: the generalized force of force F (world) at world point x on body b,
  * through the factorisation's motion subspaces. */
 void ks_jtree_point_force_f(const ks_jtree *T, int b, const double x[3], const double F[3], double *tau);
+
+/* 1 when the poses are those at q (qpos) and, u not NULL, the twists those at speeds u. */
+int ks_jtree_at(const ks_jtree *T, const double *q, const double *u);
 
 /* Forward dynamics at (t, q, u): ud = M⁻¹ (f − C). Leaves wsub holding the joint
  * loads of that motion. Returns 0 or KS_ERR_SINGULAR. */
