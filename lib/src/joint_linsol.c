@@ -3,6 +3,7 @@
  * dense finite-difference Newton matrix (see joint_linsol.h). */
 #include "joint_linsol.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,6 +19,81 @@ void dgesv_(const int *n, const int *nrhs, double *a, const int *lda, int *ipiv,
 void dgetrf_(const int *m, const int *n, double *a, const int *lda, int *ipiv, int *info);
 void dgetrs_(const char *trans, const int *n, const int *nrhs, const double *a, const int *lda,
              const int *ipiv, double *b, const int *ldb, int *info, size_t len);
+
+/* Below this order LU is done here: a LAPACK call on the loop rows' 2 x 2 or 6 x 6
+ * matrices costs more in argument checks and dispatch than the arithmetic. */
+#define SMALL_LU 8
+
+/* dgetrf_ (square, lda = n): partial pivoting, first largest |a|, multipliers by the
+ * reciprocal pivot, right-looking updates in the order of LAPACK's (reference) dgetrf2, so
+ * the factors are LAPACK's. Pivots 1-based; info as LAPACK's. */
+static void lu_factor(int n, double *A, int *piv, int *info) {
+  if (n > SMALL_LU) {
+    dgetrf_(&n, &n, A, &n, piv, info);
+    return;
+  }
+  *info = 0;
+  for (int k = 0; k < n; k++) {
+    int p = k;
+    double amax = fabs(A[(size_t)k * n + k]);
+    for (int i = k + 1; i < n; i++)
+      if (fabs(A[(size_t)k * n + i]) > amax) {
+        amax = fabs(A[(size_t)k * n + i]);
+        p = i;
+      }
+    piv[k] = p + 1;
+    double pk = A[(size_t)k * n + p];
+    if (pk != 0) {
+      if (p != k)
+        for (int j = 0; j < n; j++) {
+          double t = A[(size_t)j * n + k];
+          A[(size_t)j * n + k] = A[(size_t)j * n + p];
+          A[(size_t)j * n + p] = t;
+        }
+      double *col = A + (size_t)k * n;
+      if (fabs(pk) >= DBL_MIN) {
+        double r = 1.0 / pk;
+        for (int i = k + 1; i < n; i++) col[i] *= r;
+      } else {
+        for (int i = k + 1; i < n; i++) col[i] /= pk;
+      }
+    } else if (!*info) {
+      *info = k + 1;
+    }
+    for (int j = k + 1; j < n; j++) {
+      double *cj = A + (size_t)j * n, u = -cj[k];
+      for (int i = k + 1; i < n; i++) cj[i] += u * A[(size_t)k * n + i];
+    }
+  }
+}
+
+/* dgetrs_ "N" (lda = ldb = n) on factors of lu_factor. */
+static void lu_solve(int n, int nrhs, const double *A, const int *piv, double *B, int *info) {
+  if (n > SMALL_LU) {
+    dgetrs_("N", &n, &nrhs, A, &n, piv, B, &n, info, 1);
+    return;
+  }
+  *info = 0;
+  for (int c = 0; c < nrhs; c++) {
+    double *b = B + (size_t)c * n;
+    for (int k = 0; k < n; k++) {
+      int p = piv[k] - 1;
+      if (p != k) {
+        double t = b[k];
+        b[k] = b[p];
+        b[p] = t;
+      }
+    }
+    for (int k = 0; k < n; k++)
+      if (b[k] != 0)
+        for (int i = k + 1; i < n; i++) b[i] -= b[k] * A[(size_t)k * n + i];
+    for (int k = n - 1; k >= 0; k--)
+      if (b[k] != 0) {
+        b[k] /= A[(size_t)k * n + k];
+        for (int i = 0; i < k; i++) b[i] -= b[k] * A[(size_t)k * n + i];
+      }
+  }
+}
 
 /* Content of a solver. */
 static ks_jlinsol *content(SUNLinearSolver S) { return (ks_jlinsol *)S->content; }
@@ -314,7 +390,7 @@ static int loops_refresh(ks_jlinsol *d, const double *y) {
       for (size_t i = 0; i < nu; i++) s += Ja[i] * Jb[i];
       d->Gc[(size_t)c * nc + a] = d->Gc[(size_t)a * nc + c] = s;
     }
-  dgetrf_(&nc, &nc, d->Gc, &nc, d->Gc_piv, &info);
+  lu_factor(nc, d->Gc, d->Gc_piv, &info);
   if (info) return SUNLS_PACKAGE_FAIL_REC;
   memcpy(d->qref, y, sizeof(double) * (size_t)T->nq);
   memcpy(d->uref, y + d->off_u, sizeof(double) * nu);
@@ -353,7 +429,7 @@ static int loops_schur(ks_jlinsol *d, double cj) {
   if (!d->hfull) { /* S2 = Sc ysc: factor Sc once per Y (ysc applied in the solve), no GB */
     if (d->cj_S2 == key) return 0;
     memcpy(d->S2, d->Sc, sizeof(double) * nn);
-    dgetrf_(&nc, &nc, d->S2, &nc, d->S2_piv, &info);
+    lu_factor(nc, d->S2, d->S2_piv, &info);
     if (info) return SUNLS_PACKAGE_FAIL_REC;
     d->cj_S2 = key;
     return 0;
@@ -361,7 +437,7 @@ static int loops_schur(ks_jlinsol *d, double cj) {
   if (d->cj_S2 == cj) return 0;
   double ysc = d->ns ? 1.0 : 1.0 / cj;
   for (size_t k = 0; k < nn; k++) d->GB[k] = d->Sc[k] * ysc;
-  dgetrs_("N", &nc, &ncol, d->Gc, &nc, d->Gc_piv, d->GB, &nc, &info, 1); /* (J_c J_cᵀ)⁻¹ J_c Y ysc */
+  lu_solve(nc, ncol, d->Gc, d->Gc_piv, d->GB, &info); /* (J_c J_cᵀ)⁻¹ J_c Y ysc */
   if (info) return SUNLS_PACKAGE_FAIL_REC;
   for (int c = 0; c < nc; c++)
     for (int r = 0; r < nc; r++) {
@@ -372,7 +448,7 @@ static int loops_schur(ks_jlinsol *d, double cj) {
       }
       d->S2[(size_t)c * nc + r] = v;
     }
-  dgetrf_(&nc, &nc, d->S2, &nc, d->S2_piv, &info);
+  lu_factor(nc, d->S2, d->S2_piv, &info);
   if (info) return SUNLS_PACKAGE_FAIL_REC;
   d->cj_S2 = cj;
   return 0;
@@ -430,7 +506,7 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
   if (d->L) {
     /* with the loop rows (F_λ: (J_c + Ĥ/c_j) δu + Ĥ (t + J_cᵀ δμ_c)/c_j = b_λ − ..., see
      * ks_jlinsol_init_loops): δu = δu0 + Y δλ, δμ_c from J_c J_cᵀ, δλ from S2 */
-    int nc = d->nc, one = 1, info = 0;
+    int nc = d->nc, info = 0;
     size_t nu = (size_t)T->nu;
     double *t = d->lt, *xmuc = x + d->off_muc, *xlam = x + d->off_lam;
     double *jt = d->lr, *ju = d->lr + nc, *ha = d->lr + 2 * nc, *g = d->lr + 3 * nc;
@@ -447,7 +523,7 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
     jc_mul(d, t, jt);
     jc_mul(d, xu, ju);
     for (int k = 0; k < nc; k++) g[k] = cj * b[d->off_muc + k] - jt[k] - ju[k];
-    dgetrs_("N", &nc, &one, d->Gc, &nc, d->Gc_piv, g, &nc, &info, 1);
+    lu_solve(nc, 1, d->Gc, d->Gc_piv, g, &info);
     if (info) return SUNLS_PACKAGE_FAIL_REC;
     for (size_t k = 0; k < nu; k++) d->lw[k] = t[k] + xu[k];
     if (!d->hfull) jct_add(d, g, d->lw); /* Ĥ (t + δu0 + J_cᵀ g): the δλ parts are O(h u / L) */
@@ -459,7 +535,7 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
         for (int k = 0; k < nc; k++) v += d->HJ[(size_t)k * nc + r] * g[k];
         xlam[r] -= v / cj;
       }
-    dgetrs_("N", &nc, &one, d->S2, &nc, d->S2_piv, xlam, &nc, &info, 1);
+    lu_solve(nc, 1, d->S2, d->S2_piv, xlam, &info);
     if (info) return SUNLS_PACKAGE_FAIL_REC;
     double ysc = d->ns ? 1.0 : 1.0 / cj;
     if (d->hfull) {
@@ -475,7 +551,7 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
         for (int k = 0; k < nc; k++) v += d->Sc[(size_t)k * nc + r] * xlam[k];
         xmuc[r] = v * ysc;
       }
-      dgetrs_("N", &nc, &one, d->Gc, &nc, d->Gc_piv, xmuc, &nc, &info, 1);
+      lu_solve(nc, 1, d->Gc, d->Gc_piv, xmuc, &info);
       if (info) return SUNLS_PACKAGE_FAIL_REC;
       for (int r = 0; r < nc; r++) xmuc[r] = g[r] - xmuc[r];
     }
