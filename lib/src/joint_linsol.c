@@ -394,7 +394,8 @@ static int loops_refresh(ks_jlinsol *d, const double *y) {
   if (info) return SUNLS_PACKAGE_FAIL_REC;
   memcpy(d->qref, y, sizeof(double) * (size_t)T->nq);
   memcpy(d->uref, y + d->off_u, sizeof(double) * nu);
-  ks_jtree_velocities(T, d->qref, d->uref);
+  if (!ks_jtree_at(T, d->qref, d->uref)) /* usually the last residual's twists already */
+    ks_jtree_velocities(T, d->qref, d->uref);
   ks_jloops_velocity(L, d->vref);
   if (d->hfull)
     for (int k = 0; k < nc; k++) hdir(d, L->Jc + nu * (size_t)k, d->HJ + (size_t)k * nc);
