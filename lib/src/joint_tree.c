@@ -371,11 +371,21 @@ void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
     const double *rA = pi >= 0 ? T->xr + 3 * pi : Z3;
     const double *Sw = T->Sw + 18 * i, *Sv = T->Sv + 18 * i, *FP = T->FP + 9 * i, *oC = T->oC + 3 * i;
     double *ww = T->ww + 3 * i, *pw = T->pw + 3 * i, rel[3], arm[3], dr[3];
-    if (T->node_type[i] == KS_JOINT_REVOLUTE) { /* about the frame's z, origin fixed */
+    if (T->node_type[i] == KS_JOINT_REVOLUTE) { /* about the frame's z, origin fixed: the
+                                                   twist adds the motion subspace S times u */
+      const double *Si = T->S + 36 * i;
+      double dr2[3], u0 = ui[0];
       for (int a = 0; a < 3; a++) {
-        ww[a] = FP[3 * a + 2] * ui[0];
+        ww[a] = FP[3 * a + 2] * u0;
         pw[a] = 0;
+        dr2[a] = r[a] - rA[a];
       }
+      v3_cross(v, wA, dr2);
+      for (int a = 0; a < 3; a++) {
+        w[a] = wA[a] + Si[a] * u0;
+        v[a] += vA[a] + Si[3 + a] * u0;
+      }
+      continue;
     } else {
       double wr[3] = {0, 0, 0}, pr[3] = {0, 0, 0};
       for (int k = 0; k < nu; k++)
