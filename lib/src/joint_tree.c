@@ -619,7 +619,7 @@ void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, co
 
 /* Shift a spatial inertia (row-major 6x6, at point B) to point A, B − A = d,
  * and add it to out: out += Xᵀ I X with X the motion transform from A to B. */
-static void inertia_shift_add(double out[36], const double I[36], const double d[3]) {
+static inline void inertia_shift_add(double out[36], const double I[36], const double d[3]) {
   /* With D = [d]x: A' = A - B D + D Bᵀ - D C D, B' = B + D C, C' = C; each product
    * by cross products: E = D C (columns d x C_j), G = -B D (rows d x B_i),
    * H = -D C D = -E D (rows d x E_i), so A' = A + G + Gᵀ + H, B' = B + E. */
