@@ -141,6 +141,16 @@ static int consistent_vectors(ks_sim *s, double t, ks_error *err) {
 /* The ordering option's value of a name; -1 if unknown. */
 int ks_ordering_parse_name(const char *name) { return ks_ordering_parse(name); }
 
+/* The maximal-coordinate copy of the state (jq, jv) and the output columns of a
+ * simulation that another engine (joint path, planar mode) integrates. */
+static int engine_state_init(ks_sim *s, ks_error *err) {
+  const ks_model *m = s->m;
+  s->jq = malloc(sizeof(double) * ((size_t)m->nq + 1));
+  s->jv = malloc(sizeof(double) * ((size_t)m->nv + 1));
+  if (!s->jq || !s->jv) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+  return ks_sim_columns_init(s);
+}
+
 /* Create a simulation at the model's initial state. */
 int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_error *err) {
   *out = NULL;
@@ -165,12 +175,7 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   int rc = ks_maximal_init(&s->eng, m); /* also for energies and the maximal state of the joint path */
   if (!rc && form == KS_FORMULATION_JOINT) {
     rc = ks_joint_engine_create(m, &s->opt, &s->je, err);
-    if (!rc) {
-      s->jq = malloc(sizeof(double) * ((size_t)m->nq + 1));
-      s->jv = malloc(sizeof(double) * ((size_t)m->nv + 1));
-      if (!s->jq || !s->jv) rc = ks_error_set(err, KS_ERR_MEMORY, "out of memory");
-    }
-    if (!rc) rc = ks_sim_columns_init(s);
+    if (!rc) rc = engine_state_init(s, err);
     if (rc) {
       ks_sim_free(&s);
       return rc;
@@ -182,12 +187,7 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   ks_plane plane; /* planar scenes: three coordinates per body (planar_engine.h) */
   if (!rc && form == KS_FORMULATION_MAXIMAL && !s->opt.no_planar && ks_planar_detect(m, &plane, NULL, 0)) {
     rc = ks_planar_engine_create(m, &plane, &s->opt, &s->pe, err);
-    if (!rc) {
-      s->jq = malloc(sizeof(double) * ((size_t)m->nq + 1));
-      s->jv = malloc(sizeof(double) * ((size_t)m->nv + 1));
-      if (!s->jq || !s->jv) rc = ks_error_set(err, KS_ERR_MEMORY, "out of memory");
-    }
-    if (!rc) rc = ks_sim_columns_init(s);
+    if (!rc) rc = engine_state_init(s, err);
     if (rc) {
       ks_sim_free(&s);
       return rc;
