@@ -5,7 +5,7 @@ target_include_directories(kanesim
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(kanesim PUBLIC
-  SUNDIALS::ida SUNDIALS::nvecserial SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu
+  SUNDIALS::ida SUNDIALS::nvecserial SUNDIALS::nvecopenmp SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu
   SuiteSparse::KLU SuiteSparse::AMD SuiteSparse::COLAMD SuiteSparse::BTF
   SuiteSparse::SPQR SuiteSparse::CHOLMOD
   METIS::METIS PkgConfig::JANSSON OpenMP::OpenMP_C ${LAPACK_LIBRARIES} m)

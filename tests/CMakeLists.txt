@@ -18,3 +18,8 @@ file(GLOB KANESIM_TEST_AREAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cma
 foreach(area IN LISTS KANESIM_TEST_AREAS)
   include(${area})
 endforeach()
+
+# The split solver for two cores (lib/src/split_solver.c): plan, bitwise thread independence, backward error.
+ks_test_program(test_split_solver ${KANESIM_TEST_DIR}/test_split_solver.c)
+add_test(NAME split_solver.solve COMMAND test_split_solver solve)
+set_tests_properties(split_solver.solve PROPERTIES LABELS unit)

@@ -1,5 +1,6 @@
 /* Our own SUNLinearSolver over KLU: analyse once, refactor at every setup. */
 #include "klu_solver.h"
+#include "split_solver.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -148,4 +149,7 @@ SUNLinearSolver ks_klu_solver_new(SUNContext ctx, int64_t n, void (*configure)(k
 }
 
 /* The counters. */
-void ks_klu_solver_counts(SUNLinearSolver S, ks_klu_counts *out) { *out = CONTENT(S)->counts; }
+void ks_klu_solver_counts(SUNLinearSolver S, ks_klu_counts *out) {
+  if (ks_split_solver_is(S)) ks_split_solver_counts(S, out);
+  else *out = CONTENT(S)->counts;
+}

@@ -238,7 +238,7 @@ SuiteSparse_long ks_ordering_given_klu(SuiteSparse_long n, SuiteSparse_long *Ap,
 
 /* The graph of bodies (joints and springs between two bodies) as a CSC
  * pattern, both directions, no diagonal. */
-static int body_graph(const ks_model *m, ks_csc *g) {
+int ks_body_graph(const ks_model *m, ks_csc *g) {
   ks_pattern_builder pb = {0};
   int rc = 0;
   for (int j = 0; j < m->njoint && !rc; j++) {
@@ -281,7 +281,7 @@ int ks_body_order(const ks_model *m, int ordering, int *order) {
   if (ordering != KS_ORDER_METIS && ordering != KS_ORDER_AMD) return KS_ERR_ARGUMENT;
   if (nb == 0) return 0;
   ks_csc g = {0};
-  int rc = body_graph(m, &g);
+  int rc = ks_body_graph(m, &g);
   int64_t *perm = rc ? NULL : malloc(sizeof(int64_t) * (size_t)nb);
   if (!rc && !perm) rc = KS_ERR_MEMORY;
   if (!rc && ordering == KS_ORDER_METIS) {

@@ -32,6 +32,7 @@
 #include <sundials/sundials_linearsolver.h>
 
 #include "maximal.h"
+#include "sparse.h"
 
 typedef enum {
   KS_ORDER_AUTO = 0,   /* the measured default (ks_ordering_resolve_model): COLAMD */
@@ -58,6 +59,10 @@ typedef struct {
   int64_t n;     /* unknowns */
   int64_t *perm; /* (n) perm[k] = unknown placed k-th; NULL: none (KLU orders) */
 } ks_matrix_order;
+
+/* The graph of bodies, joined by joints and springs, as a symmetric CSC
+ * pattern (nbody x nbody, both directions, no diagonal). 0 or KS_ERR_MEMORY. */
+int ks_body_graph(const ks_model *m, ks_csc *g);
 
 /* The order of the bodies for ordering (AUTO resolved for m): natural m->tree_order;
  * metis METIS_NodeND, amd AMD, on the graph of bodies joined by joints and

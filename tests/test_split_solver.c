@@ -1,0 +1,208 @@
+/* The split solver (lib/src/split_solver.c, split_plan.c) on real Newton
+ * matrices of the 3-D maximal engine: chains, a rope of spherical joints, a
+ * ladder (loops), a chain with a spring across the cut (a second separator body).
+ * For each: the plan halves the unknowns with a small separator; setup and
+ * solve on one and on two threads give bitwise the same solution; the
+ * backward error |A x - b| / (|A| |x| + |b|) (infinity norms) is at
+ * round-off level, as KLU's own on the whole matrix (printed beside); a
+ * second setup with other values (a refactorisation) solves as well.
+ *
+ * Bound: 1e-14 (about 100 ε). A backward-stable sparse LU gives a few ε
+ * times the pivot growth; KLU's own on these matrices measure 2e-20 .. 4e-17
+ * (printed), the split solver's 1e-20 .. 3e-17; the Schur complement adds
+ * the coupling products (tails of 20 - 80 terms) and the dense LU of S
+ * (ns <= 90), each backward stable. A wrong block, sign or permutation gives
+ * O(1e-3 .. 1).
+ *
+ *   test_split_solver solve */
+#define _POSIX_C_SOURCE 200809L /* open_memstream */
+#include "testutil.h"
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include "klu_solver.h"
+#include "maximal.h"
+#include "newton_analytic.h"
+#include "newton_matrix.h"
+#include "ordering.h"
+#include "parallel.h"
+#include "split_solver.h"
+
+static unsigned long long rng = 0x2545F4914F6CDD1DULL;
+
+/* Uniform in [-1, 1) (xorshift). */
+static double rnd(void) {
+  rng ^= rng << 13;
+  rng ^= rng >> 7;
+  rng ^= rng << 17;
+  return (double)(rng >> 11) / 4503599627370496.0 - 1.0;
+}
+
+/* Backward error of x for A x = b (CSC A), infinity norms. */
+static double backward_error(SUNMatrix A, const double *x, const double *b) {
+  int64_t n = SUNSparseMatrix_Columns(A), *cp = SUNSparseMatrix_IndexPointers(A),
+          *ri = SUNSparseMatrix_IndexValues(A);
+  const double *v = SUNSparseMatrix_Data(A);
+  double *r = calloc((size_t)n, sizeof(double)), *rowsum = calloc((size_t)n, sizeof(double));
+  double nx = 0, nb = 0, na = 0, nr = 0;
+  for (int64_t j = 0; j < n; j++) {
+    nx = fmax(nx, fabs(x[j]));
+    nb = fmax(nb, fabs(b[j]));
+    for (int64_t e = cp[j]; e < cp[j + 1]; e++) {
+      r[ri[e]] += v[e] * x[j];
+      rowsum[ri[e]] += fabs(v[e]);
+    }
+  }
+  for (int64_t i = 0; i < n; i++) {
+    nr = fmax(nr, fabs(r[i] - b[i]));
+    na = fmax(na, rowsum[i]);
+  }
+  free(r);
+  free(rowsum);
+  return nr / (na * nx + nb);
+}
+
+/* Newton-matrix values at the initial state with each coordinate and speed
+ * moved by up to scale (random) and multipliers random, for c_j = cj. */
+static void fill_matrix(ks_newton_matrix *nm, ks_maximal *e, const ks_model *m, double cj, double scale,
+                        SUNMatrix A) {
+  int64_t ny = e->ny;
+  double *y = calloc((size_t)ny, sizeof(double)), *yp = calloc((size_t)ny, sizeof(double));
+  memcpy(y, m->q0, sizeof(double) * (size_t)m->nq);
+  for (int64_t i = 0; i < m->nq; i++) y[i] += scale * rnd();
+  for (int64_t i = e->off_v; i < ny; i++) y[i] = rnd();
+  ks_newton_matrix_fill_analytic(nm, e, 0.0, cj, y, yp, SUNSparseMatrix_Data(A));
+  free(y);
+  free(yp);
+}
+
+/* Everything above on one scene (JSON text). */
+static void check_scene(const char *label, const char *json, int max_separator_bodies) {
+  ks_scene *s = NULL;
+  ks_model *m = NULL;
+  ks_error err = {0};
+  int rc = ks_scene_load_string(json, label, &s, &err);
+  if (!rc) rc = ks_model_compile(s, &m, &err);
+  CHECK(!rc, "%s: %s", label, err.text);
+  if (rc) {
+    ks_scene_free(&s);
+    return;
+  }
+  ks_maximal e;
+  ks_newton_matrix nm;
+  CHECK(!ks_maximal_init(&e, m) && !ks_newton_matrix_init(&nm, &e), "%s: engine", label);
+  SUNContext ctx;
+  SUNContext_Create(NULL, &ctx);
+  int64_t ny = e.ny;
+  SUNMatrix A = SUNSparseMatrix(ny, ny, nm.A.nnz, CSC_MAT, ctx);
+  memcpy(SUNSparseMatrix_IndexPointers(A), nm.A.colptr, sizeof(int64_t) * (size_t)(ny + 1));
+  memcpy(SUNSparseMatrix_IndexValues(A), nm.A.rowind, sizeof(int64_t) * (size_t)nm.A.nnz);
+  SUNLinearSolver split[2] = {ks_parallel_split_maximal(ctx, &e, &nm.A, 1), ks_parallel_split_maximal(ctx, &e, &nm.A, 2)};
+  SUNLinearSolver klu = ks_klu_solver_new(ctx, ny, NULL, NULL);
+  CHECK(split[0] && split[1] && klu, "%s: solvers", label);
+  N_Vector b = N_VNew_Serial(ny, ctx), x[3] = {N_VNew_Serial(ny, ctx), N_VNew_Serial(ny, ctx), N_VNew_Serial(ny, ctx)};
+  for (int round = 0; round < 2 && split[0] && split[1] && klu; round++) {
+    fill_matrix(&nm, &e, m, round ? 3e4 : 50.0, round ? 1e-3 : 0.0, A);
+    double *bb = N_VGetArrayPointer(b);
+    for (int64_t i = 0; i < ny; i++) bb[i] = rnd();
+    int ok = 1;
+    for (int k = 0; k < 2; k++) ok &= !SUNLinSolSetup(split[k], A) && !SUNLinSolSolve(split[k], A, x[k], b, 0.0);
+    ok &= !SUNLinSolSetup(klu, A) && !SUNLinSolSolve(klu, A, x[2], b, 0.0);
+    CHECK(ok, "%s round %d: setup/solve failed", label, round);
+    if (!ok) break;
+    double e1 = backward_error(A, N_VGetArrayPointer(x[0]), bb);
+    double ek = backward_error(A, N_VGetArrayPointer(x[2]), bb);
+    int same = !memcmp(N_VGetArrayPointer(x[0]), N_VGetArrayPointer(x[1]), sizeof(double) * (size_t)ny);
+    int64_t ns, n0, n1;
+    ks_split_solver_sizes(split[0], &ns, &n0, &n1);
+    printf("%-22s round %d: n %lld = %lld + %lld + separator %lld; backward error split %.2e, KLU %.2e; "
+           "threads 1 vs 2 bitwise %s\n",
+           label, round, (long long)ny, (long long)n0, (long long)n1, (long long)ns, e1, ek, same ? "equal" : "DIFFER");
+    CHECK(e1 < 1e-14, "%s round %d: backward error %.3g", label, round, e1);
+    CHECK(same, "%s round %d: one and two threads differ", label, round);
+    /* a separator body brings its 14 unknowns and the rows of its joints (10 per
+     * revolute, up to 3 joints per body here): at most 44 per separator body */
+    CHECK(n0 >= ny / 4 && n1 >= ny / 4 && ns <= 44 * max_separator_bodies,
+          "%s: halves %lld, %lld, separator %lld (at most %d bodies expected)", label, (long long)n0,
+          (long long)n1, (long long)ns, max_separator_bodies);
+  }
+  if (split[0]) {
+    ks_klu_counts c;
+    ks_klu_solver_counts(split[0], &c);
+    CHECK(c.analyses == 1 && c.factors + c.refactors == 2 && c.solves == 2,
+          "%s: counts analyses %ld factors %ld refactors %ld solves %ld", label, c.analyses, c.factors,
+          c.refactors, c.solves);
+  }
+  for (int k = 0; k < 3; k++) N_VDestroy(x[k]);
+  N_VDestroy(b);
+  for (int k = 0; k < 2; k++)
+    if (split[k]) SUNLinSolFree(split[k]);
+  if (klu) SUNLinSolFree(klu);
+  SUNMatDestroy(A);
+  SUNContext_Free(&ctx);
+  ks_newton_matrix_free(&nm);
+  ks_maximal_free(&e);
+  ks_model_free(&m);
+  ks_scene_free(&s);
+}
+
+/* A generator's scene as text (write(f, n) into memory). */
+static char *generated(int (*write)(FILE *, long), long n) {
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  if (!f) return NULL;
+  int rc = write(f, n);
+  fclose(f);
+  if (rc) {
+    free(text);
+    return NULL;
+  }
+  return text;
+}
+
+/* A chain of n rods with a spring from rod a to rod b (text). */
+static char *chain_with_spring(long n, int a, int b) {
+  char *base = generated(ks_gen_chain_write, n);
+  const char *empty = "\"forces\": []";
+  char *at = base ? strstr(base, empty) : NULL;
+  if (!at) {
+    free(base);
+    return NULL;
+  }
+  size_t head = (size_t)(at - base), len = strlen(base);
+  char *text = malloc(len + 512);
+  memcpy(text, base, head);
+  int k = snprintf(text + head, 512,
+                   "\"forces\": [{\"type\": \"spring\", \"body1\": \"rod%d\", \"body2\": \"rod%d\", "
+                   "\"stiffness\": 50, \"damping\": 0.5, \"rest_length\": 2}]",
+                   a, b);
+  strcpy(text + head + k, at + strlen(empty));
+  free(base);
+  return text;
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2 || strcmp(argv[1], "solve")) return 2;
+  static const struct {
+    const char *label;
+    int (*write)(FILE *, long);
+    long n;
+    int separator_bodies; /* at most: one per joint the bisection cuts */
+  } cases[] = {{"chain 8", ks_gen_chain_write, 8, 1},     {"chain 200", ks_gen_chain_write, 200, 1},
+               {"rope 150", ks_gen_rope_write, 150, 1},   {"ladder 40", ks_gen_ladder_write, 40, 2},
+               {"fourbars 30", ks_gen_fourbars_write, 30, 2}};
+  for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+    char *text = generated(cases[k].write, cases[k].n);
+    CHECK(text != NULL, "%s: generator", cases[k].label);
+    if (text) check_scene(cases[k].label, text, cases[k].separator_bodies);
+    free(text);
+  }
+  char *spring = chain_with_spring(60, 20, 40);
+  CHECK(spring != NULL, "spring scene");
+  if (spring) check_scene("chain 60 + spring", spring, 2);
+  free(spring);
+  return tu_failures ? 1 : 0;
+}
