@@ -14,7 +14,19 @@
  * (ns <= 90), each backward stable. A wrong block, sign or permutation gives
  * O(1e-3 .. 1).
  *
- *   test_split_solver solve */
+ * Case sim: whole runs of a 3-D chain of 40 rods and a planar chain of 120
+ * (planar mode), 0.2 s, with one and two threads (the split solver forced on
+ * by KS_SPLIT=1 at these sizes; vectors serial or OpenMP by KS_OMP_VECTORS,
+ * parallel.h). With serial vectors nothing is reduced across threads and the
+ * output rows are bitwise equal. With OpenMP vectors (dot products and norms
+ * summed per thread) the joint coordinates and speeds differ by no more
+ * than 10 x the run's own integration error (against a run at rtol / 100):
+ * the rounding differs, IDA's error estimates and steps then differ a
+ * little, and each run is only as good as its tolerance -- "within the
+ * integration tolerance" of the issue; measured values are printed. A wrong
+ * solve fails Newton or is off by far more.
+ *
+ *   test_split_solver solve|sim */
 #define _POSIX_C_SOURCE 200809L /* open_memstream */
 #include "testutil.h"
 
@@ -184,7 +196,66 @@ static char *chain_with_spring(long n, int a, int b) {
   return text;
 }
 
+/* 1 when column name ends in ".q" or ".u" (joint coordinates and speeds). */
+static int is_state_column(const char *name) {
+  size_t n = strlen(name);
+  return n > 2 && name[n - 2] == '.' && (name[n - 1] == 'q' || name[n - 1] == 'u');
+}
+
+/* Runs of one scene: 1 thread; 2 threads with the split solver only (serial
+ * vectors); 2 threads with OpenMP vectors too; 1 thread at rtol / 100 (the
+ * reference). The first two must agree bitwise, the third within the
+ * integration error. */
+static void compare_threads(const char *label, const char *json, int no_planar, double t_end, double rtol) {
+  tu_run r[4];
+  int ok = 1;
+  for (int k = 0; k < 4 && ok; k++) {
+    double rt = k == 3 ? rtol / 100 : rtol;
+    ks_sim_options o = tu_options(rt, rt / 100);
+    o.threads = k == 1 || k == 2 ? 2 : 1;
+    o.no_planar = no_planar;
+    o.t_stop = t_end;
+    setenv("KS_OMP_VECTORS", k == 2 ? "1" : "0", 1);
+    ok = !tu_open(&r[k], json, 0, &o) && !tu_advance(&r[k], t_end);
+  }
+  unsetenv("KS_OMP_VECTORS");
+  CHECK(ok, "%s: runs", label);
+  if (!ok) return;
+  ks_sim_stats st[3];
+  for (int k = 0; k < 3; k++) ks_sim_get_stats(r[k].sim, &st[k]);
+  int bitwise = r[0].ncol == r[1].ncol && !memcmp(r[0].row, r[1].row, sizeof(double) * (size_t)r[0].ncol);
+  double dmax = 0, emax = 0;
+  int at = 0;
+  for (int i = 1; i < r[0].ncol; i++) {
+    if (!is_state_column(ks_sim_column_name(r[0].sim, i))) continue;
+    double d = fabs(r[0].row[i] - r[2].row[i]), e = fabs(r[0].row[i] - r[3].row[i]);
+    if (d > dmax || d != d) dmax = d, at = i;
+    if (e > emax) emax = e;
+  }
+  printf("%-18s t = %g, rtol %g: steps %ld / %ld / %ld (1 thread / 2 split / 2 split + OpenMP vectors); "
+         "1 vs 2 split: %s; joint coordinates and speeds, 1 vs 2 with OpenMP vectors: %.2e (in %s), "
+         "integration error (against rtol / 100): %.2e\n",
+         label, t_end, rtol, st[0].steps, st[1].steps, st[2].steps, bitwise ? "bitwise equal" : "DIFFER", dmax,
+         ks_sim_column_name(r[0].sim, at), emax);
+  CHECK(bitwise, "%s: 1 thread and 2 threads (split solver, serial vectors) differ", label);
+  CHECK(dmax <= 10 * emax + 1e-12, "%s: threads 1 and 2 differ by %.3g in %s (integration error %.3g)", label,
+        dmax, ks_sim_column_name(r[0].sim, at), emax);
+  for (int k = 0; k < 4; k++) tu_close(&r[k]);
+}
+
 int main(int argc, char **argv) {
+  if (argc >= 2 && !strcmp(argv[1], "sim")) {
+    setenv("KS_SPLIT", "1", 1);
+    char *chain = generated(ks_gen_chain_write, 40), *planar = generated(ks_gen_chain_write, 120);
+    for (int k = 0; k < 2; k++) {
+      double rtol = k ? 1e-8 : 1e-5;
+      if (chain) compare_threads("3-D chain 40", chain, 1, 0.2, rtol);
+      if (planar) compare_threads("planar chain 120", planar, 0, 0.2, rtol);
+    }
+    free(chain);
+    free(planar);
+    return tu_result("split_solver sim");
+  }
   if (argc < 2 || strcmp(argv[1], "solve")) return 2;
   static const struct {
     const char *label;

@@ -97,6 +97,8 @@ SUNLinearSolver ks_parallel_split_planar(SUNContext ctx, const ks_pmodel *p, con
 
 /* A state vector. */
 N_Vector ks_parallel_vector(sunindextype n, int threads, SUNContext ctx) {
-  if (threads > 1 && n >= KS_PARALLEL_MIN_UNKNOWNS) return N_VNew_OpenMP(n, threads, ctx);
+  const char *force = getenv("KS_OMP_VECTORS");
+  int openmp = force && *force ? atoi(force) != 0 : n >= KS_PARALLEL_MIN_UNKNOWNS;
+  if (threads > 1 && openmp) return N_VNew_OpenMP(n, threads, ctx);
   return N_VNew_Serial(n, ctx);
 }

@@ -6,7 +6,8 @@
  * stay serial (KLU on the whole matrix, serial vectors).
  *
  * KS_SPLIT=1 in the environment forces the split solver (also on one thread:
- * the tests compare it bitwise across thread counts), KS_SPLIT=0 keeps KLU. */
+ * the tests compare it bitwise across thread counts), KS_SPLIT=0 keeps KLU;
+ * KS_OMP_VECTORS=1 / 0 forces OpenMP / serial vectors when threads > 1. */
 #ifndef KANESIM_PARALLEL_H
 #define KANESIM_PARALLEL_H
 
@@ -35,7 +36,7 @@ SUNLinearSolver ks_parallel_split_planar(SUNContext ctx, const ks_pmodel *p, con
                                          const ks_csc *A, int threads);
 
 /* A state vector of length n: OpenMP with threads threads when threads > 1
- * and n >= KS_PARALLEL_MIN_UNKNOWNS, else serial. */
+ * and n >= KS_PARALLEL_MIN_UNKNOWNS (or KS_OMP_VECTORS=1), else serial. */
 N_Vector ks_parallel_vector(sunindextype n, int threads, SUNContext ctx);
 
 #endif

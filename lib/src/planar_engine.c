@@ -15,6 +15,7 @@
 
 #include "kanesim/putd.h"
 #include "klu_solver.h"
+#include "parallel.h"
 #include "planar_rank.h"
 #include "planar_rows.h"
 
@@ -485,10 +486,10 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na))) goto fail_rc;
   sunindextype ny = pe->ny;
   if (SUNContext_Create(NULL, &pe->ctx)) goto fail;
-  pe->yy = N_VNew_Serial(ny, pe->ctx);
-  pe->yp = N_VNew_Serial(ny, pe->ctx);
-  pe->yout = N_VNew_Serial(ny, pe->ctx);
-  pe->work = N_VNew_Serial(ny, pe->ctx);
+  pe->yy = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
+  pe->yp = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
+  pe->yout = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
+  pe->work = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
   if (!pe->yy || !pe->yp || !pe->yout || !pe->work) goto fail;
   double *y = N_VGetArrayPointer(pe->yy);
   memset(y, 0, sizeof(double) * (size_t)ny);
@@ -517,7 +518,9 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   IDASetMaxNumSteps(pe->ida, pe->opt.max_steps > 0 ? pe->opt.max_steps : 100000000L);
   pe->J = SUNSparseMatrix(ny, ny, pe->A.nnz, CSC_MAT, pe->ctx);
   if (!pe->J) goto fail;
-  pe->LS = ks_klu_solver_new(pe->ctx, ny, NULL, NULL);
+  if (ks_parallel_split_wanted(ny, pe->opt.threads)) /* two cores: parallel.h */
+    pe->LS = ks_parallel_split_planar(pe->ctx, &pe->p, pe->act, pe->na, &pe->A, pe->opt.threads);
+  if (!pe->LS) pe->LS = ks_klu_solver_new(pe->ctx, ny, NULL, NULL);
   if (!pe->LS || IDASetLinearSolver(pe->ida, pe->LS, pe->J)) goto fail;
   IDASetJacFn(pe->ida, jacobian_cb);
   pe->st.formulation = KS_FORMULATION_MAXIMAL;

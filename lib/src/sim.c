@@ -11,6 +11,7 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include "klu_solver.h"
+#include "parallel.h"
 #include "newton_analytic.h"
 #include "planar.h"
 #include "projection.h"
@@ -205,10 +206,10 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   s->st.colours = s->opt.fd_jacobian ? s->nm.ncolour : 0;
   sunindextype ny = s->eng.ny;
   if (SUNContext_Create(NULL, &s->ctx)) goto fail;
-  s->yy = N_VNew_Serial(ny, s->ctx);
-  s->yp = N_VNew_Serial(ny, s->ctx);
-  s->yout = N_VNew_Serial(ny, s->ctx);
-  s->work = N_VNew_Serial(ny, s->ctx);
+  s->yy = ks_parallel_vector(ny, s->opt.threads, s->ctx);
+  s->yp = ks_parallel_vector(ny, s->opt.threads, s->ctx);
+  s->yout = ks_parallel_vector(ny, s->opt.threads, s->ctx);
+  s->work = ks_parallel_vector(ny, s->opt.threads, s->ctx);
   if (!s->yy || !s->yp || !s->yout || !s->work) goto fail;
   memset(N_VGetArrayPointer(s->yy), 0, sizeof(double) * (size_t)ny);
   memcpy(N_VGetArrayPointer(s->yy), m->q0, sizeof(double) * (size_t)m->nq);
@@ -240,7 +241,9 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   IDASetMaxNumSteps(s->ida, s->opt.max_steps > 0 ? s->opt.max_steps : 100000000L);
   s->J = SUNSparseMatrix(ny, ny, s->nm.A.nnz, CSC_MAT, s->ctx);
   if (!s->J) goto fail;
-  {
+  if (ks_parallel_split_wanted(ny, s->opt.threads)) /* two cores: parallel.h */
+    s->LS = ks_parallel_split_maximal(s->ctx, &s->eng, &s->nm.A, s->opt.threads);
+  if (!s->LS) {
     int ord = ks_ordering_resolve_model(s->opt.ordering, m);
     if (ks_newton_order_init(&s->nm_order, &s->eng, ord)) goto fail;
     s->nm_choice.ordering = ord;
