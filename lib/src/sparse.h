@@ -14,17 +14,21 @@ typedef struct {
   int64_t *colind; /* (nnz) */
 } ks_csc;
 
-/* Growing list of (row, col) pairs. */
+/* Growing list of (row, col) pairs, one 8-byte key each (col << 32 | row;
+ * rows and columns below 2^31), sorted in place by ks_pattern_finish. */
 typedef struct {
   int64_t n, cap;
-  int64_t *pairs; /* (cap x 2) col, row */
+  int64_t *pairs; /* (cap) keys col << 32 | row */
 } ks_pattern_builder;
 
-/* Add the entry (row, col); returns 0 or KS_ERR_MEMORY. */
+/* Add the entry (row, col); returns 0, KS_ERR_MEMORY, or KS_ERR_ARGUMENT for
+ * an index outside 0 .. 2^31 - 1. */
 int ks_pattern_add(ks_pattern_builder *pb, int64_t row, int64_t col);
 /* Add the dense block rows [r0, r0+nr) x cols [c0, c0+nc). */
 int ks_pattern_add_block(ks_pattern_builder *pb, int64_t r0, int64_t nr, int64_t c0, int64_t nc);
-/* Compress into a CSC pattern (duplicates merged) and free the builder. */
+/* Compress into a CSC pattern (duplicates merged) and free the builder: the
+ * keys are bucketed by column and deduplicated in their own array, which
+ * becomes rowind (no second copy of the pairs, no sort buffer). */
 int ks_pattern_finish(ks_pattern_builder *pb, int64_t nrow, int64_t ncol, ks_csc *out);
 /* Build the CSR view (rowptr, colind). */
 int ks_csc_build_rows(ks_csc *a);
