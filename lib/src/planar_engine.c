@@ -46,6 +46,7 @@ struct ks_planar_engine {
   SUNMatrix J;
   SUNLinearSolver LS;
   double t, t_ida, lam_relax;
+  int rank_pending;    /* the last step passed the output time: its rank check waits for the next step */
   long base[7];
   ks_sim_stats st;
   char ida_msg[KS_ERROR_TEXT];
@@ -653,6 +654,12 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
     }
     if (pe->opt.t_stop <= 0) /* no end time given: the floor on the step follows the output time */
       IDASetMinStep(pe->ida, 1e-14 * fmax(fabs(tout), fabs(pe->t_ida)));
+    if (pe->rank_pending) { /* the step that passed the last output time: checked after its output */
+      pe->rank_pending = 0;
+      if (ks_planar_rank_update(&pe->rank, &pe->p, pe->act, N_VGetArrayPointer(pe->yy), pe->row_on) > 0 &&
+          (rc = restart_after_switch(pe, err)))
+        break;
+    }
     int flag = IDASolve(pe->ida, tout, &tret, pe->yy, pe->yp, IDA_ONE_STEP);
     if (flag == IDA_CONV_FAIL && pe->lam_relax < 1e6 && !retry_looser(pe)) continue;
     if (flag < 0) {
@@ -670,8 +677,13 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
     }
     pe->t_ida = tret;
     track_violation(pe);
-    if (pe->rank.nblock &&
-        ks_planar_rank_update(&pe->rank, &pe->p, pe->act, N_VGetArrayPointer(pe->yy), pe->row_on) > 0) {
+    /* as sim.c: a restart drops the interpolant to an output time the step passed,
+     * so that step's check waits until the output is taken (fourbars 40 at rtol
+     * 1e-8: 4.75e-2 rad off at t = 3.22 s before, 2.5e-4 after) */
+    if (pe->rank.nblock && tret >= tout * (1 - 1e-15) - 1e-300)
+      pe->rank_pending = 1;
+    else if (pe->rank.nblock &&
+             ks_planar_rank_update(&pe->rank, &pe->p, pe->act, N_VGetArrayPointer(pe->yy), pe->row_on) > 0) {
       rc = restart_after_switch(pe, err);
       if (rc) break;
     }

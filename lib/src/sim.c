@@ -422,6 +422,11 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
     }
     if (s->opt.t_stop <= 0) /* no end time given: the floor on the step follows the output time */
       IDASetMinStep(s->ida, 1e-14 * fmax(fabs(tout), fabs(s->t_ida)));
+    if (s->rank_pending) { /* the step that passed the last output time: checked after its output */
+      s->rank_pending = 0;
+      if (ks_rank_monitor_update(&s->rm, &s->eng, N_VGetArrayPointer(s->yy)) > 0 && (rc = restart_after_switch(s, err)))
+        break;
+    }
     int flag = IDASolve(s->ida, tout, &tret, s->yy, s->yp, IDA_ONE_STEP);
     if (flag == IDA_CONV_FAIL && s->lam_relax < 1e6 && !retry_looser(s, err)) continue;
     if (flag < 0) {
@@ -440,7 +445,13 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
     s->t_ida = tret;
     track_violation(s);
     track_coordinates(s);
-    if (s->rm.nblock && ks_rank_monitor_update(&s->rm, &s->eng, N_VGetArrayPointer(s->yy)) > 0) {
+    /* a restart drops IDA's history, and with it the interpolant to an output time
+     * the step passed: the check of such a step waits until that output is taken
+     * (restarting first left the output at the previous one, 0.01 s behind: gen
+     * fourbars --n 40 at rtol 1e-7, 4.96e-2 rad off at the passage t = 3.22 s) */
+    if (s->rm.nblock && tret >= tout * (1 - 1e-15) - 1e-300)
+      s->rank_pending = 1;
+    else if (s->rm.nblock && ks_rank_monitor_update(&s->rm, &s->eng, N_VGetArrayPointer(s->yy)) > 0) {
       rc = restart_after_switch(s, err);
       if (rc) break;
     }

@@ -34,6 +34,7 @@ struct ks_sim {
   double t_ida;         /* IDA's internal time */
   ks_sim_stats st;
   long base[7];         /* IDA counters accumulated before the last IDAReInit */
+  int rank_pending;     /* the last step passed the output time: its rank check waits for the next step */
   double lam_relax;     /* factor on the multipliers' atol, raised when Newton stalls */
   char ida_msg[KS_ERROR_TEXT]; /* IDA's last error message */
   /* output */
