@@ -22,6 +22,10 @@
  * same tolerance where that path accepts the scene.
  *
  *   bench_precision SCENE_DIR [--reps N] [--table FILE] [--only CASE] [--limit S]
+ *                   [--emin E] [--emax E] [--form maximal|joint] [--no-planar 1] [--no-check 1]
+ * --emin/--emax: rtol = 1e-emin .. 1e-emax (default 3 .. 11); --form: one
+ * formulation only; --no-planar 1: the maximal path in 3-D for planar scenes;
+ * --no-check 1: no cross-check runs of the reference (reruns of a few cases).
  * one line per run:
  *   bench=precision case=.. formulation=.. rtol=.. atol=.. status=ok wall_s=.. cpu_s=.. steps=.. res_evals=..
  *     jac_evals=.. error=.. reps=..
@@ -71,6 +75,7 @@ typedef struct {
 } track;
 
 static volatile int g_cancel;
+static int g_no_planar; /* --no-planar 1: ks_sim_options.no_planar */
 static volatile sig_atomic_t g_alarm;
 
 /* Alarm handler: cancel the running simulation. */
@@ -112,6 +117,7 @@ static void run_once(const pcase *c, const ks_model *m, double rtol, double atol
   o.rtol = rtol;
   o.atol = atol;
   o.t_stop = c->t_end;
+  o.no_planar = g_no_planar;
   o.cancel = &g_cancel;
   memset(oc, 0, sizeof *oc);
   ks_sim *s = NULL;
@@ -341,7 +347,7 @@ static void cross_check(const pcase *c, const ks_model *m, int f, int limit, con
 }
 
 /* Build the reference of case c into ref; prints how. Returns 0 or -1. */
-static int make_reference(const pcase *c, const ks_model *m, int limit, track *ref, track *tmp) {
+static int make_reference(const pcase *c, const ks_model *m, int limit, int check, track *ref, track *tmp) {
   int nout = (int)lround(c->t_end / c->dt_out) + 1;
   outcome oc;
   ref->nout = nout;
@@ -391,7 +397,8 @@ static int make_reference(const pcase *c, const ks_model *m, int limit, track *r
            c->ref == REF_LAGRANGE ? "lagrange_rk4_richardson" : "one_dof_ode_rk4_richardson", c->dt_out / (2 * nsub),
            est);
     /* checks: tight runs of both formulations */
-    for (int f = KS_FORMULATION_MAXIMAL; f <= KS_FORMULATION_JOINT; f++) cross_check(c, m, f, limit, ref, tmp, "ode");
+    for (int f = KS_FORMULATION_MAXIMAL; f <= KS_FORMULATION_JOINT && check; f++)
+      cross_check(c, m, f, limit, ref, tmp, "ode");
     return 0;
   }
   /* tight runs */
@@ -410,22 +417,30 @@ static int make_reference(const pcase *c, const ks_model *m, int limit, track *r
   if (rt == 0) return -1;
   printf("bench=precision_ref case=%s kind=tight_run formulation=%s rtol=%.0e atol=%.0e steps=%ld wall_s=%.3f\n",
          c->name, ks_formulation_name(first), rt, rt * 1e-2, oc.st.steps, oc.st.wall_s);
-  cross_check(c, m, other, limit, ref, tmp, ks_formulation_name(first));
+  if (check) cross_check(c, m, other, limit, ref, tmp, ks_formulation_name(first));
   return 0;
 }
 
 int main(int argc, char **argv) {
   if (argc < 2) {
-    fprintf(stderr, "usage: bench_precision SCENE_DIR [--reps N] [--table FILE] [--only CASE] [--limit S]\n");
+    fprintf(stderr, "usage: bench_precision SCENE_DIR [--reps N] [--table FILE] [--only CASE] [--limit S] "
+                    "[--emin E] [--emax E] [--form maximal|joint] [--no-planar 1] [--no-check 1]\n");
     return 2;
   }
-  int reps = 5, limit = 60;
+  int reps = 5, limit = 60, emin = 3, emax = 11, form_lo = KS_FORMULATION_MAXIMAL, form_hi = KS_FORMULATION_JOINT;
+  int check = 1;
   const char *table = NULL, *only = NULL;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!strcmp(argv[i], "--reps")) reps = atoi(argv[i + 1]);
     if (!strcmp(argv[i], "--table")) table = argv[i + 1];
     if (!strcmp(argv[i], "--only")) only = argv[i + 1];
     if (!strcmp(argv[i], "--limit")) limit = atoi(argv[i + 1]);
+    if (!strcmp(argv[i], "--emin")) emin = atoi(argv[i + 1]);
+    if (!strcmp(argv[i], "--emax")) emax = atoi(argv[i + 1]);
+    if (!strcmp(argv[i], "--no-planar")) g_no_planar = atoi(argv[i + 1]);
+    if (!strcmp(argv[i], "--no-check")) check = !atoi(argv[i + 1]);
+    if (!strcmp(argv[i], "--form"))
+      form_lo = form_hi = !strcmp(argv[i + 1], "joint") ? KS_FORMULATION_JOINT : KS_FORMULATION_MAXIMAL;
   }
   if (reps < 1) reps = 1;
   if (reps > 64) reps = 64;
@@ -458,15 +473,15 @@ int main(int argc, char **argv) {
     ks_scene *sc = NULL;
     ks_model *m = load_case(c, argv[1], &sc);
     if (!m) continue;
-    if (make_reference(c, m, limit, &ref, &tmp)) {
+    if (make_reference(c, m, limit, check, &ref, &tmp)) {
       printf("bench=precision case=%s status=no_reference\n", c->name);
       ks_model_free(&m);
       ks_scene_free(&sc);
       continue;
     }
     fflush(stdout);
-    for (int f = KS_FORMULATION_MAXIMAL; f <= KS_FORMULATION_JOINT; f++) {
-      for (int e = 3; e <= 11; e++) {
+    for (int f = form_lo; f <= form_hi; f++) {
+      for (int e = emin; e <= emax; e++) {
         double rtol = pow(10.0, -e), atol = rtol * 1e-2, wall[64];
         outcome oc;
         int n = 0;
