@@ -75,7 +75,7 @@ static int build_pattern(ks_newton_matrix *nm, const ks_maximal *e) {
     return rc;
   }
   rc = ks_pattern_finish(&pb, e->ny, e->ny, &nm->A);
-  if (!rc) rc = ks_csc_build_rows(&nm->A);
+  if (!rc) rc = ks_csc_build_rows(&nm->A); /* for the colouring only */
   return rc;
 }
 
@@ -129,6 +129,10 @@ int ks_newton_matrix_init(ks_newton_matrix *nm, const ks_maximal *e) {
   memset(nm, 0, sizeof *nm);
   int rc = build_pattern(nm, e);
   if (!rc) rc = colour_columns(nm, e->off_lam);
+  /* the CSR view is not used after the colouring: nnz + ny indices less to hold */
+  free(nm->A.rowptr);
+  free(nm->A.colind);
+  nm->A.rowptr = nm->A.colind = NULL;
   if (rc) return rc;
   size_t ny = (size_t)e->ny + 1;
   nm->ytmp = malloc(sizeof(double) * ny);

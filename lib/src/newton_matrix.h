@@ -9,7 +9,7 @@
 #include "sparse.h"
 
 typedef struct {
-  ks_csc A;            /* ny x ny pattern (with the CSR view) */
+  ks_csc A;            /* ny x ny pattern (CSC only: its CSR view is freed after the colouring) */
   int ncolour;
   int64_t *colour_adr; /* (ncolour + 1) */
   int64_t *colour_col; /* (ny) columns of each colour */
