@@ -5,6 +5,7 @@
  *   bench_scaling --scene chain|ladder|fourbars|rope --n N [--formulation maximal|joint|auto]
  *                 [--ordering auto|metis|amd|colamd|natural] [--threads T] [--warmup W]
  *                 [--steps S] [--t-end T] [--pieces K] [--rtol R] [--atol A] [--no-planar 1|0]
+ *   bench_scaling --file SCENE.json [the same options]
  *
  * The scene is the generator's (`kanesim gen SCENE --n N`: chain built
  * directly, the others through their JSON text), integrated at the CLI's
@@ -26,6 +27,13 @@
  *
  *   bench=scaling scene=chain n=1000 bodies=1000 formulation=maximal ordering=colamd threads=1
  *   ny=... nnz=... steps=... s_per_step=... us_per_step_per_body=... ...
+ *
+ * Memory by stage (Linux /proc/self/status, KB): resident set after the scene
+ * (rss_scene_kb), after ks_model_compile (rss_model_kb), after ks_sim_create
+ * (rss_create_kb), and the process's peak so far at each (hwm_*_kb; hwm_kb at
+ * the end), so that the stage where the peak is reached shows. --file PATH
+ * loads a scene file as `kanesim run` does (ks_scene_load_file) instead of
+ * the generator.
  */
 #define _POSIX_C_SOURCE 200809L /* open_memstream, clock_gettime */
 #include <stdio.h>
@@ -53,6 +61,21 @@ static double cpu_now(void) {
   struct timespec ts;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* A "Vm..." line of /proc/self/status in KB (VmRSS: resident now, VmHWM: peak); -1 if unreadable. */
+static long status_kb(const char *key) {
+  FILE *f = fopen("/proc/self/status", "r");
+  char line[256];
+  long kb = -1;
+  size_t n = strlen(key);
+  while (f && fgets(line, sizeof line, f))
+    if (!strncmp(line, key, n) && line[n] == ':') {
+      kb = strtol(line + n + 1, NULL, 10);
+      break;
+    }
+  if (f) fclose(f);
+  return kb;
 }
 
 /* Sort doubles ascending. */
@@ -119,7 +142,7 @@ static void time_pieces(ks_sim *s, int k, double *res_s, double *jac_s) {
 }
 
 int main(int argc, char **argv) {
-  const char *scene_name = "chain";
+  const char *scene_name = "chain", *file = NULL;
   long n = 100, steps_max = 30, warmup = 10;
   int threads = 1, pieces = 5, ordering = 0, formulation = KS_FORMULATION_MAXIMAL;
   const char *ordering_name = "auto";
@@ -133,6 +156,7 @@ int main(int argc, char **argv) {
     }
     i++;
     if (!strcmp(a, "--scene")) scene_name = v;
+    else if (!strcmp(a, "--file")) file = v;
     else if (!strcmp(a, "--n")) n = strtol(v, NULL, 10);
     else if (!strcmp(a, "--threads")) threads = atoi(v);
     else if (!strcmp(a, "--steps")) steps_max = strtol(v, NULL, 10);
@@ -163,14 +187,24 @@ int main(int argc, char **argv) {
   ks_model *m = NULL;
   ks_sim *s = NULL;
   double t0 = wall_now();
-  if (build_scene(scene_name, n, &scene)) return 1;
+  if (file) {
+    if (ks_scene_load_file(file, &scene, &err)) {
+      fprintf(stderr, "bench_scaling: %s\n", err.text);
+      return 1;
+    }
+    scene_name = file;
+  } else if (build_scene(scene_name, n, &scene)) {
+    return 1;
+  }
   double scene_s = wall_now() - t0;
+  long rss_scene = status_kb("VmRSS"), hwm_scene = status_kb("VmHWM");
   t0 = wall_now();
   if (ks_model_compile(scene, &m, &err)) {
     fprintf(stderr, "bench_scaling: %s\n", err.text);
     return 1;
   }
   double compile_s = wall_now() - t0;
+  long rss_model = status_kb("VmRSS"), hwm_model = status_kb("VmHWM");
 
   ks_sim_options o;
   ks_sim_options_default(&o);
@@ -187,6 +221,7 @@ int main(int argc, char **argv) {
     return 1;
   }
   double create_s = wall_now() - t0;
+  long rss_create = status_kb("VmRSS"), hwm_create = status_kb("VmHWM");
 
   /* advance in small slices: `warmup` steps first (IDA growing its first
    * step), then the measured window of `steps_max` steps, or up to t_end */
@@ -249,7 +284,8 @@ int main(int argc, char **argv) {
          "us_per_step_per_body=%.6g res_evals=%ld jac_evals=%ld lin_setups=%ld newton_iters=%ld "
          "newton_fails=%ld err_fails=%ld analyse_s=%.6g run_factors=%ld factor_s=%.6g refactors=%ld "
          "refactor_s=%.6g window_factors=%ld rejected=%ld solves=%ld solve_s=%.6g lu_nnz=%lld res_s=%.6g jac_s=%.6g "
-         "warmup=%ld scene_s=%.4g compile_s=%.4g create_s=%.4g\n",
+         "warmup=%ld scene_s=%.4g compile_s=%.4g create_s=%.4g rss_scene_kb=%ld rss_model_kb=%ld "
+         "rss_create_kb=%ld hwm_scene_kb=%ld hwm_model_kb=%ld hwm_create_kb=%ld hwm_kb=%ld\n",
          scene_name, n, nb, st.planar ? "planar" : ks_formulation_name(form), ordering_name, ord < 0 ? "-" : ks_ordering_name(ord), threads,
          rc == 0, (long long)ny, (long long)nnz, st.t, st.steps, wall, cpu, per_step,
          per_step > 0 ? 1e6 * per_step / (double)nb : -1, st.res_evals, st.jac_evals, st.lin_setups,
@@ -257,7 +293,8 @@ int main(int argc, char **argv) {
          factors_run ? factor_run_s / (double)factors_run : 0, kc.refactors,
          kc.refactors ? kc.refactor_s / (double)kc.refactors : 0, kc.factors, kc.rejected, kc.solves,
          kc.solves ? kc.solve_s / (double)kc.solves : 0, (long long)kc.lu_nnz, res_s, jac_s, warmup, scene_s,
-         compile_s, create_s);
+         compile_s, create_s, rss_scene, rss_model, rss_create, hwm_scene, hwm_model, hwm_create,
+         status_kb("VmHWM"));
   fflush(stdout);
   ks_sim_free(&s);
   ks_model_free(&m);
