@@ -46,6 +46,8 @@ struct ks_planar_engine {
   SUNMatrix J;
   SUNLinearSolver LS;
   double t, t_ida, lam_relax;
+  double *atol;        /* (ny) absolute tolerances of the error weights (set_tolerances) */
+  double h_lam;        /* steps below it scale the multipliers' weights by h / h_lam (as sim.c) */
   int rank_pending;    /* the last step passed the output time: its rank check waits for the next step */
   long base[7];
   ks_sim_stats st;
@@ -422,6 +424,29 @@ static void set_tolerances(ks_planar_engine *pe, double *a) {
   for (int64_t i = pe->off_mu; i < pe->ny; i++) a[i] = fm * m->length_scale;
 }
 
+/* The step below which the multipliers' weights scale with h (as sim.c's
+ * lam_step_scale: 1e-6 of the run or of the output time; KS_H_LAM). */
+static double lam_step_scale(const ks_sim_options *o, double tout) {
+  double f = getenv("KS_H_LAM") ? atof(getenv("KS_H_LAM")) : 1e-6;
+  return f * (o->t_stop > 0 ? o->t_stop : fabs(tout));
+}
+
+/* IDA's error weights as sim.c's error_weights_cb: 1 / (rtol |y| + atol), λ and
+ * μ times min(1, h / h_lam). Measured here: gen fourbars --n 40 at rtol 1e-11
+ * failed at t = 0 (λ corrections 1e5 x their tolerance at h0 = 1e-12); Andrews'
+ * squeezer at rtol 1e-11 failed at t = 0.012 s, runs with it (and the projection
+ * in retry_looser). */
+static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
+  ks_planar_engine *pe = data;
+  const double *yv = N_VGetArrayPointer(y);
+  double *w = N_VGetArrayPointer(ewt), h = 0, rtol = pe->opt.rtol;
+  IDAGetCurrentStep(pe->ida, &h);
+  double scale = pe->h_lam > 0 ? fmin(1.0, fmax(fabs(h), 1e-300) / pe->h_lam) : 1.0;
+  for (int64_t i = 0; i < pe->off_lam; i++) w[i] = 1.0 / (rtol * fabs(yv[i]) + pe->atol[i]);
+  for (int64_t i = pe->off_lam; i < pe->ny; i++) w[i] = scale / (rtol * fabs(yv[i]) + pe->atol[i]);
+  return 0;
+}
+
 /* IDA residual callback. */
 static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data) {
   ks_planar_engine *pe = data;
@@ -505,8 +530,11 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   if (!pe->ida) goto fail;
   IDASetErrHandlerFn(pe->ida, error_cb, pe);
   if (IDAInit(pe->ida, residual_cb, 0.0, pe->yy, pe->yp)) goto fail;
-  set_tolerances(pe, N_VGetArrayPointer(pe->work));
-  if (IDASVtolerances(pe->ida, pe->opt.rtol, pe->work)) goto fail;
+  pe->atol = malloc(sizeof(double) * ((size_t)ny + 1));
+  if (!pe->atol) goto fail;
+  pe->h_lam = lam_step_scale(&pe->opt, 0.0);
+  set_tolerances(pe, pe->atol);
+  if (IDAWFtolerances(pe->ida, error_weights_cb)) goto fail;
   IDASetUserData(pe->ida, pe);
   double *id = N_VGetArrayPointer(pe->work);
   for (sunindextype i = 0; i < ny; i++) id[i] = i < pe->off_lam ? 1.0 : 0.0;
@@ -549,15 +577,17 @@ static void ida_counters(const ks_planar_engine *pe, long c[7]) {
 }
 
 /* Newton stalled: loosen the multipliers' tolerance 100-fold and restart from
- * the last accepted state (as sim.c's retry_looser). */
+ * the last accepted state, projected onto the constraints first (as sim.c's
+ * retry_looser: Andrews' squeezer at rtol 1e-11 failed the error test down to
+ * the step floor after an unprojected restart). */
 static int retry_looser(ks_planar_engine *pe) {
   pe->lam_relax *= 100.0;
   pe->st.tolerance_relaxations++;
-  if (consistent_vectors(pe, pe->t_ida, N_VGetArrayPointer(pe->yy), N_VGetArrayPointer(pe->yp))) return -1;
+  double *y = N_VGetArrayPointer(pe->yy);
+  if (project_state(pe, y) || consistent_vectors(pe, pe->t_ida, y, N_VGetArrayPointer(pe->yp))) return -1;
   ida_counters(pe, pe->base);
   IDAReInit(pe->ida, pe->t_ida, pe->yy, pe->yp);
-  set_tolerances(pe, N_VGetArrayPointer(pe->work));
-  IDASVtolerances(pe->ida, pe->opt.rtol, pe->work);
+  set_tolerances(pe, pe->atol);
   if (pe->opt.t_stop > 0) IDASetStopTime(pe->ida, pe->opt.t_stop);
   return 0;
 }
@@ -652,8 +682,10 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
                         pe->m->scene->source, pe->t_ida, pe->opt.max_steps);
       break;
     }
-    if (pe->opt.t_stop <= 0) /* no end time given: the floor on the step follows the output time */
+    if (pe->opt.t_stop <= 0) { /* no end time given: the floor on the step follows the output time */
       IDASetMinStep(pe->ida, 1e-14 * fmax(fabs(tout), fabs(pe->t_ida)));
+      pe->h_lam = lam_step_scale(&pe->opt, fmax(fabs(tout), fabs(pe->t_ida)));
+    }
     if (pe->rank_pending) { /* the step that passed the last output time: checked after its output */
       pe->rank_pending = 0;
       if (ks_planar_rank_update(&pe->rank, &pe->p, pe->act, N_VGetArrayPointer(pe->yy), pe->row_on) > 0 &&
@@ -762,6 +794,7 @@ void ks_planar_engine_free(ks_planar_engine **ppe) {
   free(pe->kval);
   free(pe->krhs);
   free(pe->row_on);
+  free(pe->atol);
   ks_planar_rank_free(&pe->rank);
   ks_pmodel_free(&pe->p);
   free(pe->act);

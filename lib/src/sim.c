@@ -95,10 +95,10 @@ static double force_scale(const ks_sim *s) {
  * Newton stalls (sim_retry_looser); μ, zero on the exact solution, gets 1e6 x
  * the length scale: Andrews' squeezer fails at t = 0 below that at rtol 1e-10,
  * and with it reaches the Test Set reference to 1e-8 (issue #3/#5 notes).
- * KS_ATOL_LAM / KS_ATOL_MU override the factors for experiments. */
-static void set_tolerances(ks_sim *s, N_Vector atolv) {
+ * KS_ATOL_LAM / KS_ATOL_MU override the factors for experiments. Steps below
+ * h_lam also scale the multipliers' weights by h (error_weights_cb). */
+static void set_tolerances(ks_sim *s, double *a) {
   const ks_model *m = s->m;
-  double *a = N_VGetArrayPointer(atolv);
   double F = force_scale(s);
   double fl = (getenv("KS_ATOL_LAM") ? atof(getenv("KS_ATOL_LAM")) : s->opt.rtol) * s->lam_relax;
   double fm = getenv("KS_ATOL_MU") ? atof(getenv("KS_ATOL_MU")) : 1e6;
@@ -109,6 +109,33 @@ static void set_tolerances(ks_sim *s, N_Vector atolv) {
     a[s->eng.off_lam + k] = fl * scale;
   }
   for (int64_t i = s->eng.off_mu; i < s->eng.ny; i++) a[i] = fm * m->length_scale;
+}
+
+/* The step below which the multipliers' weights scale with h: 1e-6 of the run
+ * (1e8 x the step floor), of the output time without an end time; KS_H_LAM
+ * replaces the 1e-6 (0: off) for experiments. */
+static double lam_step_scale(const ks_sim_options *o, double tout) {
+  double f = getenv("KS_H_LAM") ? atof(getenv("KS_H_LAM")) : 1e-6;
+  return f * (o->t_stop > 0 ? o->t_stop : fabs(tout));
+}
+
+/* IDA's error weights, 1 / (rtol |y| + atol), with the multipliers' (λ, μ)
+ * times min(1, h / h_lam) for the step h about to be tried: their round-off in
+ * the Newton corrections grows as eps F / h (index 2), so at small steps they
+ * are measured as impulses h λ (Hairer & Wanner's scaling of index-2 variables)
+ * instead of stalling Newton. Before the first step (h = 0) they hardly count:
+ * λ is then the consistent one. Measured: the flyball governor at rtol 1e-11
+ * failed at t = 0 (h0 = 1e-13, λ corrections 1e5 x their tolerance), and runs
+ * with it; steps above h_lam see the weights they had before. */
+static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
+  ks_sim *s = data;
+  const double *yv = N_VGetArrayPointer(y);
+  double *w = N_VGetArrayPointer(ewt), h = 0, rtol = s->opt.rtol;
+  IDAGetCurrentStep(s->ida, &h);
+  double scale = s->h_lam > 0 ? fmin(1.0, fmax(fabs(h), 1e-300) / s->h_lam) : 1.0;
+  for (int64_t i = 0; i < s->eng.off_lam; i++) w[i] = 1.0 / (rtol * fabs(yv[i]) + s->atol[i]);
+  for (int64_t i = s->eng.off_lam; i < s->eng.ny; i++) w[i] = scale / (rtol * fabs(yv[i]) + s->atol[i]);
+  return 0;
 }
 
 /* Consistent multipliers and ẏ for the q, v already in s->yy at time t: λ and
@@ -224,8 +251,11 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   if (!s->ida) goto fail;
   IDASetErrHandlerFn(s->ida, error_cb, s);
   if (IDAInit(s->ida, residual_cb, 0.0, s->yy, s->yp)) goto fail;
-  set_tolerances(s, s->work);
-  if (IDASVtolerances(s->ida, s->opt.rtol, s->work)) goto fail;
+  s->atol = malloc(sizeof(double) * ((size_t)ny + 1));
+  if (!s->atol) goto fail;
+  s->h_lam = lam_step_scale(&s->opt, 0.0);
+  set_tolerances(s, s->atol);
+  if (IDAWFtolerances(s->ida, error_weights_cb)) goto fail;
   IDASetUserData(s->ida, s);
   double *id = N_VGetArrayPointer(s->work);
   for (sunindextype i = 0; i < ny; i++) id[i] = i < s->eng.off_lam ? 1.0 : 0.0;
@@ -376,20 +406,24 @@ static int restart_after_switch(ks_sim *s, ks_error *err) {
 }
 
 /* Newton stalled: loosen the multipliers' tolerance 100-fold and restart IDA
- * from its last accepted state (round-off in λ at small h; see set_tolerances). */
+ * from its last accepted state (round-off in λ at small h; see set_tolerances),
+ * projected onto the constraints first: IDA's solution meets them only to its
+ * Newton tolerance, and a restart's first steps at h ~ 1e-16 correct that
+ * remainder at every h, which the error test then rejects down to the step floor
+ * (Andrews' squeezer, 3-D, rtol 1e-11: IDA_ERR_FAIL at t = 0.019 s). */
 static int retry_looser(ks_sim *s, ks_error *err) {
-  realtype tcur = s->t_ida;
-  IDAGetCurrentTime(s->ida, &tcur);
   s->lam_relax *= 100.0;
   s->st.tolerance_relaxations++;
+  double *y = N_VGetArrayPointer(s->yy);
+  if (ks_project_state(&s->eng, y, y + s->eng.off_v))
+    return ks_error_set(err, KS_ERR_SOLVER, "%s: at t = %.9g Newton stalled and the state could not be "
+                        "projected back onto its constraints", s->m->scene->source, s->t_ida);
   int rc = consistent_vectors(s, s->t_ida, err);
   if (rc) return rc;
   ida_counters(s, s->base);
   IDAReInit(s->ida, s->t_ida, s->yy, s->yp);
-  set_tolerances(s, s->work);
-  IDASVtolerances(s->ida, s->opt.rtol, s->work);
+  set_tolerances(s, s->atol);
   if (s->opt.t_stop > 0) IDASetStopTime(s->ida, s->opt.t_stop);
-  (void)tcur;
   return 0;
 }
 
@@ -420,8 +454,10 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
                         s->m->scene->source, s->t_ida, s->opt.max_steps);
       break;
     }
-    if (s->opt.t_stop <= 0) /* no end time given: the floor on the step follows the output time */
+    if (s->opt.t_stop <= 0) { /* no end time given: the floor on the step follows the output time */
       IDASetMinStep(s->ida, 1e-14 * fmax(fabs(tout), fabs(s->t_ida)));
+      s->h_lam = lam_step_scale(&s->opt, fmax(fabs(tout), fabs(s->t_ida)));
+    }
     if (s->rank_pending) { /* the step that passed the last output time: checked after its output */
       s->rank_pending = 0;
       if (ks_rank_monitor_update(&s->rm, &s->eng, N_VGetArrayPointer(s->yy)) > 0 && (rc = restart_after_switch(s, err)))
@@ -545,6 +581,7 @@ void ks_sim_free(ks_sim **ps) {
   free(s->vdot);
   free(s->lambda);
   free(s->lam_full);
+  free(s->atol);
   free(s);
   *ps = NULL;
 }

@@ -34,6 +34,8 @@ struct ks_sim {
   double t_ida;         /* IDA's internal time */
   ks_sim_stats st;
   long base[7];         /* IDA counters accumulated before the last IDAReInit */
+  double *atol;         /* (ny) absolute tolerances of the error weights (set_tolerances) */
+  double h_lam;         /* steps below it scale the multipliers' weights by h / h_lam (error_weights_cb) */
   int rank_pending;     /* the last step passed the output time: its rank check waits for the next step */
   double lam_relax;     /* factor on the multipliers' atol, raised when Newton stalls */
   char ida_msg[KS_ERROR_TEXT]; /* IDA's last error message */
