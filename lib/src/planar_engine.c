@@ -693,7 +693,10 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
         break;
     }
     int flag = IDASolve(pe->ida, tout, &tret, pe->yy, pe->yp, IDA_ONE_STEP);
-    if (flag == IDA_CONV_FAIL && pe->lam_relax < 1e6 && !retry_looser(pe)) continue;
+    /* up to λ's tolerance at the force scale (lam_relax x rtol = 1): the 1e6 cap
+     * stopped gen fourbars --n 40 at rtol 1e-8 at its first singular passage
+     * (t = 0.707 s); with four relaxations it runs the 20 s */
+    if (flag == IDA_CONV_FAIL && pe->lam_relax * pe->opt.rtol < 0.99 && !retry_looser(pe)) continue;
     if (flag < 0) {
       realtype tcur = pe->t_ida;
       IDAGetCurrentTime(pe->ida, &tcur);

@@ -464,7 +464,10 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
         break;
     }
     int flag = IDASolve(s->ida, tout, &tret, s->yy, s->yp, IDA_ONE_STEP);
-    if (flag == IDA_CONV_FAIL && s->lam_relax < 1e6 && !retry_looser(s, err)) continue;
+    /* up to λ's tolerance at the force scale (lam_relax x rtol = 1): the 1e6 cap
+     * stopped gen fourbars --n 40 at rtol 1e-8 at its first singular passage
+     * (t = 0.707 s); with four relaxations it runs the 20 s */
+    if (flag == IDA_CONV_FAIL && s->lam_relax * s->opt.rtol < 0.99 && !retry_looser(s, err)) continue;
     if (flag < 0) {
       realtype tcur = s->t_ida;
       IDAGetCurrentTime(s->ida, &tcur);
