@@ -14,6 +14,7 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include "kanesim/putd.h"
+#include "block_rank.h"
 #include "klu_solver.h"
 #include "parallel.h"
 #include "planar_rank.h"
@@ -206,6 +207,57 @@ static int build_pattern(ks_planar_engine *pe) {
   return ks_pattern_finish(&pb, pe->ny, pe->ny, &pe->A);
 }
 
+/* The rank decision of a large in-plane loop block (rows (nr), n coordinates
+ * numbered by col) by sparse QR (block_rank.c), as the 3-D compile does
+ * (assembly.c): COLAMD order first, the given order (tree rows first) again
+ * if that one would drop a tree row. The Gram-matrix decision used before
+ * (ks_planar_rank_block) fills in on a ladder: creating `gen ladder --n 3000`
+ * in planar mode did not finish in 300 s. Dependent rows get on[] = 0. */
+static int rank_decide_sparse(ks_planar_engine *pe, const int *rows, int nr, int n, const int *col,
+                              const double *q, int *on) {
+  const ks_model *m = pe->m;
+  const ks_pmodel *p = &pe->p;
+  int64_t *cp = malloc(sizeof(int64_t) * ((size_t)nr + 1)), *ri = malloc(sizeof(int64_t) * (6 * (size_t)nr + 1));
+  double *val = malloc(sizeof(double) * (6 * (size_t)nr + 1));
+  int *dep = malloc(sizeof(int) * ((size_t)nr + 1));
+  int rc = !cp || !ri || !val || !dep ? KS_ERR_MEMORY : 0;
+  int64_t nnz = 0;
+  double maxnorm = 0;
+  for (int i = 0; i < nr && !rc; i++) {
+    const ks_prow *r = p->rows + rows[i];
+    double phi, g[6], wr = r->kind == KS_PROW_ANGLE ? m->length_scale : 1.0, norm2 = 0;
+    ks_prow_eval(r, q, &phi, g, NULL);
+    cp[i] = nnz;
+    for (int z = 0; z < 6; z++) { /* entries of one column in increasing row order */
+      int best = -1;
+      for (int y = 0; y < 6; y++)
+        if (r->loc[y] >= 0 && (nnz == cp[i] || col[r->loc[y]] > ri[nnz - 1]) &&
+            (best < 0 || col[r->loc[y]] < col[r->loc[best]]))
+          best = y;
+      if (best < 0) break;
+      double x = g[best] * wr / (best % 3 == 2 ? m->length_scale : 1.0);
+      ri[nnz] = col[r->loc[best]];
+      val[nnz++] = x;
+      norm2 += x * x;
+    }
+    if (norm2 > maxnorm) maxnorm = norm2;
+  }
+  if (!rc) {
+    cp[nr] = nnz;
+    double tol = PLANAR_RANK_TOL * sqrt(maxnorm);
+    long rank = ks_block_rank_sparse(n, nr, cp, ri, val, tol, 1, dep);
+    int tree_dropped = 0;
+    for (int i = 0; i < nr && rank >= 0; i++)
+      if (dep[i] && m->joint_in_tree[p->rows[rows[i]].joint]) tree_dropped = 1;
+    if (tree_dropped) rank = ks_block_rank_sparse(n, nr, cp, ri, val, tol, 0, dep);
+    if (rank < 0) rc = KS_ERR_MEMORY;
+    for (int i = 0; i < nr && !rc; i++)
+      if (dep[i]) on[rows[i]] = 0;
+  }
+  free(cp); free(ri); free(val); free(dep);
+  return rc;
+}
+
 /* Drop the dependent in-plane rows of each loop block: ordered decision on
  * the block's rows (tree joints' rows first, θ columns divided by the length
  * scale, as ks_rank_decide does in 3-D) at the initial state: the dense
@@ -234,9 +286,7 @@ static int rank_decide(ks_planar_engine *pe, const double *q) {
         if (c >= 0 && col[c] < 0) col[c] = n++;
       }
     if (nr > 0 && (double)n * nr > PLANAR_DENSE_LIMIT) {
-      ks_planar_rank_block(&pr, p, all, k, q, PLANAR_RANK_TOL, pr.dep);
-      for (int i = 0; i < nr; i++)
-        if (pr.dep[i]) on[rows[i]] = 0;
+      rc = rank_decide_sparse(pe, rows, nr, n, col, q, on);
     } else if (nr > 0) {
       double *Bt = calloc((size_t)n * nr + 1, sizeof(double));
       double *work = malloc(sizeof(double) * (ks_putd_workspace(n, nr) + 1));
