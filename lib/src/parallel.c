@@ -24,11 +24,16 @@ static void joint_owners(const ks_model *m, int j, int *owner) {
   owner[1] = m->joint_child[j];
 }
 
-/* Plan from the owners and make the solver; NULL on any failure. */
-static SUNLinearSolver split_from_owners(SUNContext ctx, const ks_model *m, int64_t n, const int *owner,
+/* Plan from the owners (every unknown must have them) and make the solver;
+ * frees owner; NULL on any failure. */
+static SUNLinearSolver split_from_owners(SUNContext ctx, const ks_model *m, int64_t n, int *owner,
                                          const ks_csc *A, int threads) {
+  int complete = 1;
+  for (int64_t i = 0; i < 2 * n; i++) complete &= owner[i] >= -1;
   ks_split_plan plan;
-  if (A->ncol != n || ks_split_plan_init(&plan, m, n, owner)) return NULL;
+  int rc = !complete || A->ncol != n || ks_split_plan_init(&plan, m, n, owner);
+  free(owner);
+  if (rc) return NULL;
   SUNLinearSolver S = ks_split_plan_cross(&plan, A->colptr, A->rowind) ? NULL : ks_split_solver_new(ctx, &plan, threads);
   ks_split_plan_free(&plan);
   return S;
@@ -58,12 +63,7 @@ SUNLinearSolver ks_parallel_split_maximal(SUNContext ctx, const ks_maximal *e, c
     joint_owners(m, j, owner + 2 * (e->off_lam + a));
     joint_owners(m, j, owner + 2 * (e->off_mu + a));
   }
-  SUNLinearSolver S = NULL;
-  int complete = 1;
-  for (int64_t i = 0; i < 2 * n; i++) complete &= owner[i] >= -1;
-  if (complete) S = split_from_owners(ctx, m, n, owner, A, threads);
-  free(owner);
-  return S;
+  return split_from_owners(ctx, m, n, owner, A, threads);
 }
 
 /* The split solver of the planar Newton matrix. */
@@ -87,12 +87,7 @@ SUNLinearSolver ks_parallel_split_planar(SUNContext ctx, const ks_pmodel *p, con
     joint_owners(m, j, owner + 2 * (2 * np + a));
     joint_owners(m, j, owner + 2 * (2 * np + na + a));
   }
-  SUNLinearSolver S = NULL;
-  int complete = 1;
-  for (int64_t i = 0; i < 2 * n; i++) complete &= owner[i] >= -1;
-  if (complete) S = split_from_owners(ctx, m, n, owner, A, threads);
-  free(owner);
-  return S;
+  return split_from_owners(ctx, m, n, owner, A, threads);
 }
 
 /* A state vector. */
