@@ -20,6 +20,8 @@ endforeach()
 foreach(case illcond_mass_ratio illcond_stiff_spring illcond_scale)
   ks_stress_test(${case} scene)
 endforeach()
+# Singular passages: outputs across rank switches (gen fourbars --n 4, both maximal modes).
+ks_stress_test(singular_passage_output scene)
 
 ks_stress_test(long_double_pendulum "scene;slow")
 ks_stress_test(long_double_pendulum_joint "scene;slow")
@@ -39,9 +41,11 @@ endforeach()
 #   illcond_stiff_spring_maximal  the maximal path resolves the 1e-4 s spring period
 #     (341k steps in planar mode, 22 s wall for 3 s; 837k steps in 3-D before planar
 #     mode; the joint path takes 337) and misses the stiff limit by 1.7e-6 rad (3-D:
-#     1.6e-5; bound 1e-6).
+#     1.6e-5; bound 1e-6). Remeasured at 6f3f883: 344478 steps, 1.27e-6 rad (the
+#     multiplier weights and restarts of issue 5 do not touch it; IDASetMaxOrd 2 or
+#     3 takes more steps, 566k / 5.5M).
 #   illcond_scale_short_maximal  the 1 mm rod in planar mode: velocity violation 12.5 x
-#     (rtol |v| + atol), bound 10.
+#     (rtol |v| + atol), bound 10 (unchanged at 6f3f883).
 foreach(case illcond_stiff_spring_maximal illcond_scale_short_maximal)
   ks_stress_test(${case} "scene;slow")
   set_tests_properties(stress.${case} PROPERTIES DISABLED TRUE)

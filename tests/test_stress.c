@@ -1670,6 +1670,71 @@ static void case_fail_planar_error_names(void) {
   clear_error("double pendulum rtol 1e-14 (maximal, planar)", "p3.err", &tf);
 }
 
+/* ------------------------------------------------------- singular passages */
+
+/* α, α̇ of the row of n parallelogram four-bars (gen fourbars: every crank at one
+ * angle, J α̈ = −g cos α ((n + 1)/2 + n), J = (n + 1)/3 + n, bench_precision's
+ * reference) from (π/2, −1) to t by RK4 at steps <= h. */
+static double fourbars_angle(int n, double t, double h) {
+  double y[2] = {PI / 2, -1.0}, J = (n + 1) / 3.0 + n, c = G * ((n + 1) / 2.0 + n) / J;
+  int ns = (int)ceil(t / h - 1e-9);
+  double dt = ns > 0 ? t / ns : 0;
+  for (int s = 0; s < ns; s++) {
+    double k1[2] = {y[1], -c * cos(y[0])};
+    double k2[2] = {y[1] + 0.5 * dt * k1[1], -c * cos(y[0] + 0.5 * dt * k1[0])};
+    double k3[2] = {y[1] + 0.5 * dt * k2[1], -c * cos(y[0] + 0.5 * dt * k2[0])};
+    double k4[2] = {y[1] + dt * k3[1], -c * cos(y[0] + dt * k3[0])};
+    y[0] += dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]);
+    y[1] += dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1]);
+  }
+  return y[0];
+}
+
+/* gen fourbars --n 4 through seven all-horizontal (singular) passages in 5 s,
+ * maximal path in planar mode and in 3-D, rtol 1e-7: every crank angle at every
+ * output against the one-DOF ODE. A rank switch on the step that passed an output
+ * time used to restart IDA before that output was interpolated, and the output
+ * kept the previous row (0.01 s behind at 4.8 rad/s: 5.0e-2 / 4.9e-2 rad on ground0,
+ * planar / 3-D); with the check after the output the errors are 3.6e-4 / 1.4e-3 rad
+ * (the drift of the loops while a dependent row is off). Bound 1e-2 rad. */
+static void case_singular_passage_output(void) {
+  char path[4096];
+  snprintf(path, sizeof path, "%s/fourbars4.json", g_work);
+  FILE *f = fopen(path, "w");
+  if (!f || ks_gen_fourbars_write(f, 4)) {
+    CHECK(0, "cannot write %s", path);
+    if (f) fclose(f);
+    return;
+  }
+  fclose(f);
+  for (int planar = 1; planar >= 0; planar--) {
+    ks_sim_options o = tu_options(1e-7, 1e-9);
+    o.reactions = 0;
+    o.no_planar = !planar;
+    o.t_stop = 5.0;
+    tu_run r;
+    if (tu_open(&r, path, 1, &o)) return;
+    int col[5];
+    for (int k = 0; k < 5; k++) {
+      char name[32];
+      snprintf(name, sizeof name, "ground%d.q", k);
+      col[k] = tu_col(&r, name);
+    }
+    double worst = 0, t_worst = 0;
+    for (int i = 1; i <= 500 && !tu_advance(&r, 0.01 * i); i++) {
+      double ref = fourbars_angle(4, 0.01 * i, 1e-4);
+      for (int k = 0; k < 5; k++)
+        if (fabs(r.row[col[k]] - ref) > worst) worst = fabs(r.row[col[k]] - ref), t_worst = 0.01 * i;
+    }
+    printf("fourbars 4 %s, rtol 1e-7: max |crank angle - one-DOF ODE| = %.3g rad (t = %.2f s) over 5 s\n",
+           planar ? "planar" : "3-D", worst, t_worst);
+    CHECK(ks_sim_time(r.sim) > 5.0 - 1e-9, "fourbars 4: stopped at t = %g", ks_sim_time(r.sim));
+    CHECK(worst < 1e-2, "fourbars 4 %s: crank angle off the ODE by %.3g rad at t = %.2f", planar ? "planar" : "3-D",
+          worst, t_worst);
+    tu_close(&r);
+  }
+}
+
 /* ------------------------------------------------------------------ main */
 
 typedef struct {
@@ -1699,6 +1764,7 @@ static const stress_case g_cases[] = {
     {"fail_exploding_spring_joint", case_fail_exploding_spring_joint},
     {"fail_nonfinite", case_fail_nonfinite},
     {"fail_rows_kept", case_fail_rows_kept}, {"fail_planar_error_names", case_fail_planar_error_names},
+    {"singular_passage_output", case_singular_passage_output},
 };
 
 int main(int argc, char **argv) {
