@@ -63,7 +63,7 @@
  * newton_file PATH [RTOL] the newton comparison on any tree scene file;
  * dump NAME              print one of the test scenes as JSON. */
 #define _POSIX_C_SOURCE 200809L
-#include "testutil.h"
+#include "testsim.h"
 
 #include <dirent.h>
 #include <stdarg.h>
@@ -73,7 +73,6 @@
 #include "joint_rows.h"
 #include "kinematics.h"
 #include "maximal.h"
-#include "sim_internal.h"
 #include "spatial.h"
 
 #define DT 0.01
@@ -326,31 +325,6 @@ static void unload(loaded *L) {
   ks_scene_free(&L->scene);
 }
 
-/* Column group of an output column name: 0 q, 1 u, 2 a, 3 x, 4 F, 5 M. */
-static int group_of(const char *name) {
-  const char *s = strrchr(name, '.');
-  s = s ? s + 1 : name;
-  switch (s[0]) {
-    case 'q': return 0;
-    case 'u': return 1;
-    case 'a': return 2;
-    case 'F': return 4;
-    case 'M': return 5;
-    default: return 3;
-  }
-}
-
-static const char *group_name[6] = {"q", "u", "a", "x", "F", "M"};
-
-/* Put the maximal engine at time t and maximal state (q, v) (its output row is
- * then computed there, from its own acceleration-level system). */
-static void sim_set_state(ks_sim *s, double t, const double *q, const double *v) {
-  double *y = N_VGetArrayPointer(s->yout);
-  memcpy(y, q, sizeof(double) * (size_t)s->m->nq);
-  memcpy(y + s->eng.off_v, v, sizeof(double) * (size_t)s->m->nv);
-  s->t = t;
-}
-
 /* The maximal path's row at (t, q, v) from its acceleration-level KKT solve
  * (ks_maximal_accelerations), for when ks_sim runs another engine: the joint
  * columns' accelerations (ks_joint_rates_accels) and every joint's load
@@ -443,7 +417,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   for (int c = nc; c < nc + 8; c++) r2[c] = r3[c] = -12345.0; /* the joint engine's rows must be nc long */
   double *qm = calloc((size_t)m->nq, sizeof(double)), *vm = calloc((size_t)m->nv, sizeof(double));
   int *grp = malloc(sizeof(int) * (size_t)nc);
-  for (int c = 0; c < nc; c++) grp[c] = group_of(ks_sim_column_name(sim, c));
+  for (int c = 0; c < nc; c++) grp[c] = tu_column_group(ks_sim_column_name(sim, c));
   double diff[6] = {0}, big[6] = {0};
   int worst_col[6] = {0};
   double worst_t[6] = {0};
@@ -457,7 +431,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     }
     if (mode == STATE) {
       ks_joint_engine_maximal_state(je, qm, vm);
-      if (sim->yout) sim_set_state(sim, t, qm, vm);
+      if (sim->yout) tu_sim_set_state(sim, t, qm, vm);
     }
     if (mode == STATE && !sim->yout) { /* ks_sim runs another engine (planar mode): the KKT row directly */
       if (ks_joint_engine_output_row(je, r2, &err) || kkt_row(m, &kkt, t, qm, vm, r2, r1)) {
@@ -504,16 +478,16 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     if (big[g] == 0 && diff[g] == 0) continue;
     double e = diff[g] / scale[g], tg = mode == TRAJ && g == 2 ? 10 * tol : tol; /* see the header: a */
     worst = fmax(worst, e);
-    printf("  %-2s %.3e of %-8.3g (at %s, t = %.2f)  tol %.0e", group_name[g], e, scale[g],
+    printf("  %-2s %.3e of %-8.3g (at %s, t = %.2f)  tol %.0e", tu_group_name[g], e, scale[g],
            ks_sim_column_name(sim, worst_col[g]), worst_t[g], tg);
     if (ref) printf("; against rtol 1e-12: maximal %.2e, joint %.2e", eref[0][g] / scale[g], eref[1][g] / scale[g]);
     printf("\n");
-    CHECK(e <= tg, "%s: %s columns differ by %.3e (scaled) > %.0e at %s, t = %.2f", label, group_name[g], e,
+    CHECK(e <= tg, "%s: %s columns differ by %.3e (scaled) > %.0e at %s, t = %.2f", label, tu_group_name[g], e,
           tg, ks_sim_column_name(sim, worst_col[g]), worst_t[g]);
     if (ref) { /* the joint engine's own global error at rtol: within 1000 rtol of its rtol 1e-12 run */
       double ej = eref[1][g] / scale[g];
       CHECK(ej <= 1000 * rtol, "%s: %s: joint engine error %.3e against its rtol 1e-12 run > 1000 x %.0e", label,
-            group_name[g], ej, rtol);
+            tu_group_name[g], ej, rtol);
     }
   }
   free(r1); free(r2); free(r3); free(grp); free(qm); free(vm);

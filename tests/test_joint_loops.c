@@ -57,7 +57,7 @@
  *           loop scenes at rtol 1e-8 over [0, 1] s (Andrews: its 0.03 s): steps within
  *           20 % + 5 and the end state within 1000 rtol. */
 #define _POSIX_C_SOURCE 200809L
-#include "testutil.h"
+#include "testsim.h"
 
 #include <dirent.h>
 
@@ -69,7 +69,6 @@
 #include "kanesim/exact.h"
 #include "kinematics.h"
 #include "maximal.h"
-#include "sim_internal.h"
 #include "spatial.h"
 
 #define DT 0.01
@@ -186,30 +185,6 @@ done:
   return rc;
 }
 
-/* Column group of an output column name: 0 q, 1 u, 2 a, 3 x, 4 F, 5 M. */
-static int group_of(const char *name) {
-  const char *s = strrchr(name, '.');
-  s = s ? s + 1 : name;
-  switch (s[0]) {
-    case 'q': return 0;
-    case 'u': return 1;
-    case 'a': return 2;
-    case 'F': return 4;
-    case 'M': return 5;
-    default: return 3;
-  }
-}
-
-static const char *group_name[6] = {"q", "u", "a", "x", "F", "M"};
-
-/* Put the maximal path at time t and state (q, v). */
-static void sim_set_state(ks_sim *s, double t, const double *q, const double *v) {
-  double *y = N_VGetArrayPointer(s->yout);
-  memcpy(y, q, sizeof(double) * (size_t)s->m->nq);
-  memcpy(y + s->eng.off_v, v, sizeof(double) * (size_t)s->m->nv);
-  s->t = t;
-}
-
 /* Both paths on a scene (joint at rtol, maximal at rtol_max) over [0, 1] s (or the
  * scene's t_end if shorter), 101 rows; in
  * state mode the maximal row is computed at the joint path's state. Scaled
@@ -236,7 +211,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   double t_end = J.scene->has_t_end && J.scene->t_end < 1.0 ? J.scene->t_end : 1.0, dt = t_end / 100;
   CHECK(J.ncol == M.ncol, "%s: %d and %d columns", label, J.ncol, M.ncol);
   int nc = J.ncol, *grp = malloc(sizeof(int) * (size_t)nc), *det = malloc(sizeof(int) * 6 * (size_t)m->njoint + 6);
-  for (int c = 0; c < nc; c++) grp[c] = group_of(ks_sim_column_name(J.sim, c));
+  for (int c = 0; c < nc; c++) grp[c] = tu_column_group(ks_sim_column_name(J.sim, c));
   int load0 = nc - 6 * m->njoint; /* first load column */
   double diff[6] = {0}, big[6] = {0}, worst_t[6] = {0};
   int worst_col[6] = {0}, ndet = 0, nind = 0;
@@ -265,7 +240,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
         break;
       }
     }
-    if (state) sim_set_state(M.sim, t, ks_sim_q(J.sim), ks_sim_v(J.sim));
+    if (state) tu_sim_set_state(M.sim, t, ks_sim_q(J.sim), ks_sim_v(J.sim));
     if (k > 0 || state) {
       if (ks_sim_output_row(M.sim, M.row, &err)) {
         CHECK(0, "%s: %s", label, err.text);
@@ -309,9 +284,9 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     if (state && g != 2 && g < 4) continue; /* same states: the dynamics alone */
     double e = diff[g] / scale[g], tg = !state && (g == 2 || g >= 4) ? 10 * tol : tol;
     worst = fmax(worst, e);
-    printf("  %-2s %.3e of %-8.3g (at %s, t = %.2f)  tol %.0e\n", group_name[g], e, scale[g],
+    printf("  %-2s %.3e of %-8.3g (at %s, t = %.2f)  tol %.0e\n", tu_group_name[g], e, scale[g],
            ks_sim_column_name(J.sim, worst_col[g]), worst_t[g], tg);
-    CHECK(e <= tg, "%s: %s columns differ by %.3e (scaled) > %.0e at %s, t = %.2f", label, group_name[g], e, tg,
+    CHECK(e <= tg, "%s: %s columns differ by %.3e (scaled) > %.0e at %s, t = %.2f", label, tu_group_name[g], e, tg,
           ks_sim_column_name(J.sim, worst_col[g]), worst_t[g]);
   }
   CHECK(sj.max_position_violation < 1e-8 && sj.max_velocity_violation < 1e-6,
