@@ -16,6 +16,7 @@
 #include "kanesim/putd.h"
 #include "block_rank.h"
 #include "klu_solver.h"
+#include "newton_sunmatrix.h"
 #include "parallel.h"
 #include "planar_rank.h"
 #include "planar_rows.h"
@@ -510,10 +511,7 @@ static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *da
 /* IDA Jacobian callback. */
 static int jacobian_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
                        void *data, N_Vector t1, N_Vector t2, N_Vector t3) {
-  ks_planar_engine *pe = data;
-  sunindextype *cp = SUNSparseMatrix_IndexPointers(J), *ri = SUNSparseMatrix_IndexValues(J);
-  memcpy(cp, pe->A.colptr, sizeof(sunindextype) * (size_t)(pe->A.ncol + 1));
-  memcpy(ri, pe->A.rowind, sizeof(sunindextype) * (size_t)pe->A.nnz);
+  ks_planar_engine *pe = data; /* J holds the pattern since ks_newton_sunmatrix */
   ks_planar_engine_newton(pe, t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), NULL,
                           SUNSparseMatrix_Data(J));
   (void)r; (void)t1; (void)t2; (void)t3;
@@ -595,7 +593,7 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
     IDASetMinStep(pe->ida, 1e-14 * pe->opt.t_stop);
   }
   IDASetMaxNumSteps(pe->ida, pe->opt.max_steps > 0 ? pe->opt.max_steps : 100000000L);
-  pe->J = SUNSparseMatrix(ny, ny, pe->A.nnz, CSC_MAT, pe->ctx);
+  pe->J = ks_newton_sunmatrix(&pe->A, pe->ctx);
   if (!pe->J) goto fail;
   if (ks_parallel_split_wanted(ny, pe->opt.threads)) /* two cores: parallel.h */
     pe->LS = ks_parallel_split_planar(pe->ctx, &pe->p, pe->act, pe->na, &pe->A, pe->opt.threads);

@@ -13,6 +13,7 @@
 #include "klu_solver.h"
 #include "parallel.h"
 #include "newton_analytic.h"
+#include "newton_sunmatrix.h"
 #include "planar.h"
 #include "projection.h"
 #include "kinematics.h"
@@ -48,10 +49,7 @@ static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *da
 static int jacobian_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
                        void *data, N_Vector t1, N_Vector t2, N_Vector t3) {
   ks_sim *s = data;
-  const ks_csc *A = &s->nm.A;
-  sunindextype *cp = SUNSparseMatrix_IndexPointers(J), *ri = SUNSparseMatrix_IndexValues(J);
-  memcpy(cp, A->colptr, sizeof(sunindextype) * (size_t)(A->ncol + 1));
-  memcpy(ri, A->rowind, sizeof(sunindextype) * (size_t)A->nnz);
+  /* J holds the pattern since ks_newton_sunmatrix (IDA's zeroing keeps it) */
   if (s->opt.fd_jacobian)
     ks_newton_matrix_fill(&s->nm, &s->eng, t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp),
                           N_VGetArrayPointer(r), SUNSparseMatrix_Data(J));
@@ -269,7 +267,7 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
    * 1e-19 looked like a hang) */
   if (s->opt.t_stop > 0) IDASetMinStep(s->ida, 1e-14 * s->opt.t_stop);
   IDASetMaxNumSteps(s->ida, s->opt.max_steps > 0 ? s->opt.max_steps : 100000000L);
-  s->J = SUNSparseMatrix(ny, ny, s->nm.A.nnz, CSC_MAT, s->ctx);
+  s->J = ks_newton_sunmatrix(&s->nm.A, s->ctx);
   if (!s->J) goto fail;
   if (ks_parallel_split_wanted(ny, s->opt.threads)) /* two cores: parallel.h */
     s->LS = ks_parallel_split_maximal(s->ctx, &s->eng, &s->nm.A, s->opt.threads);
