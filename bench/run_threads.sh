@@ -25,7 +25,7 @@ RES=$ROOT/bench/results
 LOG=$RES/threads.log
 BIN=$BUILD/bench/bench_scaling
 QUICK=${THREADS_QUICK:-0}
-REPEATS=3
+REPEATS=3 # at N = 10^4; 1 at 10^5 (a 3-D run there takes a minute)
 STEPS=20
 [ "$QUICK" = 1 ] && REPEATS=1
 [ -x "$BIN" ] || { echo "run_threads.sh: $BIN not found (build first)" >&2; exit 1; }
@@ -54,8 +54,9 @@ run_case() {
 
 if [ "$QUICK" = 1 ]; then SIZES=10000; else SIZES="10000 100000"; fi
 for n in $SIZES; do
+  [ "$n" -gt 10000 ] && REPEATS=1
   run_case "chain-3d" chain "$n" 1 --formulation maximal --no-planar 1
-  run_case "chain-3d-serial-vectors" chain "$n" 0 --formulation maximal --no-planar 1
+  [ "$n" -le 10000 ] && run_case "chain-3d-serial-vectors" chain "$n" 0 --formulation maximal --no-planar 1
   run_case "chain-planar" chain "$n" 1 --formulation maximal --no-planar 0
   run_case "fourbars-planar" fourbars "$((n / 2))" 1 --formulation maximal --no-planar 0
   run_case "ladder-planar" ladder "$((n / 3))" 1 --formulation maximal --no-planar 0
@@ -95,7 +96,7 @@ END {
 {
   echo "# Two threads against one"
   echo
-  echo "\`bench/run_threads.sh\` ($(sed -n 1p "$LOG" | cut -c3-)); raw lines in \`threads.log\`. Per-step wall time of bench_scaling's window (10 warm-up steps, then $STEPS), medians of $REPEATS alternating runs per thread count; *CPU/wall* of the two-thread runs (2.0: both cores busy with the run); load average before the runs. Two threads = the split solver and OpenMP vectors on the maximal engines (lib/src/parallel.h); the joint path is serial."
+  echo "\`bench/run_threads.sh\` ($(sed -n 1p "$LOG" | cut -c3-)); raw lines in \`threads.log\`. Per-step wall time of bench_scaling's window (10 warm-up steps, then $STEPS), medians of the alternating runs per thread count (*runs*); *CPU/wall* of the two-thread runs (2.0: both cores busy with the run); load average before the runs. Two threads = the split solver and OpenMP vectors on the maximal engines (lib/src/parallel.h); the joint path is serial."
   echo
   cat "$RES/threads.table"
 } > "$RES/threads.md"
