@@ -97,10 +97,18 @@ static void lower_solve(const klu_l_numeric *num, int64_t n, int64_t from, int64
   }
 }
 
+/* Columns ahead that the backward substitution prefetches: it walks KLU's
+ * columns from the last to the first, against the order they lie in memory,
+ * and stalled on loading their row indices (66 % of its samples, perf
+ * annotate); prefetching 8 columns ahead cut a planar chain of 10^4 rods'
+ * CPU per step by 15 - 20 % (4, 8, 16 alike; the forward sweep gains nothing). */
+#define UPPER_PREFETCH 8
+
 /* z = U⁻¹ z (all positions). */
 static void upper_solve(const klu_l_numeric *num, int64_t n, double *z) {
-  const double *ud = num->Udiag;
+  const double *ud = num->Udiag, *lu = (const double *)num->LUbx[0];
   for (int64_t k = n - 1; k >= 0; k--) {
+    if (k >= UPPER_PREFETCH) __builtin_prefetch(lu + num->Uip[k - UPPER_PREFETCH]);
     double zk = z[k] / ud[k];
     z[k] = zk;
     if (zk == 0.0) continue;
