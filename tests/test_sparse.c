@@ -1,6 +1,7 @@
 /* Pattern builder (lib/src/sparse.c) against a dense reference: random
  * entries with duplicates, long columns (the quicksort), empty columns, an
- * empty builder, dense blocks; and every ks_csc_find against the dense mask. */
+ * empty builder, dense blocks; every ks_csc_find against the dense mask; and
+ * a pattern moved into borrowed arrays. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -74,6 +75,21 @@ static void check_limits(void) {
   ks_csc_free(&A);
 }
 
+/* ks_csc_move_into: the pattern moves into the caller's arrays, lookups use
+ * them, and ks_csc_free leaves them to their owner. */
+static void check_move(void) {
+  ks_pattern_builder pb = {0};
+  ks_csc A;
+  int rc = ks_pattern_add_block(&pb, 0, 3, 0, 2);
+  CHECK(!rc && !ks_pattern_finish(&pb, 4, 2, &A) && A.nnz == 6, "move: build");
+  int64_t cp[3], ri[6];
+  ks_csc_move_into(&A, cp, ri);
+  CHECK(A.borrowed && A.colptr == cp && A.rowind == ri && cp[2] == 6 && ri[5] == 2, "move: arrays");
+  CHECK(ks_csc_find(&A, 2, 1) == 5 && ks_csc_find(&A, 3, 0) == -1, "move: lookups");
+  ks_csc_free(&A); /* must not free cp, ri (stack arrays: a crash or ASan report otherwise) */
+  CHECK(A.colptr == NULL && cp[1] == 3, "move: free");
+}
+
 int main(void) {
   check_random("small", 7, 5, 30, 0, 1);
   check_random("square", 200, 200, 3000, 0, 2);
@@ -81,6 +97,7 @@ int main(void) {
   check_random("sparse, empty columns", 1000, 3000, 500, 0, 4);
   check_random("one column", 300, 1, 2000, 1, 5);
   check_limits();
+  check_move();
   if (tu_failures) fprintf(stderr, "%d failure(s)\n", tu_failures);
   return tu_failures ? 1 : 0;
 }

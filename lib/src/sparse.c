@@ -160,10 +160,25 @@ int64_t ks_csc_find(const ks_csc *a, int64_t row, int64_t col) {
   return -1;
 }
 
-/* Free the arrays. */
+/* Copy the pattern into the caller's index arrays (unless they are a's) and borrow them. */
+void ks_csc_move_into(ks_csc *a, int64_t *colptr, int64_t *rowind) {
+  if (colptr != a->colptr) memcpy(colptr, a->colptr, sizeof(int64_t) * (size_t)(a->ncol + 1));
+  if (rowind != a->rowind) memcpy(rowind, a->rowind, sizeof(int64_t) * (size_t)a->nnz);
+  if (!a->borrowed) {
+    if (colptr != a->colptr) free(a->colptr);
+    if (rowind != a->rowind) free(a->rowind);
+  }
+  a->colptr = colptr;
+  a->rowind = rowind;
+  a->borrowed = 1;
+}
+
+/* Free the arrays (borrowed index arrays stay with their owner). */
 void ks_csc_free(ks_csc *a) {
-  free(a->colptr);
-  free(a->rowind);
+  if (!a->borrowed) {
+    free(a->colptr);
+    free(a->rowind);
+  }
   free(a->rowptr);
   free(a->colind);
   memset(a, 0, sizeof *a);

@@ -12,6 +12,7 @@ typedef struct {
   int64_t *rowind; /* (nnz) sorted within each column */
   int64_t *rowptr; /* (nrow + 1) CSR view of the same pattern (built on request) */
   int64_t *colind; /* (nnz) */
+  int borrowed;    /* 1: colptr, rowind are another object's (ks_csc_move_into); ks_csc_free leaves them */
 } ks_csc;
 
 /* Growing list of (row, col) pairs, one 8-byte key each (col << 32 | row;
@@ -34,6 +35,11 @@ int ks_pattern_finish(ks_pattern_builder *pb, int64_t nrow, int64_t ncol, ks_csc
 int ks_csc_build_rows(ks_csc *a);
 /* Position of (row, col) in the value array, -1 if not in the pattern. */
 int64_t ks_csc_find(const ks_csc *a, int64_t row, int64_t col);
+/* Make a use the caller's colptr (ncol + 1) and rowind (nnz) arrays, e.g. a
+ * SUNDIALS sparse matrix's that already hold (or are given here) the same
+ * pattern, and free its own: the pattern is then held once. The caller's
+ * arrays must keep the pattern and outlive a. */
+void ks_csc_move_into(ks_csc *a, int64_t *colptr, int64_t *rowind);
 /* Free the arrays. */
 void ks_csc_free(ks_csc *a);
 
