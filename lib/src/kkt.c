@@ -38,27 +38,28 @@ int ks_kkt_init(ks_kkt *k, const ks_model *m) {
   if (!rc) rc = ks_pattern_finish(&pb, k->n, k->n, &k->A);
   else free(pb.pairs);
   if (rc) return rc;
+  if (k->A.nnz > INT32_MAX) return KS_ERR_MEMORY; /* positions are 32-bit */
   k->val = calloc((size_t)(k->A.nnz ? k->A.nnz : 1), sizeof(double));
-  k->pos_j = malloc(sizeof(int64_t) * (size_t)(12 * m->nrow_active + 1));
-  k->pos_jt = malloc(sizeof(int64_t) * (size_t)(12 * m->nrow_active + 1));
-  k->pos_w = malloc(sizeof(int64_t) * (size_t)(12 * m->nbody + 1));
-  k->pos_d = malloc(sizeof(int64_t) * (size_t)(m->nrow_active + 1));
+  k->pos_j = malloc(sizeof(int32_t) * (size_t)(12 * m->nrow_active + 1));
+  k->pos_jt = malloc(sizeof(int32_t) * (size_t)(12 * m->nrow_active + 1));
+  k->pos_w = malloc(sizeof(int32_t) * (size_t)(12 * m->nbody + 1));
+  k->pos_d = malloc(sizeof(int32_t) * (size_t)(m->nrow_active + 1));
   if (!k->val || !k->pos_j || !k->pos_jt || !k->pos_w || !k->pos_d) return KS_ERR_MEMORY;
-  for (int a = 0; a < m->nrow_active; a++) k->pos_d[a] = ks_csc_find(&k->A, m->nv + a, m->nv + a);
+  for (int a = 0; a < m->nrow_active; a++) k->pos_d[a] = (int32_t)ks_csc_find(&k->A, m->nv + a, m->nv + a);
   for (int a = 0; a < m->nrow_active; a++) {
     int r = m->active_row[a];
     for (int e = 0; e < 12; e++) {
       int64_t s = speed_index(m, r, e);
-      k->pos_j[12 * a + e] = s < 0 ? -1 : ks_csc_find(&k->A, m->nv + a, s);
-      k->pos_jt[12 * a + e] = s < 0 ? -1 : ks_csc_find(&k->A, s, m->nv + a);
+      k->pos_j[12 * a + e] = s < 0 ? -1 : (int32_t)ks_csc_find(&k->A, m->nv + a, s);
+      k->pos_jt[12 * a + e] = s < 0 ? -1 : (int32_t)ks_csc_find(&k->A, s, m->nv + a);
     }
   }
   for (int b = 0; b < m->nbody; b++) {
     int64_t o = m->body_vadr[b];
-    for (int i = 0; i < 3; i++) k->pos_w[12 * b + i] = ks_csc_find(&k->A, o + i, o + i);
+    for (int i = 0; i < 3; i++) k->pos_w[12 * b + i] = (int32_t)ks_csc_find(&k->A, o + i, o + i);
     for (int i = 0; i < 9; i++)
       k->pos_w[12 * b + 3 + i] =
-          m->body_particle[b] ? -1 : ks_csc_find(&k->A, o + 3 + i / 3, o + 3 + i % 3);
+          m->body_particle[b] ? -1 : (int32_t)ks_csc_find(&k->A, o + 3 + i / 3, o + 3 + i % 3);
   }
   klu_l_defaults(&k->common);
   k->common.ordering = 1; /* COLAMD: a saddle point with a zero block (see klu_solver.c) */
@@ -75,6 +76,13 @@ int ks_kkt_factor(ks_kkt *k, const ks_model *m, const double *rowJ, ks_kkt_weigh
 /* Fill and factor with some rows switched off. */
 int ks_kkt_factor_rows(ks_kkt *k, const ks_model *m, const double *rowJ, ks_kkt_weight w,
                        const int *row_on) {
+  if (!k->sym) { /* first factorisation: pattern and analysis now (ks_maximal_init defers them) */
+    int rc = ks_kkt_init(k, m);
+    if (rc) {
+      ks_kkt_free(k);
+      return rc;
+    }
+  }
   memset(k->val, 0, sizeof(double) * (size_t)k->A.nnz);
   double L2 = m->length_scale * m->length_scale;
   for (int b = 0; b < m->nbody; b++) {

@@ -33,7 +33,7 @@ int ks_maximal_init(ks_maximal *e, const ks_model *m) {
   if (!e->row_on || !e->xpos || !e->xmat || !e->xvel || !e->xomw || !e->phi || !e->rowJ || !e->gamma ||
       !e->force || !e->rhs)
     return KS_ERR_MEMORY;
-  return ks_kkt_init(&e->kkt, m);
+  return 0; /* e->kkt (zeroed) is built on its first factorisation: the joint path never needs it */
 }
 
 /* Free the workspaces. */
