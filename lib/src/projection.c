@@ -70,9 +70,16 @@ int ks_project_state(ks_maximal *e, double *q, double *v) {
     }
   }
   if (!converged) return KS_ERR_ASSEMBLY;
+  /* velocities: J v exactly zero (a mechanism at rest) needs no change (the
+   * solve would give exactly zero), and then no factorisation either */
+  int moving = 0;
+  for (int a = 0; a < m->nrow_active; a++) {
+    e->rhs[m->nv + a] = e->row_on[a] ? -row_velocity(e, a, v) : 0.0;
+    if (e->rhs[m->nv + a] != 0.0) moving = 1;
+  }
+  if (!moving) return 0;
   if (ks_kkt_factor_rows(&e->kkt, m, e->rowJ, KS_KKT_METRIC, e->row_on)) return KS_ERR_ASSEMBLY;
   memset(e->rhs, 0, sizeof(double) * (size_t)m->nv);
-  for (int a = 0; a < m->nrow_active; a++) e->rhs[m->nv + a] = e->row_on[a] ? -row_velocity(e, a, v) : 0.0;
   ks_kkt_solve(&e->kkt, e->rhs);
   for (int i = 0; i < m->nv; i++) v[i] += e->rhs[i];
   return 0;
