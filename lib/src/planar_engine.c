@@ -595,6 +595,8 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   IDASetMaxNumSteps(pe->ida, pe->opt.max_steps > 0 ? pe->opt.max_steps : 100000000L);
   pe->J = ks_newton_sunmatrix(&pe->A, pe->ctx);
   if (!pe->J) goto fail;
+  /* the pattern is held once: pe->A uses J's index arrays from now on */
+  ks_csc_move_into(&pe->A, SUNSparseMatrix_IndexPointers(pe->J), SUNSparseMatrix_IndexValues(pe->J));
   if (ks_parallel_split_wanted(ny, pe->opt.threads)) /* two cores: parallel.h */
     pe->LS = ks_parallel_split_planar(pe->ctx, &pe->p, pe->act, pe->na, &pe->A, pe->opt.threads);
   if (!pe->LS) pe->LS = ks_klu_solver_new(pe->ctx, ny, NULL, NULL);

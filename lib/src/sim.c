@@ -269,6 +269,8 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   IDASetMaxNumSteps(s->ida, s->opt.max_steps > 0 ? s->opt.max_steps : 100000000L);
   s->J = ks_newton_sunmatrix(&s->nm.A, s->ctx);
   if (!s->J) goto fail;
+  /* the pattern is held once: s->nm.A uses J's index arrays from now on */
+  ks_csc_move_into(&s->nm.A, SUNSparseMatrix_IndexPointers(s->J), SUNSparseMatrix_IndexValues(s->J));
   if (ks_parallel_split_wanted(ny, s->opt.threads)) /* two cores: parallel.h */
     s->LS = ks_parallel_split_maximal(s->ctx, &s->eng, &s->nm.A, s->opt.threads);
   if (!s->LS) {
