@@ -121,11 +121,21 @@ int ks_rank_gram_init(ks_rank_gram *g, int n, const int *rb) {
     return KS_ERR_MEMORY;
   if (build_pattern(g, rb)) return KS_ERR_MEMORY;
   etree(g);
-  /* column counts of L: row k's pattern adds one entry to each column it reaches */
+  /* column counts of L: row k's pattern adds one entry to each column it
+   * reaches. Counting stops past the affordable fill: then L is never stored
+   * (Lp[n] says how much was counted, ks_rank_gram_affordable is false and
+   * ks_rank_gram_decide must not be called). Counting a ladder's whole fill
+   * took minutes at 3000 rungs and storing it ran out of 24 GB at 33333. */
+  int64_t limit = (int64_t)KS_RANK_GRAM_MAX_FILL * n, counted = 0;
   for (int k = 0; k < n; k++) g->mark[k] = -1;
-  for (int k = 0; k < n; k++) {
+  for (int k = 0; k < n && counted <= limit; k++) {
     int top = ereach(g, k, g->stack, g->mark);
+    counted += n - top;
     for (int t = top; t < n; t++) g->Lp[g->stack[t] + 1]++;
+  }
+  if (counted > limit) {
+    g->Lp[n] = counted;
+    return 0;
   }
   for (int k = 0; k < n; k++) g->Lp[k + 1] += g->Lp[k];
   size_t nl = (size_t)g->Lp[n] + 1;
@@ -142,6 +152,7 @@ int ks_rank_gram_affordable(const ks_rank_gram *g) {
 
 /* Up-looking Cholesky of G in row order, leaving out the dependent rows. */
 int ks_rank_gram_decide(ks_rank_gram *g, double tol, int *dependent) {
+  if (!g->Li) return -1; /* not affordable: L was never stored */
   int n = g->n, rank = 0;
   double tol2 = tol * tol;
   for (int k = 0; k < n; k++) {

@@ -45,7 +45,8 @@ int ks_rank_gram_init(ks_rank_gram *g, int n, const int *rb);
 #define KS_RANK_GRAM_MAX_FILL 32
 int ks_rank_gram_affordable(const ks_rank_gram *g);
 /* Factor G (values in g->Gx) in row order; dependent[k] = 1 when row k's
- * remaining relative norm is at most tol. Returns the rank. */
+ * remaining relative norm is at most tol. Returns the rank; -1 (and nothing
+ * decided) when the factor is not affordable (never stored). */
 int ks_rank_gram_decide(ks_rank_gram *g, double tol, int *dependent);
 /* Free. */
 void ks_rank_gram_free(ks_rank_gram *g);
