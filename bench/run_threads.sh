@@ -57,10 +57,12 @@ for n in $SIZES; do
   [ "$n" -gt 10000 ] && REPEATS=1
   run_case "chain-3d" chain "$n" 1 --formulation maximal --no-planar 1
   [ "$n" -le 10000 ] && run_case "chain-3d-serial-vectors" chain "$n" 0 --formulation maximal --no-planar 1
+  STEPS=60 # planar and joint steps are 5 - 30 x cheaper: a longer window for the same noise
   run_case "chain-planar" chain "$n" 1 --formulation maximal --no-planar 0
   run_case "fourbars-planar" fourbars "$((n / 2))" 1 --formulation maximal --no-planar 0
   run_case "ladder-planar" ladder "$((n / 3))" 1 --formulation maximal --no-planar 0
   run_case "chain-joint" chain "$n" 1 --formulation joint
+  STEPS=20
 done
 
 # Medians per (case, n, threads) and the ratio of the medians.
@@ -96,7 +98,7 @@ END {
 {
   echo "# Two threads against one"
   echo
-  echo "\`bench/run_threads.sh\` ($(sed -n 1p "$LOG" | cut -c3-)); raw lines in \`threads.log\`. Per-step wall time of bench_scaling's window (10 warm-up steps, then $STEPS), medians of the alternating runs per thread count (*runs*); *CPU/wall* of the two-thread runs (2.0: both cores busy with the run); load average before the runs. Two threads = the split solver and OpenMP vectors on the maximal engines (lib/src/parallel.h); the joint path is serial."
+  echo "\`bench/run_threads.sh\` ($(sed -n 1p "$LOG" | cut -c3-)); raw lines in \`threads.log\`. Per-step wall time of bench_scaling's window (10 warm-up steps, then 20 on the 3-D path, 60 on the others), medians of the alternating runs per thread count (*runs*); *CPU/wall* of the two-thread runs (2.0: both cores busy with the run); load average before the runs. Two threads = the split solver and OpenMP vectors on the maximal engines (lib/src/parallel.h); the joint path is serial."
   echo
   cat "$RES/threads.table"
 } > "$RES/threads.md"
