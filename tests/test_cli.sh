@@ -56,16 +56,17 @@ inconsistent_start)
 failure_keeps_rows)
   # Started at 100 degrees the linkage falls through the all-horizontal
   # configuration, where its loop loses rank. The rank monitor carries it
-  # through at loose tolerances; at rtol 1e-10 the integrator still fails there
-  # (issue #5). The failure must name the time and a joint, and every row
-  # before it must be in the file, complete.
+  # through up to rtol 1e-10 (since 22439da; it failed at 1e-10 before); at
+  # rtol 1e-11 the integrator still fails there, on both paths (issue #5). The
+  # failure must name the time and a joint or body, and every row before it
+  # must be in the file, complete.
   rhombic_with 1.7453292519943295 -1.7453292519943295 1.7453292519943295 r100.json
-  if "$cli" run r100.json -o out.csv --rtol 1e-10 --atol 1e-12 2> err.txt; then
+  if "$cli" run r100.json -o out.csv --rtol 1e-11 --atol 1e-13 2> err.txt; then
     echo "note: the run succeeded; failure reporting is not exercised by this scene any more" >&2
     [ "$(wc -l < out.csv)" = 102 ] || fail "succeeded without all rows"
     exit 0
   fi
-  grep -q "^error: r100.json: integration failed at t = [0-9.]*: IDA_[A-Z_]* (.*); most involved: joint 'pin[1-4]'" err.txt \
+  grep -q "^error: r100.json: integration failed at t = [0-9.]*\( (planar mode)\)\?: IDA_[A-Z_]* (.*); most involved: \(joint 'pin[1-4]'\|body 'rod[1-3]'\|loop closure 'pin[1-4]'\)" err.txt \
     || fail "error line: $(cat err.txt)"
   t_fail=$(sed 's/.*failed at t = \([0-9.]*\).*/\1/' err.txt)
   n=$(wc -l < out.csv)
