@@ -94,7 +94,7 @@ sweep() {
       run_case $scene $n joint auto 1 10 30 3
     done
   done
-  # two threads (OpenMP is not implemented yet: expect the same)
+  # two threads (the split solver and OpenMP vectors, lib/src/parallel.h; bench/run_threads.sh measures them side by side)
   for n in 1000 10000; do
     [ "$QUICK" = 1 ] && [ $n -gt 1000 ] && continue
     for scene in chain ladder fourbars; do run_case $scene $n maximal auto 2 10 30 1; done
@@ -192,7 +192,7 @@ END {
     split(ser[s], p, ":"); k = find(p[1], 100000, p[2], "auto", 1)
     if (k in cnt) printf "- %s, %s, N = 10^5: **%.1f KB/body**%s\n", p[1], p[2], kb(k), (p[1] == "rope" ? (kb(k) <= 20 ? " — met" : " — missed") : "") > md
   }
-  print "\nTwo threads against one (wall time per step; target >= 1.7x at N >= 10^4; OpenMP is not implemented, so about 1x is expected):\n" > md
+  print "\nTwo threads against one (wall time per step; target >= 1.7x at N >= 10^4; bench/run_threads.sh measures this side by side: threads.md):\n" > md
   split("chain:maximal ladder:maximal fourbars:maximal chain:joint", ser2, " ")
   for (s = 1; s <= 4; s++) for (n = 1000; n <= 10000; n *= 10) {
     split(ser2[s], p, ":"); a = find(p[1], n, p[2], "auto", 1); b = find(p[1], n, p[2], "auto", 2)
