@@ -15,6 +15,7 @@
 
 #include "kanesim/putd.h"
 #include "block_rank.h"
+#include "error_weights.h"
 #include "klu_solver.h"
 #include "newton_sunmatrix.h"
 #include "parallel.h"
@@ -475,26 +476,14 @@ static void set_tolerances(ks_planar_engine *pe, double *a) {
   for (int64_t i = pe->off_mu; i < pe->ny; i++) a[i] = fm * m->length_scale;
 }
 
-/* The step below which the multipliers' weights scale with h (as sim.c's
- * lam_step_scale: 1e-6 of the run or of the output time; KS_H_LAM). */
-static double lam_step_scale(const ks_sim_options *o, double tout) {
-  double f = getenv("KS_H_LAM") ? atof(getenv("KS_H_LAM")) : 1e-6;
-  return f * (o->t_stop > 0 ? o->t_stop : fabs(tout));
-}
 
-/* IDA's error weights as sim.c's error_weights_cb: 1 / (rtol |y| + atol), λ and
- * μ times min(1, h / h_lam). Measured here: gen fourbars --n 40 at rtol 1e-11
- * failed at t = 0 (λ corrections 1e5 x their tolerance at h0 = 1e-12); Andrews'
- * squeezer at rtol 1e-11 failed at t = 0.012 s, runs with it (and the projection
- * in retry_looser). */
+/* IDA's error weights (error_weights.h). */
 static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
   ks_planar_engine *pe = data;
-  const double *yv = N_VGetArrayPointer(y);
-  double *w = N_VGetArrayPointer(ewt), h = 0, rtol = pe->opt.rtol;
+  double h = 0;
   IDAGetCurrentStep(pe->ida, &h);
-  double scale = pe->h_lam > 0 ? fmin(1.0, fmax(fabs(h), 1e-300) / pe->h_lam) : 1.0;
-  for (int64_t i = 0; i < pe->off_lam; i++) w[i] = 1.0 / (rtol * fabs(yv[i]) + pe->atol[i]);
-  for (int64_t i = pe->off_lam; i < pe->ny; i++) w[i] = scale / (rtol * fabs(yv[i]) + pe->atol[i]);
+  ks_error_weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), pe->ny, pe->off_lam, pe->opt.rtol, pe->atol,
+                   h, pe->h_lam);
   return 0;
 }
 
@@ -580,7 +569,7 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   if (IDAInit(pe->ida, residual_cb, 0.0, pe->yy, pe->yp)) goto fail;
   pe->atol = malloc(sizeof(double) * ((size_t)ny + 1));
   if (!pe->atol) goto fail;
-  pe->h_lam = lam_step_scale(&pe->opt, 0.0);
+  pe->h_lam = ks_lam_step_scale(&pe->opt, 0.0);
   set_tolerances(pe, pe->atol);
   if (IDAWFtolerances(pe->ida, error_weights_cb)) goto fail;
   IDASetUserData(pe->ida, pe);
@@ -734,7 +723,7 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
     }
     if (pe->opt.t_stop <= 0) { /* no end time given: the floor on the step follows the output time */
       IDASetMinStep(pe->ida, 1e-14 * fmax(fabs(tout), fabs(pe->t_ida)));
-      pe->h_lam = lam_step_scale(&pe->opt, fmax(fabs(tout), fabs(pe->t_ida)));
+      pe->h_lam = ks_lam_step_scale(&pe->opt, fmax(fabs(tout), fabs(pe->t_ida)));
     }
     if (pe->rank_pending) { /* the step that passed the last output time: checked after its output */
       pe->rank_pending = 0;

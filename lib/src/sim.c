@@ -10,6 +10,7 @@
 #include <ida/ida_ls.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "error_weights.h"
 #include "klu_solver.h"
 #include "parallel.h"
 #include "newton_analytic.h"
@@ -109,30 +110,14 @@ static void set_tolerances(ks_sim *s, double *a) {
   for (int64_t i = s->eng.off_mu; i < s->eng.ny; i++) a[i] = fm * m->length_scale;
 }
 
-/* The step below which the multipliers' weights scale with h: 1e-6 of the run
- * (1e8 x the step floor), of the output time without an end time; KS_H_LAM
- * replaces the 1e-6 (0: off) for experiments. */
-static double lam_step_scale(const ks_sim_options *o, double tout) {
-  double f = getenv("KS_H_LAM") ? atof(getenv("KS_H_LAM")) : 1e-6;
-  return f * (o->t_stop > 0 ? o->t_stop : fabs(tout));
-}
 
-/* IDA's error weights, 1 / (rtol |y| + atol), with the multipliers' (λ, μ)
- * times min(1, h / h_lam) for the step h about to be tried: their round-off in
- * the Newton corrections grows as eps F / h (index 2), so at small steps they
- * are measured as impulses h λ (Hairer & Wanner's scaling of index-2 variables)
- * instead of stalling Newton. Before the first step (h = 0) they hardly count:
- * λ is then the consistent one. Measured: the flyball governor at rtol 1e-11
- * failed at t = 0 (h0 = 1e-13, λ corrections 1e5 x their tolerance), and runs
- * with it; steps above h_lam see the weights they had before. */
+/* IDA's error weights (error_weights.h). */
 static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
   ks_sim *s = data;
-  const double *yv = N_VGetArrayPointer(y);
-  double *w = N_VGetArrayPointer(ewt), h = 0, rtol = s->opt.rtol;
+  double h = 0;
   IDAGetCurrentStep(s->ida, &h);
-  double scale = s->h_lam > 0 ? fmin(1.0, fmax(fabs(h), 1e-300) / s->h_lam) : 1.0;
-  for (int64_t i = 0; i < s->eng.off_lam; i++) w[i] = 1.0 / (rtol * fabs(yv[i]) + s->atol[i]);
-  for (int64_t i = s->eng.off_lam; i < s->eng.ny; i++) w[i] = scale / (rtol * fabs(yv[i]) + s->atol[i]);
+  ks_error_weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), s->eng.ny, s->eng.off_lam, s->opt.rtol,
+                   s->atol, h, s->h_lam);
   return 0;
 }
 
@@ -251,7 +236,7 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   if (IDAInit(s->ida, residual_cb, 0.0, s->yy, s->yp)) goto fail;
   s->atol = malloc(sizeof(double) * ((size_t)ny + 1));
   if (!s->atol) goto fail;
-  s->h_lam = lam_step_scale(&s->opt, 0.0);
+  s->h_lam = ks_lam_step_scale(&s->opt, 0.0);
   set_tolerances(s, s->atol);
   if (IDAWFtolerances(s->ida, error_weights_cb)) goto fail;
   IDASetUserData(s->ida, s);
@@ -456,7 +441,7 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
     }
     if (s->opt.t_stop <= 0) { /* no end time given: the floor on the step follows the output time */
       IDASetMinStep(s->ida, 1e-14 * fmax(fabs(tout), fabs(s->t_ida)));
-      s->h_lam = lam_step_scale(&s->opt, fmax(fabs(tout), fabs(s->t_ida)));
+      s->h_lam = ks_lam_step_scale(&s->opt, fmax(fabs(tout), fabs(s->t_ida)));
     }
     if (s->rank_pending) { /* the step that passed the last output time: checked after its output */
       s->rank_pending = 0;

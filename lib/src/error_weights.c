@@ -1,0 +1,19 @@
+/* IDA's error weights on the maximal engines (error_weights.h). */
+#include "error_weights.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+/* The step below which the multipliers' weights scale with h. */
+double ks_lam_step_scale(const ks_sim_options *o, double tout) {
+  double f = getenv("KS_H_LAM") ? atof(getenv("KS_H_LAM")) : 1e-6;
+  return f * (o->t_stop > 0 ? o->t_stop : fabs(tout));
+}
+
+/* The weights. */
+void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, double rtol, const double *atol,
+                      double h, double h_lam) {
+  double scale = h_lam > 0 ? fmin(1.0, fmax(fabs(h), 1e-300) / h_lam) : 1.0;
+  for (int64_t i = 0; i < off_lam; i++) w[i] = 1.0 / (rtol * fabs(y[i]) + atol[i]);
+  for (int64_t i = off_lam; i < n; i++) w[i] = scale / (rtol * fabs(y[i]) + atol[i]);
+}

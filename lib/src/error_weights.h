@@ -1,0 +1,27 @@
+/* IDA's error weights on the maximal engines (3-D and planar), one rule for
+ * both: 1 / (rtol |y| + atol), with the multipliers' (λ, μ: unknowns from
+ * off_lam on) times min(1, h / h_lam) for the step h about to be tried. Their
+ * round-off in the Newton corrections grows as eps F / h (index 2), so at
+ * small steps they are measured as impulses h λ (Hairer & Wanner's scaling of
+ * index-2 variables) instead of stalling Newton. Before the first step (h = 0)
+ * they hardly count: λ is then the consistent one. Measured: the flyball
+ * governor at rtol 1e-11 failed at t = 0 (h0 = 1e-13, λ corrections 1e5 x their
+ * tolerance) and runs with it; so do gen fourbars --n 40 at rtol 1e-11 from
+ * t = 0 and Andrews' squeezer at rtol 1e-11 in planar mode; steps above h_lam
+ * see the weights they had before. */
+#ifndef KANESIM_ERROR_WEIGHTS_H
+#define KANESIM_ERROR_WEIGHTS_H
+
+#include <stdint.h>
+
+#include "kanesim/sim.h"
+
+/* h_lam: 1e-6 of the run (1e8 x the step floor), or of the output time tout
+ * without an end time; KS_H_LAM replaces the 1e-6 (0: off) for experiments. */
+double ks_lam_step_scale(const ks_sim_options *o, double tout);
+
+/* The weights w (n) of state y (n) for step h (0 before the first). */
+void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, double rtol, const double *atol,
+                      double h, double h_lam);
+
+#endif
