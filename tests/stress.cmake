@@ -43,10 +43,9 @@ endforeach()
 #     mode; the joint path takes 337) and misses the stiff limit by 1.7e-6 rad (3-D:
 #     1.6e-5; bound 1e-6). Remeasured at 6f3f883: 344478 steps, 1.27e-6 rad (the
 #     multiplier weights and restarts of issue 5 do not touch it; IDASetMaxOrd 2 or
-#     3 takes more steps, 566k / 5.5M).
-#   illcond_scale_short_maximal  the 1 mm rod in planar mode: velocity violation 12.5 x
-#     (rtol |v| + atol), bound 10 (unchanged at 6f3f883).
-foreach(case illcond_stiff_spring_maximal illcond_scale_short_maximal)
+#     3 takes more steps, 566k / 5.5M). With newton_test.c's convergence test:
+#     314541 steps, 7.1e-8 rad (accuracy met; the step bound of 3000 is not).
+foreach(case illcond_stiff_spring_maximal)
   ks_stress_test(${case} "scene;slow")
   set_tests_properties(stress.${case} PROPERTIES DISABLED TRUE)
 endforeach()

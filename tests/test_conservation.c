@@ -1,11 +1,10 @@
 /* Conservation and balance on the maximal path:
  *   energy     conservative double pendulum and 5-link chain (gen chain) over 10 s
  *              at rtol 1e-10, atol 1e-12: max |E - E0| < 1e-7 x the largest kinetic
- *              energy of the run; position violations < 1e-9 m at every step, velocity
- *              violations < 1e-9 x the largest mass-centre speed of the run (IDA accepts
- *              Newton iterates whose speed corrections are within rtol |v|, so the
- *              velocity rows hold to ~1e-10 |v|; in absolute terms 1.6-2.6e-9 m/s here
- *              at speeds up to 15 m/s, see the issue note);
+ *              energy of the run; position violations < 1e-9 m and velocity
+ *              violations < 1e-9 m/s at every step, in planar mode and on the 3-D
+ *              path (speeds up to 13 m/s: IDA's own Newton test left the velocity
+ *              rows at ~rtol |v|, 1.3-4.7e-9 m/s; newton_test.c's 0.8-2.1e-10);
  *   balance    the reported joint loads satisfy Newton-Euler on every body (sum of
  *              loads + applied = m a, moments about the mass centre = I ω̇ + ω × I ω)
  *              to 1e-8 of the body's weight scale, on the shipped scenes at several times.
@@ -30,9 +29,10 @@ static char *chain_json(long n) {
 }
 
 /* Energy drift and constraint violations over 10 s. */
-static void energy_case(const char *label, const char *text, int is_path) {
+static void energy_case(const char *label, const char *text, int is_path, int no_planar) {
   ks_sim_options o = tu_options(1e-10, 1e-12);
   o.reactions = 0;
+  o.no_planar = no_planar;
   o.t_stop = 10.0;
   tu_run r;
   if (tu_open(&r, text, is_path, &o)) return;
@@ -58,7 +58,8 @@ static void energy_case(const char *label, const char *text, int is_path) {
          vmax, st.steps);
   CHECK(drift < 1e-7 * maxT, "%s: energy drift %.3g > 1e-7 x %.4g", label, drift, maxT);
   CHECK(st.max_position_violation < 1e-9, "%s: position violation %.3g", label, st.max_position_violation);
-  CHECK(st.max_velocity_violation < 1e-9 * fmax(1.0, vmax), "%s: velocity violation %.3g at speeds %.3g", label,
+  CHECK(st.planar == !no_planar, "%s: planar mode %d", label, st.planar);
+  CHECK(st.max_velocity_violation < 1e-9, "%s: velocity violation %.3g m/s at speeds up to %.3g m/s", label,
         st.max_velocity_violation, vmax);
   tu_close(&r);
 }
@@ -142,8 +143,10 @@ int main(int argc, char **argv) {
   char *chain = chain_json(5);
   if (!strcmp(argv[1], "energy")) {
     snprintf(path, sizeof path, "%s/double_pendulum.json", argv[2]);
-    energy_case("double pendulum", path, 1);
-    energy_case("chain of 5", chain, 0);
+    energy_case("double pendulum (planar mode)", path, 1, 0);
+    energy_case("chain of 5 (planar mode)", chain, 0, 0);
+    energy_case("double pendulum (3-D)", path, 1, 1);
+    energy_case("chain of 5 (3-D)", chain, 0, 1);
   } else if (!strcmp(argv[1], "balance")) {
     static const char *scenes[] = {"rhombic_linkage.json", "double_pendulum.json", "slider_crank.json",
                                    "four_bar.json"};

@@ -755,13 +755,12 @@ static void case_stiff_spring_maximal(void) { stiff_spring_run(KS_FORMULATION_MA
  *    1e-10, atol 1e-12 s: this motion amplifies errors (the unit run at rtol 1e-8 is off
  *    a rtol 1e-11 reference by 1.4e-4 rad, at rtol 1e-10 by 8e-7 rad), so two runs
  *    at rtol 1e-10 differ by <= 2e-6 when both are right: bound 1e-5 rad. */
-static void scale_runs(int short_maximal_only) {
+static void case_scale(void) {
   static const double Ls[3] = {1e-3, 1.0, 1e3};
   static const int forms[2] = {KS_FORMULATION_MAXIMAL, KS_FORMULATION_JOINT};
   static const char *fname[2] = {"maximal", "joint"};
   for (int i = 0; i < 3; i += 2) {
     for (int f = 0; f < 2; f++) {
-      if ((i == 0 && f == 0) != short_maximal_only) continue;
       double m = 1, q0 = -PI / 2 + 1.0, omega = sqrt(3 * G / (2 * Ls[i]));
       double T = 2 * ks_exact_pendulum_period(1.0, omega);
       char *text = chain_text(1, &m, &Ls[i], &q0), label[64];
@@ -776,7 +775,6 @@ static void scale_runs(int short_maximal_only) {
       free(text);
     }
   }
-  if (short_maximal_only) return;
   /* double pendulum, scale invariance */
   double *ang[3];
   for (int i = 0; i < 3; i++) {
@@ -807,10 +805,6 @@ static void scale_runs(int short_maximal_only) {
   }
   for (int i = 0; i < 3; i++) free(ang[i]);
 }
-static void case_scale(void) { scale_runs(0); }
-/* The 1 mm rod on the maximal path (planar mode) leaves its velocity rows at 12.5 x
- * (rtol |v| + atol), past VIOL_FACTOR (the 3-D maximal path: 6.8 x): disabled. */
-static void case_scale_short_maximal(void) { scale_runs(1); }
 
 /* ------------------------------------------------------------------ long runs */
 
@@ -1754,7 +1748,7 @@ static const stress_case g_cases[] = {
     {"redundant_bricard", case_bricard}, {"redundant_door", case_door},
     {"illcond_mass_ratio", case_mass_ratio}, {"illcond_stiff_spring", case_stiff_spring},
     {"illcond_stiff_spring_maximal", case_stiff_spring_maximal}, {"illcond_scale", case_scale},
-    {"illcond_scale_short_maximal", case_scale_short_maximal},
+
     {"long_double_pendulum", case_long_maximal}, {"long_double_pendulum_joint", case_long_joint},
     {"putd_near_dependent", case_putd_near_dependent}, {"putd_sign", case_putd_sign},
     {"putd_perturb", case_putd_perturb}, {"fail_locked", case_fail_locked},

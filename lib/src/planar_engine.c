@@ -17,6 +17,7 @@
 #include "block_rank.h"
 #include "error_weights.h"
 #include "klu_solver.h"
+#include "newton_test.h"
 #include "newton_sunmatrix.h"
 #include "parallel.h"
 #include "planar_rank.h"
@@ -48,6 +49,7 @@ struct ks_planar_engine {
   N_Vector yy, yp, yout, work;
   SUNMatrix J;
   SUNLinearSolver LS;
+  ks_newton_test newton; /* IDA's Newton iteration with our convergence test */
   double t, t_ida, lam_relax;
   double *atol;        /* (ny) absolute tolerances of the error weights (set_tolerances) */
   double h_lam;        /* steps below it scale the multipliers' weights by h / h_lam (as sim.c) */
@@ -501,6 +503,7 @@ static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *da
 static int jacobian_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
                        void *data, N_Vector t1, N_Vector t2, N_Vector t3) {
   ks_planar_engine *pe = data; /* J holds the pattern since ks_newton_sunmatrix */
+  ks_newton_test_matrix_updated(&pe->newton);
   ks_planar_engine_newton(pe, t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), NULL,
                           SUNSparseMatrix_Data(J));
   (void)r; (void)t1; (void)t2; (void)t3;
@@ -591,6 +594,8 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   if (!pe->LS) pe->LS = ks_klu_solver_new(pe->ctx, ny, NULL, NULL);
   if (!pe->LS || IDASetLinearSolver(pe->ida, pe->LS, pe->J)) goto fail;
   IDASetJacFn(pe->ida, jacobian_cb);
+  /* KS_IDA_TEST=1: IDA's own Newton convergence test (experiments; newton_test.h) */
+  if (!getenv("KS_IDA_TEST") && ks_newton_test_attach(&pe->newton, pe->ida, pe->yy, pe->ctx)) goto fail;
   pe->st.formulation = KS_FORMULATION_MAXIMAL;
   *out = pe;
   return 0;
@@ -823,6 +828,7 @@ void ks_planar_engine_free(ks_planar_engine **ppe) {
   if (!ppe || !*ppe) return;
   ks_planar_engine *pe = *ppe;
   if (pe->ida) IDAFree(&pe->ida);
+  ks_newton_test_free(&pe->newton);
   if (pe->LS) SUNLinSolFree(pe->LS);
   if (pe->J) SUNMatDestroy(pe->J);
   if (pe->yy) N_VDestroy(pe->yy);

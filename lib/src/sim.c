@@ -50,6 +50,7 @@ static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *da
 static int jacobian_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
                        void *data, N_Vector t1, N_Vector t2, N_Vector t3) {
   ks_sim *s = data;
+  ks_newton_test_matrix_updated(&s->newton);
   /* J holds the pattern since ks_newton_sunmatrix (IDA's zeroing keeps it) */
   if (s->opt.fd_jacobian)
     ks_newton_matrix_fill(&s->nm, &s->eng, t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp),
@@ -268,6 +269,8 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   if (!s->LS) goto fail;
   if (IDASetLinearSolver(s->ida, s->LS, s->J)) goto fail;
   IDASetJacFn(s->ida, jacobian_cb);
+  /* KS_IDA_TEST=1: IDA's own Newton convergence test (experiments; newton_test.h) */
+  if (!getenv("KS_IDA_TEST") && ks_newton_test_attach(&s->newton, s->ida, s->yy, s->ctx)) goto fail;
   if (ks_sim_columns_init(s)) goto fail;
   *out = s;
   return 0;
@@ -551,6 +554,7 @@ void ks_sim_free(ks_sim **ps) {
   free(s->jq);
   free(s->jv);
   if (s->ida) IDAFree(&s->ida);
+  ks_newton_test_free(&s->newton);
   if (s->LS) SUNLinSolFree(s->LS);
   ks_matrix_order_free(&s->nm_order);
   if (s->J) SUNMatDestroy(s->J);

@@ -10,6 +10,7 @@
 #include "kanesim/sim.h"
 #include "maximal.h"
 #include "newton_matrix.h"
+#include "newton_test.h"
 #include "ordering.h"
 #include "planar_engine.h"
 #include "rank_monitor.h"
@@ -30,6 +31,7 @@ struct ks_sim {
   N_Vector yy, yp, yout, work;
   SUNMatrix J;
   SUNLinearSolver LS;
+  ks_newton_test newton; /* IDA's Newton iteration with our convergence test */
   double t;             /* time of the state in yout */
   double t_ida;         /* IDA's internal time */
   ks_sim_stats st;

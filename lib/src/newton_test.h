@@ -1,0 +1,35 @@
+/* IDA's Newton iteration with our own convergence test.
+ *
+ * IDA's test accepts the first correction of a step when ss x |δ| ≤ epcon,
+ * with ss = rate / (1 - rate) remembered from earlier steps.  On our nearly
+ * linear GGL systems a fresh Newton matrix gives rates of 1e-3 and below, so
+ * ss stays tiny and a first correction of the size of the local error is
+ * accepted even when the matrix has gone stale since (new cj, moved state):
+ * the velocity rows J u = 0 were then left at ~rtol |u| (gen chain --n 5,
+ * rtol 1e-10, 1.9e-9 m/s at 13 m/s, independent of epcon).  Here ss never
+ * falls below a floor on the first iteration, so a correction is accepted only
+ * when it is itself within the Newton tolerance; later iterations use the
+ * measured rate as IDA does. */
+#ifndef KS_NEWTON_TEST_H
+#define KS_NEWTON_TEST_H
+
+#include <ida/ida.h>
+#include <sundials/sundials_nonlinearsolver.h>
+
+typedef struct {
+  SUNNonlinearSolver nls; /* SUNDIALS' Newton iteration, owned */
+  double oldnrm;          /* |δ| of the first iteration of this solve */
+  double ss;              /* rate / (1 - rate) of the last iterations measured */
+  double ss_floor;        /* smallest ss the first iteration uses */
+} ks_newton_test;
+
+/* Attach a Newton iteration with this convergence test to ida (y: a template vector). */
+int ks_newton_test_attach(ks_newton_test *t, void *ida, N_Vector y, SUNContext ctx);
+
+/* The Newton matrix was just refreshed: no rate is known for it yet. */
+void ks_newton_test_matrix_updated(ks_newton_test *t);
+
+/* Free the iteration (after IDAFree). */
+void ks_newton_test_free(ks_newton_test *t);
+
+#endif
