@@ -25,3 +25,10 @@ add_test(NAME split_solver.solve COMMAND test_split_solver solve)
 set_tests_properties(split_solver.solve PROPERTIES LABELS unit)
 add_test(NAME split_solver.sim COMMAND test_split_solver sim)
 set_tests_properties(split_solver.sim PROPERTIES LABELS scene)
+
+# Planar-mode output rows from the planar system (no 3-D acceleration system): against the 3-D path on the constraints.
+ks_test_program(test_planar_memory ${KANESIM_TEST_DIR}/test_planar_memory.c)
+foreach(case rows fallback)
+  add_test(NAME planar_memory.${case} COMMAND test_planar_memory ${case} ${KANESIM_SCENE_DIR})
+  set_tests_properties(planar_memory.${case} PROPERTIES LABELS unit)
+endforeach()

@@ -10,6 +10,7 @@
 #include "joint_rows.h"
 #include "kanesim/putd.h"
 #include "kinematics.h"
+#include "planar_loads.h"
 #include "sim_internal.h"
 #include "spatial.h"
 
@@ -218,17 +219,10 @@ static int joint_path_row(ks_sim *s, double *row, ks_error *err) {
   return rc ? ks_error_set(err, rc, "out of memory computing joint loads") : 0;
 }
 
-/* The output row at the current state. */
-int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
-  if (s->je) return joint_path_row(s, row, err);
+/* The joint and body columns of a maximal-path row at (q, v), with the
+ * accelerations in s->vdot, from column 0 (t); returns the next column. */
+static int state_columns(ks_sim *s, const double *q, const double *v, double *row) {
   const ks_model *m = s->m;
-  ks_maximal *e = &s->eng;
-  const double *q = ks_sim_q(s), *v = ks_sim_v(s);
-  int rc = ks_maximal_accelerations(e, s->t, q, v, s->vdot, s->lambda);
-  if (rc)
-    return ks_error_set(err, KS_ERR_SINGULAR,
-                        "%s: singular acceleration system at t = %.9g (a configuration where the "
-                        "constraints lose rank)", m->scene->source, s->t);
   int c = 0;
   row[c++] = s->t;
   for (int j = 0; j < m->njoint; j++) {
@@ -244,9 +238,55 @@ int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
   }
   for (int b = 0; b < m->nbody; b++)
     for (int k = 0; k < 3; k++) row[c++] = q[m->body_qadr[b] + k];
+  return c;
+}
+
+/* The error of a singular acceleration-level system at the current time. */
+static int singular_error(ks_sim *s, ks_error *err) {
+  return ks_error_set(err, KS_ERR_SINGULAR,
+                      "%s: singular acceleration system at t = %.9g (a configuration where the "
+                      "constraints lose rank)", s->m->scene->source, s->t);
+}
+
+/* An output row of the maximal path from the 3-D acceleration-level system
+ * (its KKT factorisation is built on the first call). */
+static int maximal_row(ks_sim *s, double *row, ks_error *err) {
+  const double *q = ks_sim_q(s), *v = ks_sim_v(s);
+  if (ks_maximal_accelerations(&s->eng, s->t, q, v, s->vdot, s->lambda)) return singular_error(s, err);
+  int c = state_columns(s, q, v, row);
   if (s->opt.reactions) {
-    rc = fill_loads(s, row + c);
+    int rc = fill_loads(s, row + c);
     if (rc) return ks_error_set(err, rc, "out of memory computing joint loads");
   }
   return 0;
+}
+
+/* An output row of planar mode: accelerations from the planar engine's own
+ * acceleration-level system, and joint loads from its in-plane multipliers
+ * when the scene is flat (planar_loads.h), so that the 3-D system is never
+ * built; a scene that is not flat takes its loads (and with them its
+ * accelerations) from the 3-D system, as before. */
+static int planar_row(ks_sim *s, double *row, ks_error *err) {
+  ks_planar_engine *pe = s->pe;
+  if (s->opt.reactions && !ks_planar_engine_loads_in_plane(pe)) return maximal_row(s, row, err);
+  const double *acc, *lam, *q = ks_sim_q(s), *v = ks_sim_v(s);
+  if (ks_planar_engine_output_accelerations(pe, &acc, &lam)) return singular_error(s, err);
+  const ks_pmodel *p = ks_planar_engine_pmodel(pe);
+  ks_pmodel_accel_to_maximal(p, acc, s->vdot);
+  int c = state_columns(s, q, v, row);
+  if (s->opt.reactions) {
+    int nrow, na;
+    ks_planar_engine_rows(pe, &nrow, &na);
+    ks_maximal_kinematics(&s->eng, q, NULL); /* poses for the joint frames */
+    ks_planar_joint_loads(p, ks_planar_engine_active(pe), na, ks_planar_engine_output_state(pe), lam,
+                          s->eng.xpos, s->eng.xmat, row + c);
+  }
+  return 0;
+}
+
+/* The output row at the current state. */
+int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
+  if (s->je) return joint_path_row(s, row, err);
+  if (s->pe) return planar_row(s, row, err);
+  return maximal_row(s, row, err);
 }

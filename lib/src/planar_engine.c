@@ -20,6 +20,7 @@
 #include "newton_test.h"
 #include "newton_sunmatrix.h"
 #include "parallel.h"
+#include "planar_loads.h"
 #include "planar_rank.h"
 #include "planar_rows.h"
 
@@ -35,6 +36,7 @@ struct ks_planar_engine {
   int na;              /* active rows */
   int *act;            /* (na) index into p.rows */
   int nrow_dropped;    /* dependent rows of the rank decision */
+  int loads_in_plane;  /* the 3-D joint loads follow from the in-plane λ alone (planar_loads.h) */
   int64_t ny, off_v, off_lam, off_mu;
   int *row_on;         /* (na) 1: enforced; 0: switched off by the rank monitor (λ = μ = 0) */
   ks_planar_rank rank; /* the loop blocks' rank monitor over the active rows */
@@ -357,9 +359,10 @@ static int kkt_init(ks_planar_engine *pe) {
   return pe->ksym ? 0 : KS_ERR_MEMORY;
 }
 
-/* Solve [W Jᵀ; J 0] x = krhs in place at q (W = the mass diagonal; rows off:
- * J = 0 and 1 on the diagonal). Returns 0 or KS_ERR_SINGULAR. */
-static int kkt_solve(ks_planar_engine *pe, const double *q) {
+/* Solve [W Jᵀ; J 0] x = krhs in place at q (W = the mass diagonal; rows with
+ * on[a] == 0: J = 0 and 1 on the diagonal; on NULL: every row enforced).
+ * Returns 0 or KS_ERR_SINGULAR. */
+static int kkt_solve(ks_planar_engine *pe, const double *q, const int *on) {
   const ks_pmodel *p = &pe->p;
   int np = p->np;
   const ks_csc *K = &pe->K;
@@ -367,7 +370,7 @@ static int kkt_solve(ks_planar_engine *pe, const double *q) {
   for (int i = 0; i < np; i++) pe->kval[ks_csc_find(K, i, i)] = p->mdiag[i];
   for (int a = 0; a < pe->na; a++) {
     const ks_prow *r = p->rows + pe->act[a];
-    if (!pe->row_on[a]) {
+    if (on && !on[a]) {
       pe->kval[ks_csc_find(K, np + a, np + a)] = 1.0;
       continue;
     }
@@ -385,6 +388,26 @@ static int kkt_solve(ks_planar_engine *pe, const double *q) {
   return ok ? 0 : KS_ERR_SINGULAR;
 }
 
+/* The right-hand side [f; −J̇v] of the acceleration-level system at (q, v) into
+ * krhs (rows with on[a] == 0 get 0; on NULL: every row enforced). */
+static void accel_rhs(ks_planar_engine *pe, const double *q, const double *v, const int *on) {
+  const ks_pmodel *p = &pe->p;
+  int np = p->np;
+  double *rhs = pe->krhs;
+  ks_pmodel_forces(p, q, v, rhs);
+  for (int a = 0; a < pe->na; a++) {
+    const ks_prow *r = p->rows + pe->act[a];
+    double phi, g[6], H[36], gam = 0;
+    rhs[np + a] = 0;
+    if (on && !on[a]) continue;
+    ks_prow_eval(r, q, &phi, g, H);
+    for (int z = 0; z < 6; z++)
+      for (int zz = 0; zz < 6; zz++)
+        if (r->loc[z] >= 0 && r->loc[zz] >= 0) gam += H[6 * z + zz] * v[r->loc[z]] * v[r->loc[zz]];
+    rhs[np + a] = -gam;
+  }
+}
+
 /* Consistent ẏ, λ (μ = 0) for the q, v in y: the acceleration-level system
  * [M Jᵀ; J 0] [v̇; −λ] = [f; −J̇v] (only at the start and at restarts). */
 static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double *yp) {
@@ -392,19 +415,8 @@ static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double 
   int np = p->np, na = pe->na;
   const double *q = y, *v = y + pe->off_v;
   double *rhs = pe->krhs;
-  ks_pmodel_forces(p, q, v, rhs);
-  for (int a = 0; a < na; a++) {
-    const ks_prow *r = p->rows + pe->act[a];
-    double phi, g[6], H[36], gam = 0;
-    rhs[np + a] = 0;
-    if (!pe->row_on[a]) continue;
-    ks_prow_eval(r, q, &phi, g, H);
-    for (int z = 0; z < 6; z++)
-      for (int zz = 0; zz < 6; zz++)
-        if (r->loc[z] >= 0 && r->loc[zz] >= 0) gam += H[6 * z + zz] * v[r->loc[z]] * v[r->loc[zz]];
-    rhs[np + a] = -gam;
-  }
-  int rc = kkt_solve(pe, q);
+  accel_rhs(pe, q, v, pe->row_on);
+  int rc = kkt_solve(pe, q, pe->row_on);
   if (rc) return rc;
   memset(y + pe->off_lam, 0, sizeof(double) * (size_t)(pe->ny - pe->off_lam));
   memset(yp, 0, sizeof(double) * (size_t)pe->ny);
@@ -414,6 +426,21 @@ static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double 
   }
   for (int a = 0; a < na; a++) y[pe->off_lam + a] = -rhs[np + a];
   (void)t;
+  return 0;
+}
+
+/* Accelerations and multipliers at the output state, every active row
+ * enforced (the equations output.c solved in 3-D before; the rank monitor's
+ * switches only concern the integration). */
+int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **acc, const double **lam) {
+  const double *y = N_VGetArrayPointer(pe->yout);
+  int np = pe->p.np;
+  accel_rhs(pe, y, y + pe->off_v, NULL);
+  int rc = kkt_solve(pe, y, NULL);
+  if (rc) return rc;
+  for (int a = 0; a < pe->na; a++) pe->krhs[np + a] = -pe->krhs[np + a];
+  *acc = pe->krhs;
+  *lam = pe->krhs + np;
   return 0;
 }
 
@@ -434,7 +461,7 @@ static int project_state(ks_planar_engine *pe, double *y) {
     if (worst <= tol) break;
     if (it == 30) return KS_ERR_ASSEMBLY;
     memset(pe->krhs, 0, sizeof(double) * (size_t)np);
-    if (kkt_solve(pe, q)) return KS_ERR_SINGULAR;
+    if (kkt_solve(pe, q, pe->row_on)) return KS_ERR_SINGULAR;
     for (int i = 0; i < np; i++) q[i] += pe->krhs[i];
   }
   memset(pe->krhs, 0, sizeof(double) * (size_t)np);
@@ -448,7 +475,7 @@ static int project_state(ks_planar_engine *pe, double *y) {
     }
     pe->krhs[np + a] = -jv;
   }
-  if (kkt_solve(pe, q)) return KS_ERR_SINGULAR;
+  if (kkt_solve(pe, q, pe->row_on)) return KS_ERR_SINGULAR;
   for (int i = 0; i < np; i++) v[i] += pe->krhs[i];
   return 0;
 }
@@ -540,6 +567,7 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
     free(q);
     if (rc) goto fail_rc;
   }
+  pe->loads_in_plane = pe->nrow_dropped == 0 && ks_planar_loads_in_plane(&pe->p);
   pe->off_v = np;
   pe->off_lam = 2 * (int64_t)np;
   pe->off_mu = pe->off_lam + pe->na;
@@ -822,6 +850,18 @@ const double *ks_planar_engine_yp(const ks_planar_engine *pe) { return N_VGetArr
 
 /* The Newton-matrix pattern. */
 const ks_csc *ks_planar_engine_pattern(const ks_planar_engine *pe) { return &pe->A; }
+
+/* The planar state at the output time. */
+const double *ks_planar_engine_output_state(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->yout); }
+
+/* The planar model. */
+const ks_pmodel *ks_planar_engine_pmodel(const ks_planar_engine *pe) { return &pe->p; }
+
+/* The active rows (index into the planar model's rows). */
+const int *ks_planar_engine_active(const ks_planar_engine *pe) { return pe->act; }
+
+/* Whether the 3-D joint loads follow from the in-plane multipliers alone. */
+int ks_planar_engine_loads_in_plane(const ks_planar_engine *pe) { return pe->loads_in_plane; }
 
 /* Free and set to NULL. */
 void ks_planar_engine_free(ks_planar_engine **ppe) {

@@ -10,18 +10,18 @@
  * ks_sim (sim.c) dispatches to it on the maximal path of a planar scene unless
  * ks_sim_options.no_planar; its state is mapped back to the model's maximal
  * q / v (positions with the constant offset along n, quaternion of the
- * rotation about n times the initial one), so ks_sim's columns, energies and
- * loads work unchanged: output rows take accelerations and loads from
- * output.c's acceleration-level solve at that state. Their in-plane components
- * are those of the planar λ (the same equations); the out-of-plane ones are
- * zero for planar loading or indeterminate (the redundant out-of-plane rows of
- * a planar loop), where output.c reports its minimum-norm value, zero here. */
+ * rotation about n times the initial one), so ks_sim's columns and energies
+ * work unchanged. Output rows take accelerations from the engine's own
+ * acceleration-level solve at that state (ks_planar_engine_output_accelerations)
+ * and, when the scene is flat (planar_loads.h), the 3-D joint loads from its
+ * in-plane λ; otherwise the loads come from output.c's 3-D solve, built then. */
 #ifndef KANESIM_PLANAR_ENGINE_H
 #define KANESIM_PLANAR_ENGINE_H
 
 #include "kanesim/model.h"
 #include "kanesim/sim.h"
 #include "planar.h"
+#include "planar_rows.h"
 #include "sparse.h"
 
 typedef struct ks_planar_engine ks_planar_engine;
@@ -64,6 +64,22 @@ void ks_planar_engine_newton(ks_planar_engine *pe, double t, double cj, const do
 
 /* The Newton-matrix pattern (fixed for the run). */
 const ks_csc *ks_planar_engine_pattern(const ks_planar_engine *pe);
+
+/* Accelerations (*acc: np, planar speeds' derivatives) and multipliers (*lam:
+ * na, of the active rows) of the acceleration-level system at the output
+ * state with every active row enforced; valid until the next engine call.
+ * Returns 0 or KS_ERR_SINGULAR. */
+int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **acc, const double **lam);
+
+/* The planar state at the output time: q (np), then v (np). */
+const double *ks_planar_engine_output_state(const ks_planar_engine *pe);
+
+/* The planar model, the active rows (na indices into its rows) and whether the
+ * 3-D joint loads follow from the in-plane multipliers alone (flat scene, no
+ * dependent in-plane rows: planar_loads.h). */
+const ks_pmodel *ks_planar_engine_pmodel(const ks_planar_engine *pe);
+const int *ks_planar_engine_active(const ks_planar_engine *pe);
+int ks_planar_engine_loads_in_plane(const ks_planar_engine *pe);
 
 /* Free and set to NULL. */
 void ks_planar_engine_free(ks_planar_engine **pe);

@@ -233,6 +233,20 @@ void ks_pmodel_to_maximal(const ks_pmodel *p, const double *q, const double *v, 
   }
 }
 
+/* Maximal accelerations (v̇ world, ω̇ body axes) of the planar ones: ω stays
+ * along n, constant in body axes, so ω̇ = θ̈ n_body. */
+void ks_pmodel_accel_to_maximal(const ks_pmodel *p, const double *a, double *vdot) {
+  const ks_model *m = p->m;
+  const ks_plane *pl = &p->pl;
+  for (int b = 0; b < m->nbody; b++) {
+    int o = p->padr[b];
+    double *ab = vdot + m->body_vadr[b];
+    for (int i = 0; i < 3; i++) ab[i] = a[o] * pl->e1[i] + a[o + 1] * pl->e2[i];
+    if (m->body_particle[b]) continue;
+    for (int i = 0; i < 3; i++) ab[3 + i] = a[o + 2] * p->nbody[3 * b + i];
+  }
+}
+
 /* Rot(θ) s. */
 static void rot2(double out[2], double th, const double s[2]) {
   double c = cos(th), sn = sin(th);

@@ -52,6 +52,9 @@ void ks_pmodel_from_maximal(const ks_pmodel *p, const double *qm, const double *
 /* Maximal qm, vm of the planar state. */
 void ks_pmodel_to_maximal(const ks_pmodel *p, const double *q, const double *v, double *qm, double *vm);
 
+/* Maximal accelerations vdot (nv) of the planar ones a (np). */
+void ks_pmodel_accel_to_maximal(const ks_pmodel *p, const double *a, double *vdot);
+
 /* Row value, gradient g (6, over row->loc) and, if H is given, Hessian (6 x 6). */
 void ks_prow_eval(const ks_prow *r, const double *q, double *phi, double g[6], double H[36]);
 /* Whether H(z, zz) of a row kind can be nonzero (the Newton-matrix pattern). */
