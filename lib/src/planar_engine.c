@@ -20,6 +20,7 @@
 #include "newton_test.h"
 #include "newton_sunmatrix.h"
 #include "parallel.h"
+#include "planar_kkt.h"
 #include "planar_loads.h"
 #include "planar_rank.h"
 #include "planar_rows.h"
@@ -41,14 +42,11 @@ struct ks_planar_engine {
   int *row_on;         /* (na) 1: enforced; 0: switched off by the rank monitor (λ = μ = 0) */
   ks_planar_rank rank; /* the loop blocks' rank monitor over the active rows */
   ks_csc A;            /* Newton-matrix pattern */
-  ks_csc K;            /* acceleration-level / projection system [W Jᵀ; J 0] pattern */
-  double *kval, *krhs; /* (K.nnz), (np + na) */
-  klu_l_common kcommon;
-  klu_l_symbolic *ksym;
+  ks_planar_kkt kkt;   /* acceleration-level / projection system [W Jᵀ; J 0] */
   double *f, *phi;     /* (np) forces, (na) workspace */
   SUNContext ctx;
   void *ida;
-  N_Vector yy, yp, yout, work;
+  N_Vector yy, yp, yout;
   SUNMatrix J;
   SUNLinearSolver LS;
   ks_newton_test newton; /* IDA's Newton iteration with our convergence test */
@@ -332,68 +330,18 @@ static int rank_decide(ks_planar_engine *pe, const double *q) {
   return rc;
 }
 
-/* Pattern of [W Jᵀ; J 0] (diagonal entries for the rows the monitor may switch
- * off) and its KLU analysis, once at create. */
-static int kkt_init(ks_planar_engine *pe) {
-  const ks_pmodel *p = &pe->p;
-  int np = p->np, na = pe->na;
-  int64_t n = np + na;
-  ks_pattern_builder pb = {0, 0, NULL};
-  int rc = 0;
-  for (int i = 0; i < np && !rc; i++) rc = ks_pattern_add(&pb, i, i);
-  for (int a = 0; a < na && !rc; a++) {
-    const ks_prow *r = p->rows + pe->act[a];
-    if (pe->m->joint_block[r->joint] >= 0) rc |= ks_pattern_add(&pb, np + a, np + a);
-    for (int z = 0; z < 6; z++)
-      if (r->loc[z] >= 0) rc |= ks_pattern_add(&pb, np + a, r->loc[z]) | ks_pattern_add(&pb, r->loc[z], np + a);
-  }
-  if (rc || ks_pattern_finish(&pb, n, n, &pe->K)) {
-    free(pb.pairs);
-    return KS_ERR_MEMORY;
-  }
-  pe->kval = malloc(sizeof(double) * ((size_t)pe->K.nnz + 1));
-  pe->krhs = malloc(sizeof(double) * ((size_t)n + 1));
-  if (!pe->kval || !pe->krhs) return KS_ERR_MEMORY;
-  klu_l_defaults(&pe->kcommon);
-  pe->ksym = klu_l_analyze(n, pe->K.colptr, pe->K.rowind, &pe->kcommon);
-  return pe->ksym ? 0 : KS_ERR_MEMORY;
-}
-
-/* Solve [W Jᵀ; J 0] x = krhs in place at q (W = the mass diagonal; rows with
- * on[a] == 0: J = 0 and 1 on the diagonal; on NULL: every row enforced).
- * Returns 0 or KS_ERR_SINGULAR. */
+/* Solve the acceleration-level system in place (pe->kkt.rhs) at q with the
+ * rows on (NULL: all). Returns 0 or KS_ERR_SINGULAR. */
 static int kkt_solve(ks_planar_engine *pe, const double *q, const int *on) {
-  const ks_pmodel *p = &pe->p;
-  int np = p->np;
-  const ks_csc *K = &pe->K;
-  memset(pe->kval, 0, sizeof(double) * (size_t)K->nnz);
-  for (int i = 0; i < np; i++) pe->kval[ks_csc_find(K, i, i)] = p->mdiag[i];
-  for (int a = 0; a < pe->na; a++) {
-    const ks_prow *r = p->rows + pe->act[a];
-    if (on && !on[a]) {
-      pe->kval[ks_csc_find(K, np + a, np + a)] = 1.0;
-      continue;
-    }
-    double phi, g[6];
-    ks_prow_eval(r, q, &phi, g, NULL);
-    for (int z = 0; z < 6; z++) {
-      if (r->loc[z] < 0) continue;
-      pe->kval[ks_csc_find(K, np + a, r->loc[z])] += g[z];
-      pe->kval[ks_csc_find(K, r->loc[z], np + a)] += g[z];
-    }
-  }
-  klu_l_numeric *num = klu_l_factor(K->colptr, K->rowind, pe->kval, pe->ksym, &pe->kcommon);
-  int ok = num && klu_l_solve(pe->ksym, num, K->ncol, 1, pe->krhs, &pe->kcommon);
-  if (num) klu_l_free_numeric(&num, &pe->kcommon);
-  return ok ? 0 : KS_ERR_SINGULAR;
+  return ks_planar_kkt_solve(&pe->kkt, &pe->p, pe->act, pe->na, q, on);
 }
 
 /* The right-hand side [f; −J̇v] of the acceleration-level system at (q, v) into
- * krhs (rows with on[a] == 0 get 0; on NULL: every row enforced). */
+ * kkt.rhs (rows with on[a] == 0 get 0; on NULL: every row enforced). */
 static void accel_rhs(ks_planar_engine *pe, const double *q, const double *v, const int *on) {
   const ks_pmodel *p = &pe->p;
   int np = p->np;
-  double *rhs = pe->krhs;
+  double *rhs = pe->kkt.rhs;
   ks_pmodel_forces(p, q, v, rhs);
   for (int a = 0; a < pe->na; a++) {
     const ks_prow *r = p->rows + pe->act[a];
@@ -414,7 +362,7 @@ static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double 
   const ks_pmodel *p = &pe->p;
   int np = p->np, na = pe->na;
   const double *q = y, *v = y + pe->off_v;
-  double *rhs = pe->krhs;
+  double *rhs = pe->kkt.rhs;
   accel_rhs(pe, q, v, pe->row_on);
   int rc = kkt_solve(pe, q, pe->row_on);
   if (rc) return rc;
@@ -438,9 +386,9 @@ int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **a
   accel_rhs(pe, y, y + pe->off_v, NULL);
   int rc = kkt_solve(pe, y, NULL);
   if (rc) return rc;
-  for (int a = 0; a < pe->na; a++) pe->krhs[np + a] = -pe->krhs[np + a];
-  *acc = pe->krhs;
-  *lam = pe->krhs + np;
+  for (int a = 0; a < pe->na; a++) pe->kkt.rhs[np + a] = -pe->kkt.rhs[np + a];
+  *acc = pe->kkt.rhs;
+  *lam = pe->kkt.rhs + np;
   return 0;
 }
 
@@ -455,16 +403,16 @@ static int project_state(ks_planar_engine *pe, double *y) {
     for (int a = 0; a < pe->na; a++) {
       double phi = 0, g[6];
       if (pe->row_on[a]) ks_prow_eval(p->rows + pe->act[a], q, &phi, g, NULL);
-      pe->krhs[np + a] = -phi;
+      pe->kkt.rhs[np + a] = -phi;
       worst = fmax(worst, fabs(phi));
     }
     if (worst <= tol) break;
     if (it == 30) return KS_ERR_ASSEMBLY;
-    memset(pe->krhs, 0, sizeof(double) * (size_t)np);
+    memset(pe->kkt.rhs, 0, sizeof(double) * (size_t)np);
     if (kkt_solve(pe, q, pe->row_on)) return KS_ERR_SINGULAR;
-    for (int i = 0; i < np; i++) q[i] += pe->krhs[i];
+    for (int i = 0; i < np; i++) q[i] += pe->kkt.rhs[i];
   }
-  memset(pe->krhs, 0, sizeof(double) * (size_t)np);
+  memset(pe->kkt.rhs, 0, sizeof(double) * (size_t)np);
   for (int a = 0; a < pe->na; a++) {
     const ks_prow *r = p->rows + pe->act[a];
     double phi, g[6], jv = 0;
@@ -473,10 +421,10 @@ static int project_state(ks_planar_engine *pe, double *y) {
       for (int z = 0; z < 6; z++)
         if (r->loc[z] >= 0) jv += g[z] * v[r->loc[z]];
     }
-    pe->krhs[np + a] = -jv;
+    pe->kkt.rhs[np + a] = -jv;
   }
   if (kkt_solve(pe, q, pe->row_on)) return KS_ERR_SINGULAR;
-  for (int i = 0; i < np; i++) v[i] += pe->krhs[i];
+  for (int i = 0; i < np; i++) v[i] += pe->kkt.rhs[i];
   return 0;
 }
 
@@ -576,15 +524,14 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   if (!pe->row_on) { rc = KS_ERR_MEMORY; goto fail_rc; }
   for (int a = 0; a < pe->na; a++) pe->row_on[a] = 1;
   if ((rc = build_pattern(pe))) goto fail_rc;
-  if ((rc = kkt_init(pe))) goto fail_rc;
+  if ((rc = ks_planar_kkt_init(&pe->kkt, &pe->p, pe->act, pe->na))) goto fail_rc;
   if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na))) goto fail_rc;
   sunindextype ny = pe->ny;
   if (SUNContext_Create(NULL, &pe->ctx)) goto fail;
   pe->yy = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
   pe->yp = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
   pe->yout = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
-  pe->work = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
-  if (!pe->yy || !pe->yp || !pe->yout || !pe->work) goto fail;
+  if (!pe->yy || !pe->yp || !pe->yout) goto fail;
   double *y = N_VGetArrayPointer(pe->yy);
   memset(y, 0, sizeof(double) * (size_t)ny);
   ks_pmodel_from_maximal(&pe->p, m->q0, m->v0, y, y + pe->off_v);
@@ -604,9 +551,15 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   set_tolerances(pe, pe->atol);
   if (IDAWFtolerances(pe->ida, error_weights_cb)) goto fail;
   IDASetUserData(pe->ida, pe);
-  double *id = N_VGetArrayPointer(pe->work);
-  for (sunindextype i = 0; i < ny; i++) id[i] = i < pe->off_lam ? 1.0 : 0.0;
-  IDASetId(pe->ida, pe->work);
+  { /* IDA keeps its own copy of the differential / algebraic flags */
+    N_Vector idv = N_VClone(pe->yy);
+    if (!idv) goto fail;
+    double *id = N_VGetArrayPointer(idv);
+    for (sunindextype i = 0; i < ny; i++) id[i] = i < pe->off_lam ? 1.0 : 0.0;
+    int flag = IDASetId(pe->ida, idv);
+    N_VDestroy(idv);
+    if (flag) goto fail;
+  }
   IDASetSuppressAlg(pe->ida, SUNTRUE);
   if (pe->opt.t_stop > 0) {
     IDASetStopTime(pe->ida, pe->opt.t_stop);
@@ -712,18 +665,17 @@ static void describe_unknown(const ks_planar_engine *pe, int64_t i, char *buf, s
 
 /* The unknown with the largest weighted local error (else the largest residual), -1 if none. */
 static int64_t most_involved(ks_planar_engine *pe) {
-  N_Vector ele = N_VClone(pe->work);
-  if (!ele) return -1;
+  N_Vector wv = N_VClone(pe->yy), ele = N_VClone(pe->yy);
   int64_t best = -1;
   double worst = 0;
-  if (!IDAGetErrWeights(pe->ida, pe->work) && !IDAGetEstLocalErrors(pe->ida, ele)) {
-    const double *w = N_VGetArrayPointer(pe->work), *le = N_VGetArrayPointer(ele);
+  if (wv && ele && !IDAGetErrWeights(pe->ida, wv) && !IDAGetEstLocalErrors(pe->ida, ele)) {
+    const double *w = N_VGetArrayPointer(wv), *le = N_VGetArrayPointer(ele);
     for (int64_t i = 0; i < pe->ny; i++) {
       double v = fabs(le[i] * w[i]);
       if (isfinite(v) && v > worst) { worst = v; best = i; }
     }
   }
-  if (best < 0) {
+  if (best < 0 && ele) {
     ks_planar_engine_residual(pe, pe->t_ida, N_VGetArrayPointer(pe->yy), N_VGetArrayPointer(pe->yp),
                               N_VGetArrayPointer(ele));
     const double *F = N_VGetArrayPointer(ele);
@@ -733,7 +685,8 @@ static int64_t most_involved(ks_planar_engine *pe) {
       if (v > worst) { worst = v; best = i; }
     }
   }
-  N_VDestroy(ele);
+  if (wv) N_VDestroy(wv);
+  if (ele) N_VDestroy(ele);
   return best;
 }
 
@@ -874,13 +827,9 @@ void ks_planar_engine_free(ks_planar_engine **ppe) {
   if (pe->yy) N_VDestroy(pe->yy);
   if (pe->yp) N_VDestroy(pe->yp);
   if (pe->yout) N_VDestroy(pe->yout);
-  if (pe->work) N_VDestroy(pe->work);
   if (pe->ctx) SUNContext_Free(&pe->ctx);
   ks_csc_free(&pe->A);
-  if (pe->ksym) klu_l_free_symbolic(&pe->ksym, &pe->kcommon);
-  ks_csc_free(&pe->K);
-  free(pe->kval);
-  free(pe->krhs);
+  ks_planar_kkt_free(&pe->kkt);
   free(pe->row_on);
   free(pe->atol);
   ks_planar_rank_free(&pe->rank);
