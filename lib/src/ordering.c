@@ -331,21 +331,31 @@ static int rows_by_body(const ks_model *m, const int *order, int64_t **start_out
   return 0;
 }
 
+/* What both body-by-body orders start from: the bodies' order, the joint rows
+ * grouped by their later body (rows_by_body) and storage for n positions. */
+static int body_layout(const ks_model *m, int ordering, int64_t n, int **order, int64_t **start, int64_t **rows,
+                       int64_t **perm) {
+  *start = *rows = *perm = NULL;
+  *order = malloc(sizeof(int) * ((size_t)m->nbody + 1));
+  if (!*order) return KS_ERR_MEMORY;
+  int rc = ks_body_order(m, ordering, *order);
+  if (!rc) rc = rows_by_body(m, *order, start, rows);
+  if (!rc) {
+    *perm = malloc(sizeof(int64_t) * ((size_t)n + 1));
+    if (!*perm) rc = KS_ERR_MEMORY;
+  }
+  return rc;
+}
+
 /* Newton matrix: body by body. */
 int ks_newton_order_init(ks_matrix_order *o, const ks_maximal *e, int ordering) {
   const ks_model *m = e->m;
   o->n = e->ny;
   o->perm = NULL;
   if (ks_ordering_resolve_model(ordering, m) == KS_ORDER_COLAMD) return 0;
-  int *order = malloc(sizeof(int) * ((size_t)m->nbody + 1));
-  if (!order) return KS_ERR_MEMORY;
-  int64_t *start = NULL, *rows = NULL;
-  int rc = ks_body_order(m, ordering, order);
-  if (!rc) rc = rows_by_body(m, order, &start, &rows);
-  if (!rc) {
-    o->perm = malloc(sizeof(int64_t) * ((size_t)e->ny + 1));
-    if (!o->perm) rc = KS_ERR_MEMORY;
-  }
+  int *order;
+  int64_t *start, *rows;
+  int rc = body_layout(m, ordering, o->n, &order, &start, &rows, &o->perm);
   int64_t k = 0;
   for (int t = -1; t < m->nbody && !rc; t++) {
     if (t >= 0) {
@@ -371,15 +381,9 @@ int ks_kkt_order_init(ks_matrix_order *o, const ks_model *m, int ordering) {
   o->n = (int64_t)m->nv + m->nrow_active;
   o->perm = NULL;
   if (ks_ordering_resolve_model(ordering, m) == KS_ORDER_COLAMD) return 0;
-  int *order = malloc(sizeof(int) * ((size_t)m->nbody + 1));
-  if (!order) return KS_ERR_MEMORY;
-  int64_t *start = NULL, *rows = NULL;
-  int rc = ks_body_order(m, ordering, order);
-  if (!rc) rc = rows_by_body(m, order, &start, &rows);
-  if (!rc) {
-    o->perm = malloc(sizeof(int64_t) * ((size_t)o->n + 1));
-    if (!o->perm) rc = KS_ERR_MEMORY;
-  }
+  int *order;
+  int64_t *start, *rows;
+  int rc = body_layout(m, ordering, o->n, &order, &start, &rows, &o->perm);
   int64_t k = 0;
   for (int t = -1; t < m->nbody && !rc; t++) {
     if (t >= 0) {
