@@ -12,22 +12,7 @@
 #include "maximal.h"
 #include "newton_matrix.h"
 #include "spatial.h"
-
-static unsigned long long rng = 88172645463325252ULL;
-
-/* Uniform in [-1, 1) (xorshift). */
-static double rnd(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (double)(rng >> 11) / 4503599627370496.0 - 1.0;
-}
-
-/* A random unit quaternion as JSON-ready numbers. */
-static void rnd_quat(double q[4]) {
-  for (int i = 0; i < 4; i++) q[i] = rnd();
-  ks_quat_normalize(q);
-}
+#include "testrand.h"
 
 /* State at ε along the curve r + ε v, p ⊗ exp(ε ω / 2) (constant v world, ω body). */
 static void curve(const ks_model *m, const double *q, const double *v, double eps, double *qe) {
@@ -59,7 +44,7 @@ static double row_value(ks_maximal *e, int r, const double *q) {
 static void joint_scene(char *buf, size_t n, const char *type, int ground_parent, int particle,
                         const char *coords) {
   double qa[4], qb[4], fp[4], fc[4];
-  rnd_quat(qa); rnd_quat(qb); rnd_quat(fp); rnd_quat(fc);
+  tu_rnd_quat(qa); tu_rnd_quat(qb); tu_rnd_quat(fp); tu_rnd_quat(fc);
   const char *inertiaB = particle ? "[0,0,0]" : "[0.3,0.4,0.5,0.01,-0.02,0.03]";
   snprintf(buf, n,
            "{\"bodies\":["
@@ -69,10 +54,10 @@ static void joint_scene(char *buf, size_t n, const char *type, int ground_parent
            "\"joints\":[{\"name\":\"j\",\"type\":\"%s\",\"parent\":\"%s\",\"child\":\"B\"%s,"
            "\"parent_frame\":{\"position\":[%g,%g,%g],\"rotation\":[%.17g,%.17g,%.17g,%.17g]},"
            "\"child_frame\":{\"position\":[%g,%g,%g]%s%.17g,%.17g,%.17g,%.17g%s}}]}",
-           rnd(), rnd(), rnd(), qa[0], qa[1], qa[2], qa[3], inertiaB, rnd(), rnd(), rnd(), qb[0], qb[1],
-           qb[2], qb[3], type, ground_parent ? "ground" : "A", coords, 0.3 * rnd(), 0.3 * rnd(), 0.3 * rnd(),
-           fp[0], fp[1], fp[2], fp[3], particle ? 0.0 : 0.4 * rnd(), particle ? 0.0 : 0.4 * rnd(),
-           particle ? 0.0 : 0.4 * rnd(), particle ? ",\"rotation\":[" : ",\"rotation\":[", fc[0], fc[1],
+           tu_rnd(), tu_rnd(), tu_rnd(), qa[0], qa[1], qa[2], qa[3], inertiaB, tu_rnd(), tu_rnd(), tu_rnd(), qb[0], qb[1],
+           qb[2], qb[3], type, ground_parent ? "ground" : "A", coords, 0.3 * tu_rnd(), 0.3 * tu_rnd(), 0.3 * tu_rnd(),
+           fp[0], fp[1], fp[2], fp[3], particle ? 0.0 : 0.4 * tu_rnd(), particle ? 0.0 : 0.4 * tu_rnd(),
+           particle ? 0.0 : 0.4 * tu_rnd(), particle ? ",\"rotation\":[" : ",\"rotation\":[", fc[0], fc[1],
            fc[2], fc[3], "]");
   if (particle) { /* a particle takes no frame rotation */
     char *p = strstr(buf, ",\"rotation\":[");
@@ -86,10 +71,10 @@ static void joint_scene(char *buf, size_t n, const char *type, int ground_parent
 static void random_state(const ks_model *m, double *q, double *v) {
   for (int b = 0; b < m->nbody; b++) {
     double *r = q + m->body_qadr[b];
-    for (int i = 0; i < 3; i++) r[i] = rnd();
-    if (!m->body_particle[b]) rnd_quat(r + 3);
+    for (int i = 0; i < 3; i++) r[i] = tu_rnd();
+    if (!m->body_particle[b]) tu_rnd_quat(r + 3);
     int nv = m->body_particle[b] ? 3 : 6;
-    for (int i = 0; i < nv; i++) v[m->body_vadr[b] + i] = 2 * rnd();
+    for (int i = 0; i < nv; i++) v[m->body_vadr[b] + i] = 2 * tu_rnd();
   }
 }
 
@@ -158,10 +143,10 @@ static void check_joint(const char *type, int ground_parent, int particle, doubl
 
 /* Random joint coordinates and rates as the JSON members "q0" and "u0". */
 static void random_coords(int type, int nq, int nu, double *q0, double *u0, char *buf, size_t n) {
-  for (int i = 0; i < nq; i++) q0[i] = 2.5 * rnd();
-  if (type == KS_JOINT_SPHERICAL) rnd_quat(q0);
-  if (type == KS_JOINT_FREE) rnd_quat(q0 + 3);
-  for (int i = 0; i < nu; i++) u0[i] = 2 * rnd();
+  for (int i = 0; i < nq; i++) q0[i] = 2.5 * tu_rnd();
+  if (type == KS_JOINT_SPHERICAL) tu_rnd_quat(q0);
+  if (type == KS_JOINT_FREE) tu_rnd_quat(q0 + 3);
+  for (int i = 0; i < nu; i++) u0[i] = 2 * tu_rnd();
   int k = 0;
   if (nq == 1) {
     k += snprintf(buf + k, n - k, ",\"q0\":%.17g,\"u0\":%.17g", q0[0], u0[0]);
@@ -274,8 +259,8 @@ static void check_newton(const char *path, const char *label) {
   double *val = calloc((size_t)nm.A.nnz, sizeof(double));
   memcpy(y, ks_sim_q(r.sim), sizeof(double) * (size_t)m->nq);
   memcpy(y + e.off_v, ks_sim_v(r.sim), sizeof(double) * (size_t)m->nv);
-  for (int64_t i = e.off_lam; i < ny; i++) y[i] = rnd();     /* nonzero multipliers */
-  for (int64_t i = 0; i < ny; i++) yp[i] = rnd();
+  for (int64_t i = e.off_lam; i < ny; i++) y[i] = tu_rnd();     /* nonzero multipliers */
+  for (int64_t i = 0; i < ny; i++) yp[i] = tu_rnd();
   double cj = 123.0;
   ks_maximal_residual(&e, 0.05, y, yp, F0);
   ks_newton_matrix_fill(&nm, &e, 0.05, cj, y, yp, F0, val);

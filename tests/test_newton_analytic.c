@@ -18,22 +18,7 @@
 #include "newton_analytic.h"
 #include "newton_matrix.h"
 #include "spatial.h"
-
-static unsigned long long rng = 0x9E3779B97F4A7C15ULL;
-
-/* Uniform in [-1, 1) (xorshift). */
-static double rnd(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (double)(rng >> 11) / 4503599627370496.0 - 1.0;
-}
-
-/* A random unit quaternion. */
-static void rnd_quat(double q[4]) {
-  for (int i = 0; i < 4; i++) q[i] = rnd();
-  ks_quat_normalize(q);
-}
+#include "testrand.h"
 
 /* Append printf-style text to buf (size n) at *k. */
 static void cat(char *buf, size_t n, size_t *k, const char *fmt, ...) {
@@ -46,13 +31,13 @@ static void cat(char *buf, size_t n, size_t *k, const char *fmt, ...) {
 
 /* Append a random 3-vector scaled by s as a JSON array. */
 static void cat_vec(char *buf, size_t n, size_t *k, double s) {
-  cat(buf, n, k, "[%.17g,%.17g,%.17g]", s * rnd(), s * rnd(), s * rnd());
+  cat(buf, n, k, "[%.17g,%.17g,%.17g]", s * tu_rnd(), s * tu_rnd(), s * tu_rnd());
 }
 
 /* Append a random unit quaternion as a JSON array. */
 static void cat_quat(char *buf, size_t n, size_t *k) {
   double q[4];
-  rnd_quat(q);
+  tu_rnd_quat(q);
   cat(buf, n, k, "[%.17g,%.17g,%.17g,%.17g]", q[0], q[1], q[2], q[3]);
 }
 
@@ -105,7 +90,7 @@ static void joint_scene(char *buf, size_t n, const char *type, int ground_parent
     cat(buf, n, &k, ",\"stiffness\":25,\"damping\":1.5,\"rest_length\":0.2}");
     ks_joint_type t;
     if (!ks_joint_type_from_name(type, &t) && ks_joint_type_nq(t) > 0)
-      cat(buf, n, &k, ",{\"type\":\"joint_torque\",\"joint\":\"j\",\"value\":%.17g}", 2 * rnd());
+      cat(buf, n, &k, ",{\"type\":\"joint_torque\",\"joint\":\"j\",\"value\":%.17g}", 2 * tu_rnd());
     cat(buf, n, &k, "]");
   }
   cat(buf, n, &k, "}");
@@ -116,15 +101,15 @@ static void joint_scene(char *buf, size_t n, const char *type, int ground_parent
 static void random_state(const ks_maximal *e, int off_unit, double *y, double *yp) {
   const ks_model *m = e->m;
   for (int64_t i = 0; i < e->ny; i++) {
-    y[i] = 2 * rnd();
-    yp[i] = 2 * rnd();
+    y[i] = 2 * tu_rnd();
+    yp[i] = 2 * tu_rnd();
   }
   for (int b = 0; b < m->nbody; b++) {
     double *r = y + m->body_qadr[b];
-    for (int i = 0; i < 3; i++) r[i] = rnd();
+    for (int i = 0; i < 3; i++) r[i] = tu_rnd();
     if (m->body_particle[b]) continue;
-    rnd_quat(r + 3);
-    double s = off_unit ? 1 + 0.2 * rnd() : 1.0;
+    tu_rnd_quat(r + 3);
+    double s = off_unit ? 1 + 0.2 * tu_rnd() : 1.0;
     for (int i = 0; i < 4; i++) r[3 + i] *= s;
   }
 }
@@ -256,12 +241,12 @@ static double check_model(const ks_model *m, const char *label, int ntrial, int 
       memcpy(y, m->q0, sizeof(double) * (size_t)m->nq);
       memcpy(y + e.off_v, m->v0, sizeof(double) * (size_t)m->nv);
       if (trial)
-        for (int64_t i = 0; i < e.off_lam; i++) y[i] += 0.05 * rnd();
+        for (int64_t i = 0; i < e.off_lam; i++) y[i] += 0.05 * tu_rnd();
     }
     /* from the fifth trial on, one row switched off as the rank monitor does near a rank change */
     for (int a = 0; a < m->nrow_active; a++) e.row_on[a] = 1;
     if (trial >= 4 && m->nrow_active > 1) e.row_on[(7 * trial) % m->nrow_active] = 0;
-    double cj = pow(10.0, 4 * (0.5 + 0.5 * rnd())); /* 1 .. 1e4 */
+    double cj = pow(10.0, 4 * (0.5 + 0.5 * tu_rnd())); /* 1 .. 1e4 */
     for (int64_t p = 0; p < nm.A.nnz; p++) val[p] = NAN; /* every entry must be written */
     ks_newton_matrix_fill_analytic(&nm, &e, 0.1, cj, y, yp, val);
     cmp_result r;
@@ -420,8 +405,8 @@ static void time_model(const ks_model *m, const char *label) {
   double *vfd = malloc(sizeof(double) * (size_t)nm.A.nnz), *van = malloc(sizeof(double) * (size_t)nm.A.nnz);
   memcpy(y, m->q0, sizeof(double) * (size_t)m->nq);
   memcpy(y + e.off_v, m->v0, sizeof(double) * (size_t)m->nv);
-  for (int64_t i = e.off_lam; i < ny; i++) y[i] = rnd();
-  for (int64_t i = 0; i < ny; i++) yp[i] = rnd();
+  for (int64_t i = e.off_lam; i < ny; i++) y[i] = tu_rnd();
+  for (int64_t i = 0; i < ny; i++) yp[i] = tu_rnd();
   double cj = 1e3;
   ks_maximal_residual(&e, 0, y, yp, F0); /* IDA hands the residual to the callback */
   /* batches of each fill in turn (the same machine load for both), the
@@ -472,6 +457,7 @@ static void test_timing(const char *dir) {
 }
 
 int main(int argc, char **argv) {
+  tu_rnd_seed(0x9E3779B97F4A7C15ULL); /* this test's states since it was written */
   if (argc < 2) return 2;
   if (!strcmp(argv[1], "joints"))
     test_joints();

@@ -17,18 +17,7 @@
 #include <string.h>
 
 #include "kanesim/scene.h"
-
-static int failures = 0;
-
-#define CHECK(cond, ...)                                        \
-  do {                                                          \
-    if (!(cond)) {                                              \
-      failures++;                                               \
-      fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond); \
-      fprintf(stderr, __VA_ARGS__);                             \
-      fputc('\n', stderr);                                      \
-    }                                                           \
-  } while (0)
+#include "testutil.h"
 
 /* ---- rejections ------------------------------------------------------- */
 
@@ -637,7 +626,7 @@ static int expect_file(const char *path, int nbody, int njoint) {
     CHECK(e >= 0 && e < 1e-9, "closure error %g", e);
   }
   ks_scene_free(&s);
-  return failures ? 1 : 0;
+  return tu_failures ? 1 : 0;
 }
 
 /* Run every test, or only the --expect check. */
@@ -654,8 +643,8 @@ int main(int argc, char **argv) {
   test_warnings();
   test_errors();
   test_gen_chain();
-  if (failures) {
-    fprintf(stderr, "%d check(s) failed\n", failures);
+  if (tu_failures) {
+    fprintf(stderr, "%d check(s) failed\n", tu_failures);
     return 1;
   }
   printf("scene tests passed\n");
