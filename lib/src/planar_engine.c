@@ -38,6 +38,7 @@ struct ks_planar_engine {
   int *act;            /* (na) index into p.rows */
   int nrow_dropped;    /* dependent rows of the rank decision */
   int loads_in_plane;  /* the 3-D joint loads follow from the in-plane λ alone (planar_loads.h) */
+  long naccel;         /* acceleration-level solves of output rows */
   int64_t ny, off_v, off_lam, off_mu;
   int *row_on;         /* (na) 1: enforced; 0: switched off by the rank monitor (λ = μ = 0) */
   ks_planar_rank rank; /* the loop blocks' rank monitor over the active rows */
@@ -387,6 +388,7 @@ int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **a
   int rc = kkt_solve(pe, y, NULL);
   if (rc) return rc;
   for (int a = 0; a < pe->na; a++) pe->kkt.rhs[np + a] = -pe->kkt.rhs[np + a];
+  pe->naccel++;
   *acc = pe->kkt.rhs;
   *lam = pe->kkt.rhs + np;
   return 0;
@@ -786,6 +788,7 @@ void ks_planar_engine_stats(const ks_planar_engine *pe, ks_sim_stats *st) {
   st->formulation = KS_FORMULATION_MAXIMAL;
   st->rank_checks = pe->rank.checks;
   st->rank_switches = pe->rank.switches;
+  st->accel_solves = pe->naccel;
 }
 
 /* Unknowns of the DAE. */
