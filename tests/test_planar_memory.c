@@ -36,26 +36,55 @@ static char *gen_text(const char *kind, long n) {
   return buf;
 }
 
-/* Load and compile a scene file under dir, or (file NULL) a generator's scene of size n. */
-static int load(const char *dir, const char *file, const char *gen, long n, ks_scene **sc, ks_model **m) {
+/* Load and compile a scene: a file under dir, else a generator's of size n,
+ * else (gen NULL) the JSON text. */
+static int load(const char *dir, const char *file, const char *gen, long n, const char *text, ks_scene **sc,
+                ks_model **m) {
   ks_error err = {0};
   int rc;
   if (file) {
     char path[1024];
     snprintf(path, sizeof path, "%s/%s", dir, file);
     rc = ks_scene_load_file(path, sc, &err);
+  } else if (gen) {
+    char *g = gen_text(gen, n);
+    rc = g ? ks_scene_load_string(g, gen, sc, &err) : KS_ERR_MEMORY;
+    free(g);
   } else {
-    char *text = gen_text(gen, n);
-    rc = text ? ks_scene_load_string(text, gen, sc, &err) : KS_ERR_MEMORY;
-    free(text);
+    rc = ks_scene_load_string(text, "<mixed>", sc, &err);
   }
   if (!rc) rc = ks_model_compile(*sc, m, &err);
   if (rc) {
-    fprintf(stderr, "load %s: %s\n", file ? file : gen, err.text);
+    fprintf(stderr, "load %s: %s\n", file ? file : gen ? gen : "<mixed>", err.text);
     tu_failures++;
   }
   return rc;
 }
+
+/* Every joint type of planar mode with a force on it: a revolute arm, a plate
+ * welded to it, a sleeve on a prismatic joint along it pushed by a joint
+ * force, a particle on a distance link from the plate, a spring to the ground. */
+static const char *MIXED =
+    "{\"name\": \"mixed planar\", \"gravity\": [0, -9.81, 0],"
+    " \"bodies\": [{\"name\": \"arm\", \"mass\": 1.0, \"inertia\": [0.0001, 0.0833, 0.0833]},"
+    "  {\"name\": \"plate\", \"mass\": 0.5, \"inertia\": [0.01, 0.02, 0.03]},"
+    "  {\"name\": \"sleeve\", \"mass\": 0.3, \"inertia\": [0.001, 0.002, 0.002]},"
+    "  {\"name\": \"bob\", \"mass\": 0.2, \"inertia\": [0, 0, 0]}],"
+    " \"joints\": ["
+    "  {\"name\": \"pin\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"arm\","
+    "   \"parent_frame\": {\"position\": [0, 0, 0]}, \"child_frame\": {\"position\": [-0.5, 0, 0]}, \"q0\": 0.8, \"u0\": 1.5},"
+    "  {\"name\": \"weld\", \"type\": \"fixed\", \"parent\": \"arm\", \"child\": \"plate\","
+    "   \"parent_frame\": {\"position\": [0.5, 0, 0]}, \"child_frame\": {\"position\": [-0.1, 0.05, 0]}},"
+    "  {\"name\": \"slide\", \"type\": \"prismatic\", \"parent\": \"arm\", \"child\": \"sleeve\","
+    "   \"parent_frame\": {\"position\": [0, 0, 0], \"rotation\": [0.7071067811865476, 0, 0.7071067811865476, 0]},"
+    "   \"child_frame\": {\"position\": [0, 0, 0], \"rotation\": [0.7071067811865476, 0, 0.7071067811865476, 0]},"
+    "   \"q0\": 0.1, \"u0\": 0.2},"
+    "  {\"name\": \"link\", \"type\": \"distance\", \"parent\": \"plate\", \"child\": \"bob\","
+    "   \"parent_frame\": {\"position\": [0.2, 0.1, 0]}, \"child_frame\": {\"position\": [0, 0, 0]}, \"length\": 0.6}],"
+    " \"forces\": [{\"type\": \"joint_torque\", \"joint\": \"slide\", \"value\": 2.0},"
+    "  {\"type\": \"spring\", \"body1\": \"bob\", \"point1\": [0, 0, 0], \"body2\": \"ground\", \"point2\": [1, -1, 0],"
+    "   \"stiffness\": 50, \"damping\": 0.5, \"rest_length\": 0.5}],"
+    " \"simulation\": {\"t_end\": 1.0, \"dt_out\": 0.01}}";
 
 /* A simulation of m (reactions on) and its row at t = 0; NULL after a failure. */
 static ks_sim *open_sim(const ks_model *m, int no_planar, double *row) {
@@ -111,12 +140,12 @@ static void test_rows(const char *dir) {
   static const struct { const char *file, *gen; long n; } sc[] = {
       {"double_pendulum.json", NULL, 0}, {"four_bar.json", NULL, 0},   {"rhombic_linkage.json", NULL, 0},
       {"slider_crank.json", NULL, 0},    {"iftomm_andrews.json", NULL, 0}, {NULL, "chain", 5},
-      {NULL, "fourbars", 4},             {NULL, "ladder", 3}};
+      {NULL, "fourbars", 4},             {NULL, "ladder", 3},              {NULL, NULL, 0}};
   for (size_t i = 0; i < sizeof sc / sizeof sc[0]; i++) {
-    const char *nm = sc[i].file ? sc[i].file : sc[i].gen;
+    const char *nm = sc[i].file ? sc[i].file : sc[i].gen ? sc[i].gen : "mixed";
     ks_scene *scene = NULL;
     ks_model *m = NULL;
-    if (load(dir, sc[i].file, sc[i].gen, sc[i].n, &scene, &m)) continue;
+    if (load(dir, sc[i].file, sc[i].gen, sc[i].n, MIXED, &scene, &m)) continue;
     /* Andrews' squeezer moves fast (0.03 s a turn) */
     if (!start_on_constraints(m, strstr(nm, "andrews") ? 0.01 : 0.3)) {
       ks_sim *tmp = NULL;
