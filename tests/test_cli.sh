@@ -57,11 +57,12 @@ failure_keeps_rows)
   # Started at 100 degrees the linkage falls through the all-horizontal
   # configuration, where its loop loses rank. The rank monitor carries it
   # through up to rtol 1e-10 (since 22439da; it failed at 1e-10 before); at
-  # rtol 1e-11 the integrator still fails there, on both paths (issue #5). The
-  # failure must name the time and a joint or body, and every row before it
-  # must be in the file, complete.
+  # rtol 1e-11 the maximal path in 3-D still fails there (issue #5; the joint
+  # path runs it since its closure rank monitor). The failure must name the
+  # time and a joint or body, and every row before it must be in the file,
+  # complete.
   rhombic_with 1.7453292519943295 -1.7453292519943295 1.7453292519943295 r100.json
-  if "$cli" run r100.json -o out.csv --rtol 1e-11 --atol 1e-13 2> err.txt; then
+  if "$cli" run r100.json -o out.csv --formulation maximal --no-planar --rtol 1e-11 --atol 1e-13 2> err.txt; then
     echo "note: the run succeeded; failure reporting is not exercised by this scene any more" >&2
     [ "$(wc -l < out.csv)" = 102 ] || fail "succeeded without all rows"
     exit 0

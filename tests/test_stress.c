@@ -1599,27 +1599,33 @@ static void case_fail_nonfinite(void) {
   }
 }
 
-/* The double pendulum's second pin tilted 30 degrees about x. */
-#define TILT_FROM "\"parent_frame\": {\"position\": [0.5, 0, 0]}"
-#define TILT_TO "\"parent_frame\": {\"position\": [0.5, 0, 0], \"rotation\": [0.9659258262890683, 0.25881904510252074, 0, 0]}"
-
 /* Set by a case whose premise no longer holds: main exits 77 (ctest SKIP_RETURN_CODE). */
 static int g_skip = 0;
 
-/* A run that fails part-way with t_end beyond the failure: the double pendulum with its
- * second pin tilted 30 degrees about x (a 3-D scene, so the maximal path runs in 3-D
- * coordinates) at rtol 1e-14, atol 1e-16, a tolerance at round-off (45 ulp) that the
- * maximal coordinates cannot meet: IDA_CONV_FAIL near t = 0.054 s (the joint path runs
- * it). Every row before the failure is in the
- * CSV, complete and finite, one per dt_out up to the failure, and the error line names
- * the time and a joint or body. If the run ever succeeds the case is skipped (exit 77)
- * with a note: its premise is gone and it needs another failing run. */
+/* A run that fails part-way with t_end beyond the failure: the paper's rhombic
+ * linkage started at 100 degrees (every pin's 20 degrees -> 100), which falls through
+ * its all-horizontal configuration, where the loop loses rank, on the maximal path in
+ * 3-D at rtol 1e-11: IDA_ERR_FAIL near t = 0.699 s after the multipliers' relaxation
+ * and the attainable-accuracy floor (sim.c retry_looser). The double pendulum with a
+ * tilted pin at rtol 1e-14, this case's run before, goes through since that floor.
+ * Every row before the failure is in the CSV, complete and finite, one per dt_out up
+ * to the failure, and the error line names the time and a joint or body. If the run
+ * ever succeeds the case is skipped (exit 77) with a note: its premise is gone and it
+ * needs another failing run. */
 static void case_fail_rows_kept(void) {
-  if (pendulum_variant("tilted", TILT_FROM, TILT_TO)) {
-    CHECK(0, "rows kept: cannot write the tilted pendulum");
+  char path[4096];
+  char *t = slurp(scene_path(path, sizeof path, 0, "rhombic_linkage.json"));
+  for (char *at = t; at && (at = strstr(at, "0.3490658503988659")); at += 18) memcpy(at, "1.7453292519943295", 18);
+  snprintf(path, sizeof path, "%s/r100.json", g_work);
+  FILE *f = t ? fopen(path, "w") : NULL;
+  if (f) fputs(t, f), fclose(f);
+  free(t);
+  if (!f) {
+    CHECK(0, "rows kept: cannot write the 100-degree linkage");
     return;
   }
-  int rc = run_cli("run tilted.json --formulation maximal --rtol 1e-14 --atol 1e-16 --t-end 5 -o kept.csv", "kept");
+  int rc = run_cli("run r100.json --formulation maximal --no-planar --rtol 1e-11 --atol 1e-13 --t-end 5 -o kept.csv",
+                   "kept");
   int complete;
   double tl, tf = -1;
   int rows = csv_rows("kept.csv", &complete, &tl);

@@ -17,3 +17,8 @@ void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, do
   for (int64_t i = 0; i < off_lam; i++) w[i] = 1.0 / (rtol * fabs(y[i]) + atol[i]);
   for (int64_t i = off_lam; i < n; i++) w[i] = scale / (rtol * fabs(y[i]) + atol[i]);
 }
+
+/* The attainable-accuracy floor. */
+void ks_error_weights_floor(double *w, const double *floor, int64_t n) {
+  for (int64_t i = 0; i < n; i++) w[i] = 1.0 / (1.0 / w[i] + floor[i]);
+}

@@ -24,4 +24,7 @@ double ks_lam_step_scale(const ks_sim_options *o, double tout);
 void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, double rtol, const double *atol,
                       double h, double h_lam);
 
+/* The attainable-accuracy floor: w[i] = 1 / (1 / w[i] + floor[i]) for i < n. */
+void ks_error_weights_floor(double *w, const double *floor, int64_t n);
+
 #endif

@@ -15,8 +15,16 @@ static int convergence_test(SUNNonlinearSolver nls, N_Vector ycor, N_Vector del,
                             void *data) {
   ks_newton_test *t = data;
   int m = 0;
-  double delnrm = N_VWrmsNorm(del, ewt);
   SUNNonlinSolGetCurIter(nls, &m);
+  if (t->floor) {
+    if (m == 0) { /* ewt is the same for every iteration of a solve */
+      N_VInv(ewt, t->w);
+      N_VLinearSum(1.0, t->w, 1.0, t->floor, t->w);
+      N_VInv(t->w, t->w);
+    }
+    ewt = t->w;
+  }
+  double delnrm = N_VWrmsNorm(del, ewt);
   double ss = t->ss;
   if (m == 0) {
     t->oldnrm = delnrm;
@@ -44,11 +52,21 @@ int ks_newton_test_attach(ks_newton_test *t, void *ida, N_Vector y, SUNContext c
   return 0;
 }
 
+/* The test's weights with an absolute floor per unknown. */
+int ks_newton_test_set_floor(ks_newton_test *t, N_Vector floor) {
+  if (!t->w) t->w = N_VClone(floor);
+  if (!t->w) return -1;
+  t->floor = floor;
+  return 0;
+}
+
 /* The Newton matrix was just refreshed. */
 void ks_newton_test_matrix_updated(ks_newton_test *t) { t->ss = SS_FRESH; }
 
 /* Free the iteration. */
 void ks_newton_test_free(ks_newton_test *t) {
   if (t->nls) SUNNonlinSolFree(t->nls);
+  if (t->w) N_VDestroy(t->w);
   t->nls = NULL;
+  t->w = t->floor = NULL;
 }

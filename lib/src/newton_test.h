@@ -21,10 +21,15 @@ typedef struct {
   double oldnrm;          /* |δ| of the first iteration of this solve */
   double ss;              /* rate / (1 - rate) of the last iterations measured */
   double ss_floor;        /* smallest ss the first iteration uses */
+  N_Vector floor;         /* absolute floor per unknown added to 1/ewt (the engine's), or NULL */
+  N_Vector w;             /* the test's weights 1 / (1/ewt + floor) for the current solve */
 } ks_newton_test;
 
 /* Attach a Newton iteration with this convergence test to ida (y: a template vector). */
 int ks_newton_test_attach(ks_newton_test *t, void *ida, N_Vector y, SUNContext ctx);
+
+/* From now on the test's weights are 1 / (1/ewt + floor) (floor: the caller's, kept). */
+int ks_newton_test_set_floor(ks_newton_test *t, N_Vector floor);
 
 /* The Newton matrix was just refreshed: no rate is known for it yet. */
 void ks_newton_test_matrix_updated(ks_newton_test *t);

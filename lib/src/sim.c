@@ -119,6 +119,7 @@ static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
   IDAGetCurrentStep(s->ida, &h);
   ks_error_weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), s->eng.ny, s->eng.off_lam, s->opt.rtol,
                    s->atol, h, s->h_lam);
+  if (s->floor) ks_error_weights_floor(N_VGetArrayPointer(ewt), N_VGetArrayPointer(s->floor), s->eng.off_lam);
   return 0;
 }
 
@@ -393,14 +394,53 @@ static int restart_after_switch(ks_sim *s, ks_error *err) {
   return 0;
 }
 
-/* Newton stalled: loosen the multipliers' tolerance 100-fold and restart IDA
- * from its last accepted state (round-off in λ at small h; see set_tolerances),
+/* Largest attainable-accuracy floor, in eps x scale: 2.2e-10 relative. */
+#define FLOOR_K_MAX 1e6
+
+/* Whether a Newton stall at the current tolerances can still be retried looser. */
+static int can_relax(const ks_sim *s) { return s->lam_relax * s->opt.rtol < 0.99 || s->floor_k < FLOOR_K_MAX; }
+
+/* Raise the attainable-accuracy floor (1e3, 1e4, ... eps x scale): coordinates
+ * by the length scale (quaternions by 1), speeds by a speed scale V (the
+ * largest body speed now, at least sqrt(g L)), rates by V / L; multipliers 0.
+ * Near a singular configuration the couplers' rates of gen fourbars --n 40
+ * (zero on the solution) carry 1e-11 rad/s of round-off, 8-16 x atol at rtol
+ * 1e-10: no step size gets Newton or the error test below that. */
+static int raise_floor(ks_sim *s) {
+  const ks_model *m = s->m;
+  if (!s->floor && !(s->floor = N_VClone(s->yy))) return KS_ERR_MEMORY;
+  s->floor_k = s->floor_k > 0 ? 10 * s->floor_k : 1e3;
+  double L = m->length_scale, eps = 2.220446049250313e-16, k = s->floor_k * eps;
+  double g = sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
+  double V = sqrt(g * L);
+  const double *y = N_VGetArrayPointer(s->yy);
+  double *f = N_VGetArrayPointer(s->floor);
+  for (int b = 0; b < m->nbody; b++) {
+    const double *v = y + s->eng.off_v + m->body_vadr[b];
+    V = fmax(V, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+    if (!m->body_particle[b]) V = fmax(V, L * sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]));
+  }
+  memset(f, 0, sizeof(double) * (size_t)s->eng.ny);
+  for (int b = 0; b < m->nbody; b++) {
+    int p = m->body_particle[b];
+    for (int i = 0; i < (p ? 3 : 7); i++) f[m->body_qadr[b] + i] = k * (i < 3 ? L : 1.0);
+    for (int i = 0; i < (p ? 3 : 6); i++) f[s->eng.off_v + m->body_vadr[b] + i] = k * (i < 3 ? V : V / L);
+  }
+  return ks_newton_test_set_floor(&s->newton, s->floor) ? KS_ERR_MEMORY : 0;
+}
+
+/* Newton stalled: loosen the multipliers' tolerance 100-fold (round-off in λ at
+ * small h; see set_tolerances) up to the force scale, then raise the
+ * attainable-accuracy floor, and restart IDA from its last accepted state,
  * projected onto the constraints first: IDA's solution meets them only to its
  * Newton tolerance, and a restart's first steps at h ~ 1e-16 correct that
  * remainder at every h, which the error test then rejects down to the step floor
  * (Andrews' squeezer, 3-D, rtol 1e-11: IDA_ERR_FAIL at t = 0.019 s). */
 static int retry_looser(ks_sim *s, ks_error *err) {
-  s->lam_relax *= 100.0;
+  if (s->lam_relax * s->opt.rtol < 0.99)
+    s->lam_relax *= 100.0;
+  else if (raise_floor(s))
+    return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   s->st.tolerance_relaxations++;
   double *y = N_VGetArrayPointer(s->yy);
   if (ks_project_state(&s->eng, y, y + s->eng.off_v))
@@ -455,7 +495,7 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
     /* up to λ's tolerance at the force scale (lam_relax x rtol = 1): the 1e6 cap
      * stopped gen fourbars --n 40 at rtol 1e-8 at its first singular passage
      * (t = 0.707 s); with four relaxations it runs the 20 s */
-    if (flag == IDA_CONV_FAIL && s->lam_relax * s->opt.rtol < 0.99 && !retry_looser(s, err)) continue;
+    if (flag == IDA_CONV_FAIL && can_relax(s) && !retry_looser(s, err)) continue;
     if (flag < 0) {
       realtype tcur = s->t_ida;
       IDAGetCurrentTime(s->ida, &tcur);
@@ -562,6 +602,7 @@ void ks_sim_free(ks_sim **ps) {
   if (s->yp) N_VDestroy(s->yp);
   if (s->yout) N_VDestroy(s->yout);
   if (s->work) N_VDestroy(s->work);
+  if (s->floor) N_VDestroy(s->floor);
   if (s->ctx) SUNContext_Free(&s->ctx);
   ks_newton_matrix_free(&s->nm);
   ks_rank_monitor_free(&s->rm);

@@ -40,6 +40,8 @@ struct ks_sim {
   double h_lam;         /* steps below it scale the multipliers' weights by h / h_lam (error_weights_cb) */
   int rank_pending;     /* the last step passed the output time: its rank check waits for the next step */
   double lam_relax;     /* factor on the multipliers' atol, raised when Newton stalls */
+  double floor_k;       /* attainable-accuracy floor in units of eps x scale (0: none; raised after lam_relax) */
+  N_Vector floor;       /* (ny) the floor added to every 1/weight, or NULL */
   char ida_msg[KS_ERROR_TEXT]; /* IDA's last error message */
   /* output */
   int ncol;
