@@ -6,10 +6,20 @@
  * ss stays tiny and a first correction of the size of the local error is
  * accepted even when the matrix has gone stale since (new cj, moved state):
  * the velocity rows J u = 0 were then left at ~rtol |u| (gen chain --n 5,
- * rtol 1e-10, 1.9e-9 m/s at 13 m/s, independent of epcon).  Here ss never
- * falls below a floor on the first iteration, so a correction is accepted only
- * when it is itself within the Newton tolerance; later iterations use the
- * measured rate as IDA does. */
+ * rtol 1e-10: 1.9e-9 m/s at 13 m/s, the same for epcon 0.33 ... 0.001), and
+ * the error test saw that Newton error as truncation error.  Here ss is
+ * floored at 0.1 (KS_SS_FLOOR for experiments) on the first iteration, so a
+ * first correction is accepted only when a tenth of it is within the Newton
+ * tolerance; later iterations use the measured rate as IDA does.  Measured
+ * (bench_precision, 9 cases x rtol 1e-3 ... 1e-11, maximal path): 4-24 %
+ * fewer steps, errors alike; the chain above 1.1e-10 m/s.  Floors 0.3 and 1
+ * took more Newton-matrix refreshes on the flyball governor (up to 2x CPU).
+ *
+ * An engine may add an absolute floor per unknown (ks_newton_test_set_floor,
+ * sim.c's attainable-accuracy floor): near a singular configuration round-off
+ * in the corrections of unknowns that are zero on the solution (the couplers'
+ * rates of gen fourbars --n 40: 1e-11 rad/s, 8-16 x atol at rtol 1e-10)
+ * never falls below their tolerance. */
 #ifndef KS_NEWTON_TEST_H
 #define KS_NEWTON_TEST_H
 
