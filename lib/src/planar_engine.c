@@ -44,7 +44,7 @@ struct ks_planar_engine {
   ks_planar_rank rank; /* the loop blocks' rank monitor over the active rows */
   ks_csc A;            /* Newton-matrix pattern */
   ks_planar_kkt kkt;   /* acceleration-level / projection system [W Jᵀ; J 0] */
-  double *f, *phi;     /* (np) forces, (na) workspace */
+  double *f;           /* (np) forces */
   SUNContext ctx;
   void *ida;
   N_Vector yy, yp, yout;
