@@ -32,3 +32,7 @@ foreach(case rows fallback)
   add_test(NAME planar_memory.${case} COMMAND test_planar_memory ${case} ${KANESIM_SCENE_DIR})
   set_tests_properties(planar_memory.${case} PROPERTIES LABELS unit)
 endforeach()
+
+# Joint path through singular configurations of its loops (issue #5): gen fourbars --n 8 at rtol 1e-11.
+add_test(NAME joint_loops.singular COMMAND test_joint_loops singular ${KANESIM_SCENE_DIR})
+set_tests_properties(joint_loops.singular PROPERTIES LABELS scene)

@@ -52,6 +52,18 @@
  *           accelerations J_c u̇ + J̇_c u against the central difference of J_c u
  *           along (K u, u̇). Relative 1e-6 (differences at step 1e-5: truncation
  *           ~1e-10, round-off ~1e-11).
+ * singular  gen fourbars --n 8 on the joint path at rtol 1e-11, atol 1e-13 over
+ *           [0, 1.5] s, through both flat configurations (every bar horizontal,
+ *           t = 0.72 and 1.24 s), where the closure x-rows become dependent: it
+ *           completes (before the noise floor of joint_rank.h it failed at
+ *           t = 0.72 s: IDA_CONV_FAIL at h = 2e-13), the cranks ground0 and
+ *           ground8 every 0.01 s within 1e-7 rad of the mechanism's 1-DOF
+ *           equation α̈ = −g cos α ((n + 1)/2 + n) / ((n + 1)/3 + n), by RK4 at
+ *           h = 1e-4 (bench_precision's fourbars reference; truncation ~1e-13):
+ *           measured 7.5e-10 (rtol 1e-9 before: 3e-8 at 1 s on gen fourbars
+ *           --n 40), and closure violations |φ| < 1e-10, |J u| < 1e-8 (measured
+ *           1.1e-14, 7.3e-12; the floor lets the passage's steps meet the state
+ *           only to ~1e-9, bench fourbars40 1e-11: |J u| 3.9e-10).
  * newton    IDA's counters with the O(N) Newton matrix (the terms joint_linsol.h
  *           lists dropped) against the exact dense finite-difference matrix on the
  *           loop scenes at rtol 1e-8 over [0, 1] s (Andrews: its 0.03 s): steps within
@@ -731,9 +743,60 @@ static void case_newton(const char *dir) {
   }
 }
 
+/* The N-four-bar's 1-DOF equation (bench_precision.c): α̈ for crank angle α. */
+static double fourbars_acc(int n, double a) {
+  return -9.81 * cos(a) * ((n + 1) / 2.0 + n) / ((n + 1) / 3.0 + n);
+}
+
+/* gen fourbars --n 8 through its singular configurations at rtol 1e-11. */
+static void case_singular(const char *dir) {
+  (void)dir;
+  const int n = 8;
+  char *text = gen_text("fourbars", n, 0);
+  CHECK(text != NULL, "gen fourbars");
+  if (!text) return;
+  tu_run r;
+  ks_sim_options o = tu_options(1e-11, 1e-13);
+  o.formulation = KS_FORMULATION_JOINT;
+  o.t_stop = 1.5;
+  int rc = tu_open(&r, text, 0, &o);
+  free(text);
+  if (rc) return;
+  double y[2] = {1.5707963267948966, -1.0}, h = 1e-4, worst = 0;
+  int done = 1;
+  for (int k = 0; k <= 150; k++) {
+    if (k > 0) {
+      for (int s = 0; s < 100; s++) { /* RK4 of the 1-DOF equation */
+        double k1[2] = {y[1], fourbars_acc(n, y[0])};
+        double k2[2] = {y[1] + 0.5 * h * k1[1], fourbars_acc(n, y[0] + 0.5 * h * k1[0])};
+        double k3[2] = {y[1] + 0.5 * h * k2[1], fourbars_acc(n, y[0] + 0.5 * h * k2[0])};
+        double k4[2] = {y[1] + h * k3[1], fourbars_acc(n, y[0] + h * k3[0])};
+        for (int i = 0; i < 2; i++) y[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+      }
+      if (tu_advance(&r, k * DT)) {
+        done = 0;
+        break;
+      }
+    }
+    worst = fmax(worst, fmax(fabs(tu_get(&r, "ground0.q") - y[0]), fabs(tu_get(&r, "ground8.q") - y[0])));
+  }
+  ks_sim_stats st;
+  ks_sim_get_stats(r.sim, &st);
+  printf("fourbars 8 joint path, rtol 1e-11, [0, 1.5] s: %s, max |crank - 1-DOF reference| %.3g rad; %ld steps, "
+         "%ld Newton failures, %ld error-test failures, %ld tolerance relaxations; closure |phi| %.3g, |J u| %.3g\n",
+         done ? "completed" : "FAILED", worst, st.steps, st.newton_fails, st.error_test_fails, st.tolerance_relaxations,
+         st.max_position_violation, st.max_velocity_violation);
+  CHECK(done, "the run through the flat configurations failed");
+  CHECK(st.formulation == KS_FORMULATION_JOINT, "ran on %d", st.formulation);
+  CHECK(worst < 1e-7, "crank error %.3g rad", worst);
+  CHECK(st.max_position_violation < 1e-10 && st.max_velocity_violation < 1e-8, "violations %.3g %.3g",
+        st.max_position_violation, st.max_velocity_violation);
+  tu_close(&r);
+}
+
 int main(int argc, char **argv) {
   if (argc < 3) {
-    fprintf(stderr, "usage: test_joint_loops rhombic|andrews|compare|scenes|jacobian|newton SCENE_DIR\n");
+    fprintf(stderr, "usage: test_joint_loops rhombic|andrews|compare|scenes|jacobian|newton|singular SCENE_DIR\n");
     return 2;
   }
   const char *c = argv[1], *dir = argv[2];
@@ -743,6 +806,7 @@ int main(int argc, char **argv) {
   else if (!strcmp(c, "scenes")) case_scenes(dir);
   else if (!strcmp(c, "jacobian")) case_jacobian(dir);
   else if (!strcmp(c, "newton")) case_newton(dir);
+  else if (!strcmp(c, "singular")) case_singular(dir);
   else {
     fprintf(stderr, "unknown case %s\n", c);
     return 2;

@@ -15,9 +15,17 @@
  *   q̇ − K(q) (u + J_cᵀ μ_c) − 2 p μ = 0,   M u̇ + C − f − J_cᵀ λ = 0,
  *   J_c u = 0,   φ_c(q) = 0;
  * λ and μ_c algebraic, out of the error test, with their own absolute
- * tolerances (set_tolerances). */
+ * tolerances (set_tolerances).
+ *
+ * Singular configurations of the loops (issue #5; gen fourbars passing through
+ * every bar horizontal, where the cut joints' x-rows become dependent): the
+ * rows' conditioning ρ from the Newton refresh's Schur complement
+ * (joint_rank.h) scales λ's weights and sets a noise floor on all of them
+ * (error_weights_cb), and a stall there raises the floor and restarts. Before,
+ * gen fourbars --n 40 failed at rtol 1e-10 (t = 1.24 s) and 1e-11 (0.71 s). */
 #include "joint_engine.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -63,8 +71,12 @@ struct ks_joint_engine {
   double *qprev;         /* (njoint x 7) last coordinates of each closure joint (angle branch) */
   double max_pos, max_vel; /* largest closure violation seen at the output rows */
   double lam_relax;      /* factor on λ's absolute tolerance (x100 each time Newton stalls) */
+  double *atol;          /* (ny) absolute tolerances of the error weights (set_tolerances) */
+  double noise_k;        /* factor of the noise floor near singular configurations (error_weights_cb) */
+  double x_scale;        /* largest |mass-centre coordinate| at the start over the length scale */
+  long nnoise;           /* noise_k raised after a stall near a singular configuration */
   long base[5];          /* IDA counters before the last IDAReInit: steps, res, nni, ncfn, netf */
-  long nrelax;           /* tolerance relaxations */
+  long nrelax;           /* tolerance relaxations of λ */
   long naccel;           /* forward-dynamics solves for output */
   double wall_s;
   char ida_msg[KS_ERROR_TEXT];
@@ -72,6 +84,11 @@ struct ks_joint_engine {
 
 /* Steps per IDASolve call between looks at the cancel flag. */
 #define KS_JOINT_STEP_CHUNK 2000
+
+/* ρ_min (joint_rank.h) below which the loops count as at a singular configuration:
+ * 1e-3, a flat four-bar within θ ~ 0.02 rad; Bricard's linkage stays above 2.7e-3,
+ * Andrews' squeezer above 1.7e-2. */
+#define KS_JOINT_RHO_SINGULAR 1e-3
 
 /* Most entries of the dense closure Jacobian (nc x nu, bounded by nc x nv) the
  * engine accepts: 80 MB. */
@@ -253,6 +270,35 @@ static void set_tolerances(ks_joint_engine *je, double *a) {
   }
 }
 
+/* The noise floor's factor: Newton's corrections near a singular configuration
+ * cannot fall below ~δ / ρ_min (joint_rank.h; δ = eps (max |q| + x_scale), the
+ * round-off of the angles and positions in radians), so where noise_k δ / ρ_min
+ * exceeds rtol every weight is divided by noise_k δ / (rtol ρ_min): the state is
+ * held to the noise floor instead of to rtol for the few steps of the passage.
+ * Returns that divisor, 1 away from singular configurations. */
+static double noise_floor(const ks_joint_engine *je, const double *y) {
+  if (!je->nc || !(je->noise_k > 0)) return 1;
+  double qmax = 0;
+  for (int i = 0; i < je->off_u; i++) qmax = fmax(qmax, fabs(y[i]));
+  double f = je->noise_k * DBL_EPSILON * (qmax + je->x_scale) / (je->opt.rtol * fmax(je->ls.rk.rho_min, 1e-300));
+  return f > 1 ? f : 1;
+}
+
+/* IDA's error weights: 1 / (rtol |y| + atol) (IDASVtolerances'), λ_k's times
+ * the conditioning factor of its row, all of them over the noise floor near a
+ * singular configuration (joint_rank.h). */
+static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
+  ks_joint_engine *je = data;
+  double *w = N_VGetArrayPointer(ewt);
+  const double *yy = N_VGetArrayPointer(y);
+  for (long i = 0; i < je->ny; i++) w[i] = 1.0 / (je->opt.rtol * fabs(yy[i]) + je->atol[i]);
+  for (int k = 0; k < je->nc; k++) w[je->off_lam + k] *= ks_jrank_lam_weight(&je->ls.rk, k);
+  double f = noise_floor(je, yy);
+  if (f > 1)
+    for (long i = 0; i < je->ny; i++) w[i] /= f;
+  return 0;
+}
+
 /* Create at the model's initial state. */
 int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_engine **out,
                            ks_error *err) {
@@ -318,8 +364,14 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   IDASetErrHandlerFn(je->ida, error_cb, je);
   if (IDAInit(je->ida, residual_cb, 0.0, je->yy, je->yp)) goto fail;
   double *a = N_VGetArrayPointer(je->work);
-  set_tolerances(je, a);
-  if (IDASVtolerances(je->ida, je->opt.rtol, je->work)) goto fail;
+  je->atol = malloc(sizeof(double) * ((size_t)ny + 1));
+  if (!je->atol) goto nomem;
+  set_tolerances(je, je->atol);
+  je->noise_k = getenv("KS_JOINT_NOISE_K") ? atof(getenv("KS_JOINT_NOISE_K")) : 100.0; /* experiments */
+  for (int b = 0; b < m->nbody; b++)
+    for (int c = 0; c < 3; c++)
+      je->x_scale = fmax(je->x_scale, fabs(m->q0[m->body_qadr[b] + c]) / m->length_scale);
+  if (IDAWFtolerances(je->ida, error_weights_cb)) goto fail;
   IDASetUserData(je->ida, je);
   for (sunindextype i = 0; i < ny; i++) a[i] = i < je->off_mu ? 1.0 : 0.0;
   IDASetId(je->ida, je->work);
@@ -429,7 +481,7 @@ static int retry_looser(ks_joint_engine *je, double tret, double relax) {
   IDAGetNumErrTestFails(je->ida, &k[4]);
   for (int i = 0; i < 5; i++) je->base[i] += k[i];
   je->lam_relax *= relax;
-  je->nrelax++;
+  if (relax != 1.0) je->nrelax++;
   double *y = N_VGetArrayPointer(je->yy), *yp = N_VGetArrayPointer(je->yp);
   if (consistent_yp(je, tret, y, yp)) return -1;
   ks_jlinsol_invalidate(&je->ls);
@@ -437,8 +489,7 @@ static int retry_looser(ks_joint_engine *je, double tret, double relax) {
   IDAGetLastStep(je->ida, &hlast); /* IDA's own first step from here would be ~1e-16 (|ẏ| / atol) */
   if (IDAReInit(je->ida, tret, je->yy, je->yp)) return -1;
   if (hlast > 0) IDASetInitStep(je->ida, hlast);
-  set_tolerances(je, N_VGetArrayPointer(je->work));
-  if (IDASVtolerances(je->ida, je->opt.rtol, je->work)) return -1;
+  set_tolerances(je, je->atol);
   if (je->opt.t_stop > 0) IDASetStopTime(je->ida, je->opt.t_stop);
   return 0;
 }
@@ -479,8 +530,22 @@ int ks_joint_engine_advance(ks_joint_engine *je, double tout, ks_error *err) {
    * failures, then the predicted μ_c leaves a large q-residual and the step
    * shrinks to nothing); a restart with IDA's own first step (~1e-16 there, from
    * |ẏ| / atol) fails even on the exact dense matrix. */
-  while (flag == IDA_CONV_FAIL && je->nc > 0 && je->lam_relax < 1e6 && !retry_looser(je, tret, 100.0))
+  for (;;) {
+    /* a stall (Newton or the error test) at a singular configuration of the loops: the
+     * noise floor there is higher than modelled, noise_k 10-fold and a restart (gen
+     * fourbars --n 40 at rtol 1e-11 passes its first flat configuration with 100) */
+    int singular = je->nc > 0 && je->ls.rk.rho_min < KS_JOINT_RHO_SINGULAR && je->noise_k > 0 && je->noise_k < 1e3;
+    if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && singular && !cancelled) {
+      je->noise_k *= 10;
+      je->nnoise++;
+      if (retry_looser(je, tret, 1.0)) break;
+    } else if (flag == IDA_CONV_FAIL && je->nc > 0 && je->lam_relax < 1e6 && !cancelled) {
+      if (retry_looser(je, tret, 100.0)) break;
+    } else {
+      break;
+    }
     flag = solve_chunked(je, tout, &tret, &cancelled);
+  }
   if (cancelled) {
     realtype tcur = je->t;
     IDAGetCurrentTime(je->ida, &tcur);
@@ -630,7 +695,7 @@ void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st) {
   st->newton_iters += je->base[2];
   st->newton_fails += je->base[3];
   st->error_test_fails += je->base[4];
-  st->tolerance_relaxations = je->nrelax;
+  st->tolerance_relaxations = je->nrelax + je->nnoise; /* λ's atol x100, or the noise floor x10 */
   st->res_evals += je->ls.nres_fd;
   st->jac_evals = je->ls.nrefresh; /* Newton-matrix refreshes: M factorisations (or dense FD matrices) */
   st->lin_setups = je->ls.nrefresh;
@@ -640,6 +705,7 @@ void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st) {
    * output rows (lengths; angular rows times the length scale) */
   st->max_position_violation = je->max_pos;
   st->max_velocity_violation = je->max_vel;
+  st->rank_checks = je->ls.rk.checks; /* conditioning checks of the closure rows (joint_rank.h) */
   st->t = je->t;
 }
 
@@ -659,7 +725,7 @@ void ks_joint_engine_free(ks_joint_engine **pje) {
   free(je->ud);
   free(je->qbody);
   free(je->lam); free(je->Z); free(je->S); free(je->piv); free(je->acc); free(je->wu);
-  free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev);
+  free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev); free(je->atol);
   ks_jloops_free(&je->L);
   free(je);
   *pje = NULL;

@@ -392,6 +392,7 @@ static int loops_refresh(ks_jlinsol *d, const double *y) {
     }
   lu_factor(nc, d->Gc, d->Gc_piv, &info);
   if (info) return SUNLS_PACKAGE_FAIL_REC;
+  ks_jloops_free_mobility(L, d->s0);
   memcpy(d->qref, y, sizeof(double) * (size_t)T->nq);
   memcpy(d->uref, y + d->off_u, sizeof(double) * nu);
   if (!ks_jtree_at(T, d->qref, d->uref)) /* usually the last residual's twists already */
@@ -424,6 +425,7 @@ static int loops_schur(ks_jlinsol *d, double cj) {
       jc_mul(d, yk, d->Sc + (size_t)k * nc);
       if (d->hfull) hdir(d, yk, d->HY + (size_t)k * nc);
     }
+    ks_jrank_update(&d->rk, d->Sc, d->ns ? cj : 1.0, d->s0); /* with springs c_j Sc ~ J_c M⁻¹ J_cᵀ */
     d->cj_S = key;
     d->cj_S2 = 0;
   }
@@ -678,6 +680,8 @@ int ks_jlinsol_init_loops(ks_jlinsol *d, ks_jloops *L, int off_lam, int off_muc)
   d->Y = malloc(sizeof(double) * nu * nc);
   d->Sc = malloc(sizeof(double) * nc * nc);
   d->Gc = malloc(sizeof(double) * nc * nc);
+  d->s0 = malloc(sizeof(double) * nc);
+  if (ks_jrank_init(&d->rk, L->nc)) return KS_ERR_MEMORY;
   d->Sc_piv = malloc(sizeof(int) * nc);
   d->Gc_piv = malloc(sizeof(int) * nc);
   d->lt = malloc(sizeof(double) * nu);
@@ -694,7 +698,7 @@ int ks_jlinsol_init_loops(ks_jlinsol *d, ks_jloops *L, int off_lam, int off_muc)
   d->vref = malloc(sizeof(double) * nc);
   d->cj_S = d->cj_S2 = 0;
   d->hfull = getenv("KS_JOINT_HFULL") && atoi(getenv("KS_JOINT_HFULL")); /* experiments */
-  if (!d->Y || !d->Sc || !d->Gc || !d->Sc_piv || !d->Gc_piv || !d->lt || !d->lw || !d->lr || !d->HJ || !d->HY ||
+  if (!d->Y || !d->Sc || !d->Gc || !d->s0 || !d->Sc_piv || !d->Gc_piv || !d->lt || !d->lw || !d->lr || !d->HJ || !d->HY ||
       !d->S2 || !d->GB || !d->S2_piv || !d->qref || !d->qtmp || !d->uref || !d->vref)
     return KS_ERR_MEMORY;
   return 0;
@@ -715,7 +719,9 @@ void ks_jlinsol_free(ks_jlinsol *d) {
   d->ns = 0;
   free(d->Y); free(d->Sc); free(d->Gc); free(d->Sc_piv); free(d->Gc_piv); free(d->lt); free(d->lw); free(d->lr);
   free(d->HJ); free(d->HY); free(d->S2); free(d->GB); free(d->S2_piv); free(d->qref); free(d->qtmp); free(d->uref);
-  free(d->vref);
+  free(d->vref); free(d->s0);
+  ks_jrank_free(&d->rk);
+  d->s0 = NULL;
   d->Y = d->Sc = d->Gc = d->lt = d->lw = d->lr = d->HJ = d->HY = d->S2 = d->GB = NULL;
   d->qref = d->qtmp = d->uref = d->vref = NULL;
   d->Sc_piv = d->Gc_piv = d->S2_piv = NULL;

@@ -25,13 +25,15 @@
  * rebuilt at every step attempt and whenever c_j changed. Experiments:
  * KS_JOINT_DENSE_DROP=lam_q,u_q,q_q,u_u zeroes blocks of the dense matrix (∂F_λ/∂q,
  * ∂F_u/∂q, ∂F_q/∂q − c_j I, ∂F_u/∂u − c_j M) to measure what each one is worth.
- * With loop closures y = [q | u | μ | λ | μ_c] (ks_jlinsol_init_loops). */
+ * With loop closures y = [q | u | μ | λ | μ_c] (ks_jlinsol_init_loops); each
+ * refresh also measures the closure rows' conditioning from Sc (rk, joint_rank.h). */
 #ifndef KANESIM_JOINT_LINSOL_H
 #define KANESIM_JOINT_LINSOL_H
 
 #include <sundials/sundials_linearsolver.h>
 
 #include "joint_loops.h"
+#include "joint_rank.h"
 #include "joint_tree.h"
 
 typedef enum {
@@ -75,6 +77,8 @@ typedef struct {
   double *Y;            /* (nu x nc) column-major: A⁻¹ J_cᵀ (M⁻¹ J_cᵀ without springs) */
   double *Sc;           /* (nc x nc) J_c Y (column-major, as the ones below) */
   double *Gc;           /* (nc x nc) J_c J_cᵀ, LU-factored */
+  double *s0;           /* (nc) free-body mobility of each row at the refresh */
+  ks_jrank rk;          /* the rows' conditioning from Sc at each refresh (joint_rank.h) */
   double *HJ, *HY;      /* (nc x nc) Ĥ J_cᵀ and Ĥ Y, Ĥ = ∂(J_c u)/∂q K (by differences) */
   double *S2, *GB;      /* (nc x nc) reduced λ system (LU) and (J_c J_cᵀ)⁻¹ J_c Y ysc */
   int *Sc_piv, *Gc_piv, *S2_piv;

@@ -237,6 +237,42 @@ void ks_jloops_accel(ks_jloops *L, double *acc) {
   }
 }
 
+/* aᵀ I⁻¹ a for the symmetric inertia I (3x3 row-major) and a in the same axes,
+ * by the adjugate; 0 when I is singular (a particle). */
+static double inverse_inertia_norm(const double I[9], const double a[3]) {
+  double c[9] = {I[4] * I[8] - I[5] * I[7], I[2] * I[7] - I[1] * I[8], I[1] * I[5] - I[2] * I[4],
+                 I[5] * I[6] - I[3] * I[8], I[0] * I[8] - I[2] * I[6], I[2] * I[3] - I[0] * I[5],
+                 I[3] * I[7] - I[4] * I[6], I[1] * I[6] - I[0] * I[7], I[0] * I[4] - I[1] * I[3]};
+  double det = I[0] * c[0] + I[1] * c[3] + I[2] * c[6];
+  if (!(det > 0)) return 0;
+  double s = 0;
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) s += a[i] * c[3 * i + j] * a[j];
+  return s / det;
+}
+
+/* Free-body mobility of each row: over its bodies, |lin|² / m + angᵀ I⁻¹ ang
+ * (ang turned to body axes). */
+void ks_jloops_free_mobility(const ks_jloops *L, double *s0) {
+  const ks_model *m = L->m;
+  for (int k = 0; k < L->nc; k++) {
+    int j = m->row_joint[L->row[k]];
+    const double *W = L->W + 12 * k;
+    double s = 0;
+    for (int t = 0; t < 2; t++) {
+      int b = t ? m->joint_child[j] : m->joint_parent[j];
+      if (b < 0) continue;
+      const double *ang = W + 6 * t, *lin = ang + 3;
+      if (m->body_mass[b] > 0) s += ks_vec3_dot(lin, lin) / m->body_mass[b];
+      if (m->body_particle[b]) continue;
+      double ab[3];
+      ks_mat3_tmulvec(ab, L->xmat + 9 * b, ang);
+      s += inverse_inertia_norm(m->body_inertia + 9 * b, ab);
+    }
+    s0[k] = s;
+  }
+}
+
 /* Load of closure joint j on its child, as output.c's joint_load. */
 void ks_jloops_joint_load(const ks_jloops *L, int j, const double *lam, double F[3], double M[3]) {
   const ks_model *m = L->m;

@@ -58,6 +58,11 @@ void ks_jloops_jacobian(ks_jloops *L);
  * accelerations T->xa, T->xal (after ks_jtree_inverse_dynamics). */
 void ks_jloops_accel(ks_jloops *L, double *acc);
 
+/* Each row's free-body mobility s0 (nc): J M⁻¹ Jᵀ of the row on its two bodies
+ * alone (their mass and inertia, no joints), at the poses of the last
+ * ks_jloops_rows (joint_rank.h). */
+void ks_jloops_free_mobility(const ks_jloops *L, double *s0);
+
 /* Load closure joint j exerts on its child (F world, M world about the child
  * frame origin; the maximal path's convention, output.c) from the multipliers
  * lam (nc) of its active rows; its dependent rows carry none. After ks_jloops_rows. */
