@@ -1646,7 +1646,9 @@ static void case_fail_rows_kept(void) {
  * its integration failures naming the time and the joint or body most involved, as the
  * contract asks (it named neither until planar_engine.c f4aa956). Three planar
  * failures: the exploding spring in the plane, the double pendulum with 1e308
- * inertias, the double pendulum at rtol 1e-14. */
+ * inertias, the double pendulum at rtol 1e-17, below the machine precision (IDA_TOO_MUCH_ACC;
+ * at rtol 1e-14 it failed with IDA_CONV_FAIL until the attainable-accuracy floor of
+ * planar_engine.c, and runs since). */
 static void case_fail_planar_error_names(void) {
   char path[4096];
   char *t = slurp(scene_path(path, sizeof path, 1, "exploding_spring.json"));
@@ -1664,10 +1666,10 @@ static void case_fail_planar_error_names(void) {
   pendulum_variant(g_overflow[2].name, g_overflow[2].from, g_overflow[2].to);
   run_cli("run inertia_1e308.json --formulation maximal -o p2.csv", "p2");
   clear_error("inertia 1e308 (maximal, planar)", "p2.err", &tf);
-  snprintf(path, sizeof path, "run '%s/double_pendulum.json' --formulation maximal --rtol 1e-14 --atol 1e-16 -o p3.csv",
+  snprintf(path, sizeof path, "run '%s/double_pendulum.json' --formulation maximal --rtol 1e-17 --atol 1e-19 -o p3.csv",
            g_scenes);
   run_cli(path, "p3");
-  clear_error("double pendulum rtol 1e-14 (maximal, planar)", "p3.err", &tf);
+  clear_error("double pendulum rtol 1e-17 (maximal, planar)", "p3.err", &tf);
 }
 
 /* ------------------------------------------------------- singular passages */

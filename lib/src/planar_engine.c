@@ -53,6 +53,8 @@ struct ks_planar_engine {
   ks_newton_test newton; /* IDA's Newton iteration with our convergence test */
   double t, t_ida, lam_relax;
   double *atol;        /* (ny) absolute tolerances of the error weights (set_tolerances) */
+  double floor_k;      /* attainable-accuracy floor in eps x scale (0: none; raised after lam_relax, as sim.c) */
+  N_Vector floor;      /* (ny) the floor added to every 1/weight, or NULL */
   double h_lam;        /* steps below it scale the multipliers' weights by h / h_lam (as sim.c) */
   int rank_pending;    /* the last step passed the output time: its rank check waits for the next step */
   long base[7];
@@ -463,6 +465,7 @@ static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
   IDAGetCurrentStep(pe->ida, &h);
   ks_error_weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), pe->ny, pe->off_lam, pe->opt.rtol, pe->atol,
                    h, pe->h_lam);
+  if (pe->floor) ks_error_weights_floor(N_VGetArrayPointer(ewt), N_VGetArrayPointer(pe->floor), pe->off_lam);
   return 0;
 }
 
@@ -603,12 +606,53 @@ static void ida_counters(const ks_planar_engine *pe, long c[7]) {
   for (int i = 0; i < 7; i++) c[i] += v[i];
 }
 
-/* Newton stalled: loosen the multipliers' tolerance 100-fold and restart from
- * the last accepted state, projected onto the constraints first (as sim.c's
+/* Largest attainable-accuracy floor, in eps x scale: 2.2e-10 relative (as sim.c). */
+#define FLOOR_K_MAX 1e6
+
+/* Whether a Newton stall at the current tolerances can still be retried looser. */
+static int can_relax(const ks_planar_engine *pe) {
+  return pe->lam_relax * pe->opt.rtol < 0.99 || pe->floor_k < FLOOR_K_MAX;
+}
+
+/* Raise the attainable-accuracy floor (1e3, 1e4, ... eps x scale; sim.c's
+ * raise_floor): x, y by the length scale, θ by 1, their rates by a speed
+ * scale V (the largest body speed now, at least sqrt(g L)) and V / L. */
+static int raise_floor(ks_planar_engine *pe) {
+  const ks_model *m = pe->m;
+  const ks_pmodel *p = &pe->p;
+  if (!pe->floor && !(pe->floor = N_VClone(pe->yy))) return -1;
+  pe->floor_k = pe->floor_k > 0 ? 10 * pe->floor_k : 1e3;
+  double L = m->length_scale, k = pe->floor_k * 2.220446049250313e-16;
+  double g = sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
+  double V = sqrt(g * L);
+  const double *v = N_VGetArrayPointer(pe->yy) + pe->off_v;
+  double *f = N_VGetArrayPointer(pe->floor);
+  for (int b = 0; b < m->nbody; b++) {
+    int a = p->padr[b], nb = (b + 1 < m->nbody ? p->padr[b + 1] : p->np) - a;
+    V = fmax(V, sqrt(v[a] * v[a] + v[a + 1] * v[a + 1]));
+    if (nb == 3) V = fmax(V, L * fabs(v[a + 2]));
+  }
+  memset(f, 0, sizeof(double) * (size_t)pe->ny);
+  for (int b = 0; b < m->nbody; b++) {
+    int a = p->padr[b], nb = (b + 1 < m->nbody ? p->padr[b + 1] : p->np) - a;
+    for (int i = 0; i < nb; i++) {
+      f[a + i] = k * (i < 2 ? L : 1.0);
+      f[pe->off_v + a + i] = k * (i < 2 ? V : V / L);
+    }
+  }
+  return ks_newton_test_set_floor(&pe->newton, pe->floor);
+}
+
+/* Newton stalled: loosen the multipliers' tolerance 100-fold up to the force
+ * scale, then raise the attainable-accuracy floor, and restart from the last
+ * accepted state, projected onto the constraints first (as sim.c's
  * retry_looser: Andrews' squeezer at rtol 1e-11 failed the error test down to
  * the step floor after an unprojected restart). */
 static int retry_looser(ks_planar_engine *pe) {
-  pe->lam_relax *= 100.0;
+  if (pe->lam_relax * pe->opt.rtol < 0.99)
+    pe->lam_relax *= 100.0;
+  else if (raise_floor(pe))
+    return -1;
   pe->st.tolerance_relaxations++;
   double *y = N_VGetArrayPointer(pe->yy);
   if (project_state(pe, y) || consistent_vectors(pe, pe->t_ida, y, N_VGetArrayPointer(pe->yp))) return -1;
@@ -723,7 +767,7 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
     /* up to λ's tolerance at the force scale (lam_relax x rtol = 1): the 1e6 cap
      * stopped gen fourbars --n 40 at rtol 1e-8 at its first singular passage
      * (t = 0.707 s); with four relaxations it runs the 20 s */
-    if (flag == IDA_CONV_FAIL && pe->lam_relax * pe->opt.rtol < 0.99 && !retry_looser(pe)) continue;
+    if (flag == IDA_CONV_FAIL && can_relax(pe) && !retry_looser(pe)) continue;
     if (flag < 0) {
       realtype tcur = pe->t_ida;
       IDAGetCurrentTime(pe->ida, &tcur);
@@ -825,6 +869,7 @@ void ks_planar_engine_free(ks_planar_engine **ppe) {
   ks_planar_engine *pe = *ppe;
   if (pe->ida) IDAFree(&pe->ida);
   ks_newton_test_free(&pe->newton);
+  if (pe->floor) N_VDestroy(pe->floor);
   if (pe->LS) SUNLinSolFree(pe->LS);
   if (pe->J) SUNMatDestroy(pe->J);
   if (pe->yy) N_VDestroy(pe->yy);
