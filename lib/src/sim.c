@@ -559,7 +559,7 @@ void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st) {
   }
   if (s->pe) {
     ks_planar_engine_stats(s->pe, st);
-    st->accel_solves = s->eng.nkkt; /* output rows: the 3-D acceleration system (output.c) */
+    st->accel_solves += s->eng.nkkt; /* output rows: the planar system, and the 3-D one where it is still built (output.c) */
     st->planar = 1;
     st->t = s->t;
     return;
