@@ -135,7 +135,7 @@ void ks_planar_engine_newton(ks_planar_engine *pe, double t, double cj, const do
     ks_prow_eval(r, q, &phi, g, H);
     for (int z = 0; z < 6; z++) {
       int64_t i = r->loc[z];
-      if (i < 0) continue;
+      if (!ks_prow_grad_mask(r, z)) continue;
       put(A, val, ol + a, ov + i, g[z]);
       put(A, val, om + a, i, g[z]);
       put(A, val, i, om + a, -g[z]);
@@ -189,7 +189,7 @@ static int build_pattern(ks_planar_engine *pe) {
       rc |= ks_pattern_add(&pb, ol + a, ol + a) | ks_pattern_add(&pb, om + a, om + a);
     for (int z = 0; z < 6 && !rc; z++) {
       int64_t i = r->loc[z];
-      if (i < 0) continue;
+      if (!ks_prow_grad_mask(r, z)) continue;
       rc |= ks_pattern_add(&pb, ol + a, ov + i) | ks_pattern_add(&pb, om + a, i) |
             ks_pattern_add(&pb, i, om + a) | ks_pattern_add(&pb, ov + i, ol + a) |
             ks_pattern_add(&pb, ol + a, i);

@@ -30,7 +30,7 @@ int ks_planar_kkt_init(ks_planar_kkt *k, const ks_pmodel *p, const int *act, int
     const ks_prow *r = p->rows + act[a];
     if (p->m->joint_block[r->joint] >= 0) rc |= ks_pattern_add(&pb, np + a, np + a);
     for (int z = 0; z < 6; z++)
-      if (r->loc[z] >= 0) rc |= ks_pattern_add(&pb, np + a, r->loc[z]) | ks_pattern_add(&pb, r->loc[z], np + a);
+      if (ks_prow_grad_mask(r, z)) rc |= ks_pattern_add(&pb, np + a, r->loc[z]) | ks_pattern_add(&pb, r->loc[z], np + a);
   }
   ks_csc K;
   memset(&K, 0, sizeof K);
@@ -74,7 +74,7 @@ int ks_planar_kkt_solve(ks_planar_kkt *k, const ks_pmodel *p, const int *act, in
     double phi, g[6];
     ks_prow_eval(r, q, &phi, g, NULL);
     for (int z = 0; z < 6; z++) {
-      if (r->loc[z] < 0) continue;
+      if (!ks_prow_grad_mask(r, z)) continue;
       k->val[find(k, np + a, r->loc[z])] += g[z];
       k->val[find(k, r->loc[z], np + a)] += g[z];
     }

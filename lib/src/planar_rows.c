@@ -319,6 +319,17 @@ void ks_prow_eval(const ks_prow *r, const double *q, double *phi, double g[6], d
   }
 }
 
+/* Whether g[z] of row r can be nonzero: an angle row acts on the angles only, a
+ * row along a fixed world axis not on the other axis' coordinates. */
+int ks_prow_grad_mask(const ks_prow *r, int z) {
+  if (r->loc[z] < 0) return 0;
+  switch (r->kind) {
+    case KS_PROW_ANGLE: return z % 3 == 2;
+    case KS_PROW_TRANS: return z % 3 == 2 || r->e[z % 3] != 0;
+    default: return 1;
+  }
+}
+
 /* Structural nonzeros of a row kind's Hessian. */
 int ks_prow_hess_mask(int kind, int z, int zz) {
   switch (kind) {

@@ -57,6 +57,8 @@ void ks_pmodel_accel_to_maximal(const ks_pmodel *p, const double *a, double *vdo
 
 /* Row value, gradient g (6, over row->loc) and, if H is given, Hessian (6 x 6). */
 void ks_prow_eval(const ks_prow *r, const double *q, double *phi, double g[6], double H[36]);
+/* Whether g[z] of row r can be nonzero (0 also where loc[z] < 0). */
+int ks_prow_grad_mask(const ks_prow *r, int z);
 /* Whether H(z, zz) of a row kind can be nonzero (the Newton-matrix pattern). */
 int ks_prow_hess_mask(int kind, int z, int zz);
 
