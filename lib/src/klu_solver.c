@@ -81,6 +81,10 @@ static int setup(SUNLinearSolver S, SUNMatrix A) {
   c->num = klu_l_factor(cp, ri, val, c->sym, &c->common);
   c->counts.factors++;
   c->counts.factor_s += now_s() - t0;
+  if (!c->num && c->common.status == KLU_OUT_OF_MEMORY) { /* a smaller step cannot help */
+    c->counts.out_of_memory = 1;
+    return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_UNREC);
+  }
   if (!c->num || c->common.status == KLU_SINGULAR) {
     if (c->num) klu_l_free_numeric(&c->num, &c->common);
     return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC); /* IDA retries with a smaller step */
@@ -137,6 +141,11 @@ SUNLinearSolver ks_klu_solver_new(SUNContext ctx, int64_t n, void (*configure)(k
    * that partial pivoting then rejects; measured on a 100-rod chain, AMD took
    * 1.3 s per factorisation against 25 ms with COLAMD. */
   c->common.ordering = 1;
+  /* First allocation of L + U, in nnz(A) (COLAMD gives no estimate): KLU's
+   * default 10 asked for 22 GB for gen fourbars --n 100000 in 3-D (nnz(A) 1.4e8,
+   * L + U needs 1.8 nnz(A): 1212 per body at 10^4) and the factorisation failed
+   * at t = 0 out of memory; KLU grows the block by 1.2 x when 3 is short. */
+  c->common.initmem = getenv("KS_KLU_INITMEM") ? atof(getenv("KS_KLU_INITMEM")) : 3.0;
   if (configure) configure(&c->common, configure_data);
   S->content = c;
   S->ops->gettype = gettype;

@@ -18,6 +18,7 @@ typedef struct {
   double analyse_s, factor_s, refactor_s, solve_s; /* wall seconds spent in each (the rcond
                                                       estimate counts with the refactorisation) */
   int64_t lu_nnz;     /* entries of L + U (+ off-diagonal BTF blocks) of the last factorisation */
+  int out_of_memory;  /* 1: a factorisation failed for want of memory (setup failed unrecoverably) */
 } ks_klu_counts;
 
 /* A direct solver for n x n CSC SUNMatrix_Sparse matrices. configure (may be

@@ -499,6 +499,14 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
     if (flag < 0) {
       realtype tcur = s->t_ida;
       IDAGetCurrentTime(s->ida, &tcur);
+      ks_klu_counts kc = {0};
+      if (flag == IDA_LSETUP_FAIL) ks_klu_solver_counts(s->LS, &kc);
+      if (kc.out_of_memory) {
+        rc = ks_error_set(err, KS_ERR_MEMORY, "%s: integration failed at t = %.9g: out of memory factoring the "
+                          "Newton matrix (%lld unknowns, %lld entries)", s->m->scene->source, tcur,
+                          (long long)s->eng.ny, (long long)s->nm.A.nnz);
+        break;
+      }
       char who[256] = "";
       int64_t i = most_involved(s);
       if (i >= 0) describe_unknown(s, i, who, sizeof who);
