@@ -35,7 +35,7 @@
  * wall_s: the simulation's own wall time (ks_sim_stats), median; cpu_s: CPU time of
  * the process over the ks_sim_advance calls, median (steadier on a loaded machine).
  * Repeats: --reps (default 5), 2 reps + 1 for runs under 20 ms, 3 for runs over
- * 0.3 s, 1 over 2 s. A run longer than --limit seconds (default 60) is cancelled
+ * 0.3 s, 1 over 2 s. A run longer than --limit seconds (default 180: fourbars40 maximal at rtol 1e-10 / 1e-11 takes 63 / 69 s of CPU) is cancelled
  * and reported failed. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -427,7 +427,7 @@ int main(int argc, char **argv) {
                     "[--emin E] [--emax E] [--form maximal|joint] [--no-planar 1] [--no-check 1]\n");
     return 2;
   }
-  int reps = 5, limit = 60, emin = 3, emax = 11, form_lo = KS_FORMULATION_MAXIMAL, form_hi = KS_FORMULATION_JOINT;
+  int reps = 5, limit = 180, emin = 3, emax = 11, form_lo = KS_FORMULATION_MAXIMAL, form_hi = KS_FORMULATION_JOINT;
   int check = 1;
   const char *table = NULL, *only = NULL;
   for (int i = 2; i + 1 < argc; i += 2) {
