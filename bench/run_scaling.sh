@@ -38,13 +38,16 @@ bodies() {
   esac
 }
 
-# Peak memory per body measured at N = 10^4 (KB, rounded up), to skip a case
-# that would not fit in the memory available now.
+# Peak memory per body (KB, measured, rounded up), to skip a case that would
+# not fit in the memory available now: ladder 71.5 at 3 x 10^4 rungs, fourbars
+# 50.4 at 10^5 (session 4; it needs ~10 GB there), 3-D chain 46.7 and rope 35.8
+# at 10^5, joint path <= 6.4.
 kb_per_body() {
   case $1/$2 in
     */joint) echo 8 ;;
-    ladder/*) echo 95 ;;
-    *) echo 75 ;;
+    ladder/*) echo 75 ;;
+    fourbars/*) echo 55 ;;
+    *) echo 50 ;;
   esac
 }
 
