@@ -1,6 +1,7 @@
 # Command-line behaviour of check and run (CONTRACT.md): keys, columns, rows,
-# assembly report, failure and interruption handling, bad input.
-foreach(case check_rhombic run_default run_csv inconsistent_start failure_keeps_rows interrupt formulation bad_input)
+# assembly report, failure and interruption handling, bad input, out of memory.
+foreach(case check_rhombic run_default run_csv inconsistent_start failure_keeps_rows interrupt formulation bad_input
+             out_of_memory)
   add_test(NAME cli.${case}
     COMMAND sh ${KANESIM_TEST_DIR}/test_cli.sh ${KANESIM_CLI} ${KANESIM_SCENE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/cli_${case} ${case})

@@ -150,6 +150,23 @@ bad_input)
   "$cli" --help > /dev/null || fail "--help"
   "$cli" --version | grep -q '^kanesim [0-9]' || fail "--version"
   ;;
+out_of_memory)
+  # A Newton-matrix factorisation that cannot get its memory ends the run at once
+  # with one error line that says so (klu_solver.c), not as IDA_CONV_FAIL after 80
+  # smaller steps (gen fourbars --n 100000 in 3-D before 902abfd). Forced here: KLU's
+  # first L+U block of 1e7 x nnz(A) (KS_KLU_INITMEM, capped by KLU at n^2/2 entries,
+  # ~800 MB for 7200 unknowns) under a 600 MB address-space limit; the same run with
+  # the default block runs under the same limit.
+  "$cli" gen chain --n 300 > c300.json
+  ( ulimit -v 600000 && "$cli" run c300.json --formulation maximal --no-planar --t-end 0.1 -o ok.csv 2> ok.txt ) \
+    || fail "the default run failed under the limit: $(cat ok.txt)"
+  if ( ulimit -v 600000 && KS_KLU_INITMEM=1e7 "$cli" run c300.json --formulation maximal --no-planar --t-end 0.1 \
+         -o out.csv 2> err.txt ); then fail "ran with a 1e7 x nnz(A) block under 600 MB"; fi
+  [ "$(grep -c '^error:' err.txt)" = 1 ] || fail "error lines: $(cat err.txt)"
+  grep -q '^error: c300.json: integration failed at t = 0: out of memory factoring the Newton matrix (7200 unknowns, [0-9]* entries)$' err.txt \
+    || fail "error line: $(cat err.txt)"
+  [ "$(wc -l < out.csv)" = 1 ] || [ "$(wc -l < out.csv)" = 2 ] || fail "rows: $(wc -l < out.csv)"
+  ;;
 *) echo "unknown case $case" >&2; exit 2 ;;
 esac
 echo "$case: ok"
