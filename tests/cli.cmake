@@ -5,5 +5,5 @@ foreach(case check_rhombic run_default run_csv inconsistent_start failure_keeps_
   add_test(NAME cli.${case}
     COMMAND sh ${KANESIM_TEST_DIR}/test_cli.sh ${KANESIM_CLI} ${KANESIM_SCENE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/cli_${case} ${case})
-  set_tests_properties(cli.${case} PROPERTIES LABELS scene)
+  set_tests_properties(cli.${case} PROPERTIES LABELS scene SKIP_RETURN_CODE 77)
 endforeach()

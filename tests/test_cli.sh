@@ -158,8 +158,11 @@ out_of_memory)
   # ~800 MB for 7200 unknowns) under a 600 MB address-space limit; the same run with
   # the default block runs under the same limit.
   "$cli" gen chain --n 300 > c300.json
-  ( ulimit -v 600000 && "$cli" run c300.json --formulation maximal --no-planar --t-end 0.1 -o ok.csv 2> ok.txt ) \
-    || fail "the default run failed under the limit: $(cat ok.txt)"
+  if ! ( ulimit -v 600000 && "$cli" run c300.json --formulation maximal --no-planar --t-end 0.1 -o ok.csv 2> ok.txt ); then
+    # AddressSanitizer reserves terabytes of address space for its shadow memory
+    if grep -q AddressSanitizer ok.txt; then echo "out_of_memory: skipped (AddressSanitizer build)"; exit 77; fi
+    fail "the default run failed under the limit: $(cat ok.txt)"
+  fi
   if ( ulimit -v 600000 && KS_KLU_INITMEM=1e7 "$cli" run c300.json --formulation maximal --no-planar --t-end 0.1 \
          -o out.csv 2> err.txt ); then fail "ran with a 1e7 x nnz(A) block under 600 MB"; fi
   [ "$(grep -c '^error:' err.txt)" = 1 ] || fail "error lines: $(cat err.txt)"
