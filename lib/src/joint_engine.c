@@ -235,6 +235,7 @@ static int accelerations(ks_joint_engine *je, double t, const double *q, const d
  * acceleration-level system; μ = μ_c = 0. */
 static int consistent_yp(ks_joint_engine *je, double t, double *y, double *yp) {
   ks_jtree *T = &je->T;
+  if (je->ny == 0) return 0; /* nothing moves (bodies welded to ground): nothing to make consistent */
   memset(y + je->off_mu, 0, sizeof(double) * (size_t)(je->ny - je->off_mu));
   memset(yp, 0, sizeof(double) * (size_t)je->ny);
   if (accelerations(je, t, y, y + je->off_u, yp + je->off_u, y + je->off_lam)) return KS_ERR_SINGULAR;
@@ -348,7 +349,7 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   je->work = N_VNew_Serial(ny, je->ctx);
   if (!je->yy || !je->yp || !je->yout || !je->work) goto fail;
   double *y = N_VGetArrayPointer(je->yy), *yp = N_VGetArrayPointer(je->yp);
-  memset(y, 0, sizeof(double) * (size_t)ny);
+  if (ny > 0) memset(y, 0, sizeof(double) * (size_t)ny); /* no coordinates: no arrays (NULL) */
   initial_state(je, y);
   if (consistent_yp(je, 0.0, y, yp)) {
     ks_joint_engine_free(&je);

@@ -241,7 +241,7 @@ static void joint_subspace(int type, int nu, const double *qj, const double R_re
 /* Poses, joint frames and motion subspaces. */
 void ks_jtree_positions(ks_jtree *T, const double *q) {
   const ks_model *m = T->m;
-  memcpy(T->qpos, q, sizeof(double) * (size_t)T->nq);
+  if (T->nq > 0) memcpy(T->qpos, q, sizeof(double) * (size_t)T->nq); /* q may be NULL without coordinates */
   T->have_pos = 1;
   T->have_vel = 0;
   for (int i = 0; i < T->n; i++) {
@@ -354,7 +354,7 @@ void ks_jtree_positions(ks_jtree *T, const double *q) {
 
 /* Twists from the speeds. */
 void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
-  memcpy(T->uvel, u, sizeof(double) * (size_t)T->nu);
+  if (T->nu > 0) memcpy(T->uvel, u, sizeof(double) * (size_t)T->nu); /* u may be NULL without speeds */
   T->have_vel = T->have_pos;
   for (int i = 0; i < T->n; i++) {
     int j = T->node_joint[i], pi = T->node_parent[i], nu = T->node_nu[i];
@@ -912,8 +912,8 @@ void ks_jtree_point_force_f(const ks_jtree *T, int b, const double x[3], const d
 
 /* Whether the kinematics are those at q (and, u not NULL, the twists those at u). */
 int ks_jtree_at(const ks_jtree *T, const double *q, const double *u) {
-  if (!T->have_pos || memcmp(T->qpos, q, sizeof(double) * (size_t)T->nq)) return 0;
-  return !u || (T->have_vel && !memcmp(T->uvel, u, sizeof(double) * (size_t)T->nu));
+  if (!T->have_pos || (T->nq > 0 && memcmp(T->qpos, q, sizeof(double) * (size_t)T->nq))) return 0;
+  return !u || (T->have_vel && (T->nu == 0 || !memcmp(T->uvel, u, sizeof(double) * (size_t)T->nu)));
 }
 
 /* Forward dynamics: ud = −M⁻¹ (C − f), then the loads of that motion. */
