@@ -56,6 +56,16 @@ void ks_body_twist(const ks_model *m, const double *q, const double *v, int b, d
   }
 }
 
+/* World position of a point on body b. */
+void ks_body_point(const double *xpos, const double *xmat, int b, const double s[3], double x[3]) {
+  if (b < 0) {
+    memcpy(x, s, 3 * sizeof(double));
+    return;
+  }
+  ks_mat3_mulvec(x, xmat + 9 * b, s);
+  ks_vec3_add(x, x, xpos + 3 * b);
+}
+
 /* Poses of all bodies. */
 void ks_body_poses(const ks_model *m, const double *q, double *xpos, double *xmat) {
   for (int b = 0; b < m->nbody; b++) ks_body_pose(m, q, b, xpos + 3 * b, xmat + 9 * b);

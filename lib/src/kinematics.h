@@ -14,6 +14,10 @@ void ks_body_pose(const ks_model *m, const double *q, int b, double r[3], double
 void ks_body_twist(const ks_model *m, const double *q, const double *v, int b, double vel[3],
                    double omw[3]);
 
+/* World position x of the point at body-axes offset s on body b (ground, b < 0: s
+ * itself), from the poses xpos / xmat of ks_body_poses. */
+void ks_body_point(const double *xpos, const double *xmat, int b, const double s[3], double x[3]);
+
 /* Poses of all bodies into xpos (nbody x 3) and xmat (nbody x 9). */
 void ks_body_poses(const ks_model *m, const double *q, double *xpos, double *xmat);
 

@@ -156,15 +156,6 @@ static void add_wrench(const ks_maximal *e, int b, const double F[3], const doub
   ks_vec3_add(f + 3, f + 3, mb);
 }
 
-/* World position of a point fixed on body b (ground: world point). */
-static void body_point(const ks_maximal *e, int b, const double s[3], double x[3]) {
-  if (b < 0) {
-    memcpy(x, s, 3 * sizeof(double));
-    return;
-  }
-  ks_mat3_mulvec(x, e->xmat + 9 * b, s);
-  ks_vec3_add(x, x, e->xpos + 3 * b);
-}
 
 /* Applied generalised forces: gravity, joint torques/forces, springs. */
 void ks_maximal_forces(ks_maximal *e, double t, const double *q, const double *v) {
@@ -193,8 +184,8 @@ void ks_maximal_forces(ks_maximal *e, double t, const double *q, const double *v
     } else {
       int b1 = m->force_body[2 * k], b2 = m->force_body[2 * k + 1];
       double x1[3], x2[3], v1[3], v2[3], d[3], dv[3], F[3], negF[3];
-      body_point(e, b1, m->force_point + 6 * k, x1);
-      body_point(e, b2, m->force_point + 6 * k + 3, x2);
+      ks_body_point(e->xpos, e->xmat, b1, m->force_point + 6 * k, x1);
+      ks_body_point(e->xpos, e->xmat, b2, m->force_point + 6 * k + 3, x2);
       ks_point_velocity(m, q, v, b1, m->force_point + 6 * k, v1);
       ks_point_velocity(m, q, v, b2, m->force_point + 6 * k + 3, v2);
       ks_vec3_sub(d, x2, x1);
@@ -333,8 +324,8 @@ void ks_maximal_energy(ks_maximal *e, const double *q, const double *v, double *
   for (int k = 0; k < m->nforce; k++) {
     if (m->force_type[k] != KS_FORCE_SPRING) continue;
     double x1[3], x2[3], d[3];
-    body_point(e, m->force_body[2 * k], m->force_point + 6 * k, x1);
-    body_point(e, m->force_body[2 * k + 1], m->force_point + 6 * k + 3, x2);
+    ks_body_point(e->xpos, e->xmat, m->force_body[2 * k], m->force_point + 6 * k, x1);
+    ks_body_point(e->xpos, e->xmat, m->force_body[2 * k + 1], m->force_point + 6 * k + 3, x2);
     ks_vec3_sub(d, x2, x1);
     double ext = ks_vec3_norm(d) - m->force_spring[3 * k + 2];
     V += 0.5 * m->force_spring[3 * k] * ext * ext;

@@ -37,15 +37,6 @@ static int perpendicular(const double a[3], const double n[3], double scale) {
   return fabs(ks_vec3_dot(a, n)) <= PLANAR_TOL * scale;
 }
 
-/* World position of the point at body-axes offset s on body b (ground: s itself). */
-static void point(const double *xpos, const double *xmat, int b, const double s[3], double p[3]) {
-  if (b < 0) {
-    memcpy(p, s, 3 * sizeof(double));
-    return;
-  }
-  ks_mat3_mulvec(p, xmat + 9 * b, s);
-  ks_vec3_add(p, p, xpos + 3 * b);
-}
 
 /* All the planarity conditions for the candidate normal n (unit). */
 static int check_normal(const ks_model *m, const double n[3], const double *xpos, const double *xmat,
@@ -110,8 +101,8 @@ static int check_normal(const ks_model *m, const double n[3], const double *xpos
       continue;
     }
     double x1[3], x2[3], d[3];
-    point(xpos, xmat, m->force_body[2 * k], m->force_point + 6 * k, x1);
-    point(xpos, xmat, m->force_body[2 * k + 1], m->force_point + 6 * k + 3, x2);
+    ks_body_point(xpos, xmat, m->force_body[2 * k], m->force_point + 6 * k, x1);
+    ks_body_point(xpos, xmat, m->force_body[2 * k + 1], m->force_point + 6 * k + 3, x2);
     ks_vec3_sub(d, x2, x1);
     if (!perpendicular(d, n, L)) return reason(why, nwhy, "force %d: spring ends at different heights along the normal", k);
   }

@@ -14,15 +14,6 @@
  * fraction, within the ~1e-12 the two paths agree to. */
 #define FLAT_TOL 1e-13
 
-/* World point at body-axes offset s on body b (ground: s itself). */
-static void world_point(const double *xpos, const double *xmat, int b, const double s[3], double x[3]) {
-  if (b < 0) {
-    memcpy(x, s, 3 * sizeof(double));
-    return;
-  }
-  ks_mat3_mulvec(x, xmat + 9 * b, s);
-  ks_vec3_add(x, x, xpos + 3 * b);
-}
 
 /* Point x at the height (along n) of rigid body b's mass centre; true for the
  * ground and particles (no moment about their centre). */
@@ -76,8 +67,8 @@ static int force_flat(const ks_model *m, const ks_plane *pl, const double *xpos,
   }
   int b1 = m->force_body[2 * k], b2 = m->force_body[2 * k + 1];
   double x1[3], x2[3], d[3];
-  world_point(xpos, xmat, b1, m->force_point + 6 * k, x1);
-  world_point(xpos, xmat, b2, m->force_point + 6 * k + 3, x2);
+  ks_body_point(xpos, xmat, b1, m->force_point + 6 * k, x1);
+  ks_body_point(xpos, xmat, b2, m->force_point + 6 * k + 3, x2);
   ks_vec3_sub(d, x2, x1);
   return fabs(ks_vec3_dot(d, n)) <= FLAT_TOL * L && at_body_height(m, xpos, n, b1, x1) &&
          at_body_height(m, xpos, n, b2, x2);
