@@ -18,6 +18,12 @@ void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, do
   for (int64_t i = off_lam; i < n; i++) w[i] = scale / (rtol * fabs(y[i]) + atol[i]);
 }
 
+/* The floor's next step. */
+double ks_floor_next(double k) {
+  if (k >= KS_FLOOR_K_MAX) return 0;
+  return k > 0 ? 10 * k : 1e3;
+}
+
 /* The attainable-accuracy floor. */
 void ks_error_weights_floor(double *w, const double *floor, int64_t n) {
   for (int64_t i = 0; i < n; i++) w[i] = 1.0 / (1.0 / w[i] + floor[i]);

@@ -24,6 +24,13 @@ double ks_lam_step_scale(const ks_sim_options *o, double tout);
 void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, double rtol, const double *atol,
                       double h, double h_lam);
 
+/* The attainable-accuracy floor's steps, in units of eps x an unknown's scale:
+ * 1e3, 1e4, ... up to KS_FLOOR_K_MAX (2.2e-10 relative). */
+#define KS_FLOOR_K_MAX 1e6
+
+/* The next step after k (0: none yet), or 0 when k is the last. */
+double ks_floor_next(double k);
+
 /* The attainable-accuracy floor: w[i] = 1 / (1 / w[i] + floor[i]) for i < n. */
 void ks_error_weights_floor(double *w, const double *floor, int64_t n);
 

@@ -606,12 +606,9 @@ static void ida_counters(const ks_planar_engine *pe, long c[7]) {
   for (int i = 0; i < 7; i++) c[i] += v[i];
 }
 
-/* Largest attainable-accuracy floor, in eps x scale: 2.2e-10 relative (as sim.c). */
-#define FLOOR_K_MAX 1e6
-
 /* Whether a Newton stall at the current tolerances can still be retried looser. */
 static int can_relax(const ks_planar_engine *pe) {
-  return pe->lam_relax * pe->opt.rtol < 0.99 || pe->floor_k < FLOOR_K_MAX;
+  return pe->lam_relax * pe->opt.rtol < 0.99 || ks_floor_next(pe->floor_k) > 0;
 }
 
 /* Raise the attainable-accuracy floor (1e3, 1e4, ... eps x scale; sim.c's
@@ -621,7 +618,7 @@ static int raise_floor(ks_planar_engine *pe) {
   const ks_model *m = pe->m;
   const ks_pmodel *p = &pe->p;
   if (!pe->floor && !(pe->floor = N_VClone(pe->yy))) return -1;
-  pe->floor_k = pe->floor_k > 0 ? 10 * pe->floor_k : 1e3;
+  pe->floor_k = ks_floor_next(pe->floor_k);
   double L = m->length_scale, k = pe->floor_k * 2.220446049250313e-16;
   double g = sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
   double V = sqrt(g * L);

@@ -394,11 +394,8 @@ static int restart_after_switch(ks_sim *s, ks_error *err) {
   return 0;
 }
 
-/* Largest attainable-accuracy floor, in eps x scale: 2.2e-10 relative. */
-#define FLOOR_K_MAX 1e6
-
 /* Whether a Newton stall at the current tolerances can still be retried looser. */
-static int can_relax(const ks_sim *s) { return s->lam_relax * s->opt.rtol < 0.99 || s->floor_k < FLOOR_K_MAX; }
+static int can_relax(const ks_sim *s) { return s->lam_relax * s->opt.rtol < 0.99 || ks_floor_next(s->floor_k) > 0; }
 
 /* Raise the attainable-accuracy floor (1e3, 1e4, ... eps x scale): coordinates
  * by the length scale (quaternions by 1), speeds by a speed scale V (the
@@ -409,7 +406,7 @@ static int can_relax(const ks_sim *s) { return s->lam_relax * s->opt.rtol < 0.99
 static int raise_floor(ks_sim *s) {
   const ks_model *m = s->m;
   if (!s->floor && !(s->floor = N_VClone(s->yy))) return KS_ERR_MEMORY;
-  s->floor_k = s->floor_k > 0 ? 10 * s->floor_k : 1e3;
+  s->floor_k = ks_floor_next(s->floor_k);
   double L = m->length_scale, eps = 2.220446049250313e-16, k = s->floor_k * eps;
   double g = sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
   double V = sqrt(g * L);
