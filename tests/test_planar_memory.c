@@ -121,6 +121,34 @@ static int start_on_constraints(ks_model *m, double t) {
   return rc ? -1 : 0;
 }
 
+/* Model m run in planar mode and on the 3-D path, each with its output row. */
+typedef struct {
+  ks_sim *planar, *full;
+  double *a, *b; /* their rows */
+} pair;
+
+/* Open both runs of m (open_sim); the row's column count, or 0 on failure. */
+static int open_pair(ks_model *m, pair *pr) {
+  ks_sim *tmp = NULL;
+  ks_error err = {0};
+  ks_sim_options o = tu_options(1e-8, 1e-10);
+  int nc = ks_sim_create(m, &o, &tmp, &err) ? 0 : ks_sim_ncolumns(tmp);
+  ks_sim_free(&tmp);
+  pr->a = calloc((size_t)nc + 1, sizeof(double));
+  pr->b = calloc((size_t)nc + 1, sizeof(double));
+  pr->planar = nc && pr->a && pr->b ? open_sim(m, 0, pr->a) : NULL;
+  pr->full = pr->planar ? open_sim(m, 1, pr->b) : NULL;
+  return pr->planar && pr->full ? nc : 0;
+}
+
+/* Free both runs and rows. */
+static void close_pair(pair *pr) {
+  ks_sim_free(&pr->planar);
+  ks_sim_free(&pr->full);
+  free(pr->a);
+  free(pr->b);
+}
+
 /* Largest difference of rows a and b over the columns (relative to 1 + the
  * column's magnitude); *worst the column. */
 static double row_diff(const double *a, const double *b, int nc, int *worst) {
@@ -148,15 +176,11 @@ static void test_rows(const char *dir) {
     if (load(dir, sc[i].file, sc[i].gen, sc[i].n, MIXED, &scene, &m)) continue;
     /* Andrews' squeezer moves fast (0.03 s a turn) */
     if (!start_on_constraints(m, strstr(nm, "andrews") ? 0.01 : 0.3)) {
-      ks_sim *tmp = NULL;
-      ks_error err = {0};
-      ks_sim_options o = tu_options(1e-8, 1e-10);
-      int nc = ks_sim_create(m, &o, &tmp, &err) ? 0 : ks_sim_ncolumns(tmp);
-      ks_sim_free(&tmp);
-      double *a = calloc((size_t)nc + 1, sizeof(double)), *b = calloc((size_t)nc + 1, sizeof(double));
-      ks_sim *pa = nc && a && b ? open_sim(m, 0, a) : NULL;
-      ks_sim *pb = pa ? open_sim(m, 1, b) : NULL;
-      if (pa && pb) {
+      pair pr;
+      int nc = open_pair(m, &pr);
+      ks_sim *pa = pr.planar, *pb = pr.full;
+      double *a = pr.a, *b = pr.b;
+      if (nc) {
         int wc;
         double d = row_diff(a, b, nc, &wc);
         int flat = ks_planar_engine_loads_in_plane(pa->pe);
@@ -167,10 +191,7 @@ static void test_rows(const char *dir) {
         CHECK(d <= tol, "%s: column %s differs by %.3g relative", nm, ks_sim_column_name(pa, wc), d);
         CHECK(flat && !pa->eng.kkt.sym, "%s: flat %d, 3-D system built %d", nm, flat, pa->eng.kkt.sym != NULL);
       }
-      ks_sim_free(&pa);
-      ks_sim_free(&pb);
-      free(a);
-      free(b);
+      close_pair(&pr);
     }
     ks_model_free(&m);
     ks_scene_free(&scene);
@@ -199,14 +220,11 @@ static void test_fallback(const char *dir) {
     ks_scene_free(&scene);
     return;
   }
-  ks_sim *tmp = NULL;
-  ks_sim_options o = tu_options(1e-8, 1e-10);
-  int nc = ks_sim_create(m, &o, &tmp, &err) ? 0 : ks_sim_ncolumns(tmp);
-  ks_sim_free(&tmp);
-  double *a = calloc((size_t)nc + 1, sizeof(double)), *b = calloc((size_t)nc + 1, sizeof(double));
-  ks_sim *pa = nc && a && b ? open_sim(m, 0, a) : NULL;
-  ks_sim *pb = pa ? open_sim(m, 1, b) : NULL;
-  if (pa && pb) {
+  pair pr;
+  int nc = open_pair(m, &pr);
+  ks_sim *pa = pr.planar;
+  double *a = pr.a, *b = pr.b;
+  if (nc) {
     int wc;
     double d = row_diff(a, b, nc, &wc), mx = fabs(a[ks_sim_ncolumns(pa) - 6 + 3]);
     printf("offset pendulum: flat %d, 3-D system %s, pin2.Mx %.3g, worst %s %.3g relative\n",
@@ -217,10 +235,7 @@ static void test_fallback(const char *dir) {
     CHECK(mx > 1e-3, "pin2.Mx %.3g: the offset gives no out-of-plane moment", mx);
     CHECK(d <= TOL, "column %s differs by %.3g relative", ks_sim_column_name(pa, wc), d);
   }
-  ks_sim_free(&pa);
-  ks_sim_free(&pb);
-  free(a);
-  free(b);
+  close_pair(&pr);
   ks_model_free(&m);
   ks_scene_free(&scene);
   (void)dir;
