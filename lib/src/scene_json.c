@@ -13,6 +13,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __GLIBC__
+#include <malloc.h> /* malloc_trim */
+#endif
 
 #if defined(__GNUC__)
 #define KS_PRINTF(f, a) __attribute__((format(printf, f, a)))
@@ -741,6 +744,16 @@ static int parse_scene(parse_ctx *c, const json_t *root) {
  * Public entry points.
  * ------------------------------------------------------------------------- */
 
+/* Give the heap pages the parsed JSON tree occupied back to the system: the
+ * tree is ~1 KB per body of small blocks, freed before the model and the
+ * integrator allocate their arrays (large blocks, mmap'ed, which cannot reuse
+ * them), so without this they stay resident and count in the run's peak. */
+static void release_freed_heap(void) {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+}
+
 /* Parse len bytes of JSON text into a new scene (*out), or record the error. */
 static int load_buffer(const char *text, size_t len, const char *source, ks_scene **out, ks_error *err) {
   *out = NULL;
@@ -760,6 +773,7 @@ static int load_buffer(const char *text, size_t len, const char *source, ks_scen
     rc = c.s->source ? parse_scene(&c, root) : fail_memory(&c);
   }
   json_decref(root);
+  release_freed_heap();
   if (rc) {
     ks_scene_free(&c.s);
     return rc;
