@@ -840,6 +840,50 @@ static double maximal_rtol(const char *path) {
   return r;
 }
 
+/* Two threads on the joint path (the per-body loop of
+ * ks_joint_engine_maximal_state, from 1000 bodies; OpenMP state vectors,
+ * forced with KS_OMP_VECTORS below KS_PARALLEL_MIN_UNKNOWNS): a gen chain of
+ * 2000 rods for 0.05 s on one thread; on two
+ * with serial vectors (nothing reduced across threads: bitwise the same);
+ * on two with OpenMP vectors (IDA's norms summed in another order: within
+ * the integration error, measured against a run at rtol / 100, as
+ * test_split_solver's maximal cases). */
+static void case_threads(void) {
+  const long n = 2000;
+  const double t_end = 0.05, rtol = 1e-6;
+  char *json = chain_json(n);
+  tu_run r[4];
+  int ok = 1;
+  for (int k = 0; k < 4 && ok; k++) {
+    ks_sim_options o = tu_options(k == 3 ? rtol / 100 : rtol, (k == 3 ? rtol / 100 : rtol) / 100);
+    o.formulation = KS_FORMULATION_JOINT;
+    o.threads = k == 1 || k == 2 ? 2 : 1;
+    o.t_stop = t_end;
+    setenv("KS_OMP_VECTORS", k == 2 ? "1" : "0", 1);
+    ok = !tu_open(&r[k], json, 0, &o) && !tu_advance(&r[k], t_end);
+  }
+  unsetenv("KS_OMP_VECTORS");
+  free(json);
+  CHECK(ok, "joint chain %ld: runs", n);
+  if (!ok) return;
+  int bitwise = r[0].ncol == r[1].ncol && !memcmp(r[0].row, r[1].row, sizeof(double) * (size_t)r[0].ncol);
+  double dmax = 0, emax = 0;
+  for (int i = 1; i < r[0].ncol; i++) {
+    int g = tu_column_group(ks_sim_column_name(r[0].sim, i));
+    if (g > 1) continue; /* joint coordinates and speeds */
+    double d = fabs(r[0].row[i] - r[2].row[i]), e = fabs(r[0].row[i] - r[3].row[i]);
+    if (d > dmax || d != d) dmax = d;
+    if (e > emax) emax = e;
+  }
+  printf("joint chain %ld, t = %g, rtol %g: 1 vs 2 threads (serial vectors) %s; 1 vs 2 (OpenMP vectors) "
+         "%.2e; integration error %.2e\n",
+         n, t_end, rtol, bitwise ? "bitwise equal" : "DIFFER", dmax, emax);
+  CHECK(bitwise, "joint chain: 1 thread and 2 threads (serial vectors) differ");
+  CHECK(dmax <= 10 * emax + 1e-12, "joint chain: threads 1 and 2 differ by %.3g (integration error %.3g)", dmax,
+        emax);
+  for (int k = 0; k < 4; k++) tu_close(&r[k]);
+}
+
 /* Every scene file in dir: trees through both comparisons (maximal at the
  * tightest rtol it starts at, see maximal_rtol); loop scenes are
  * test_joint_loops.c's (their indeterminate loads differ by construction);
@@ -893,6 +937,7 @@ int main(int argc, char **argv) {
   else if (!strcmp(c, "newton")) case_newton(dir);
   else if (!strcmp(c, "loops")) case_loops(dir);
   else if (!strcmp(c, "scenes")) case_scenes(dir);
+  else if (!strcmp(c, "threads")) case_threads();
   else if (!strcmp(c, "file") && argc > 3) { /* any tree scene: file SCENE_DIR PATH [RTOL_MAX] */
     both(argv[3], argv[3], 1, argc > 4 ? atof(argv[4]) : RTOL_MAX_3D);
   } else if (!strcmp(c, "newton_file") && argc > 3) { /* newton_file SCENE_DIR PATH [RTOL] */

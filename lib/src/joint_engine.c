@@ -41,6 +41,7 @@
 #include "joint_loops.h"
 #include "joint_tree.h"
 #include "kinematics.h"
+#include "parallel.h"
 #include "spatial.h"
 
 /* LAPACK LU solve. */
@@ -343,10 +344,10 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
 
   if (SUNContext_Create(NULL, &je->ctx)) goto fail;
   sunindextype ny = je->ny;
-  je->yy = N_VNew_Serial(ny, je->ctx);
-  je->yp = N_VNew_Serial(ny, je->ctx);
-  je->yout = N_VNew_Serial(ny, je->ctx);
-  je->work = N_VNew_Serial(ny, je->ctx);
+  je->yy = ks_parallel_vector(ny, je->opt.threads, je->ctx);
+  je->yp = ks_parallel_vector(ny, je->opt.threads, je->ctx);
+  je->yout = ks_parallel_vector(ny, je->opt.threads, je->ctx);
+  je->work = ks_parallel_vector(ny, je->opt.threads, je->ctx);
   if (!je->yy || !je->yp || !je->yout || !je->work) goto fail;
   double *y = N_VGetArrayPointer(je->yy), *yp = N_VGetArrayPointer(je->yp);
   if (ny > 0) memset(y, 0, sizeof(double) * (size_t)ny); /* no coordinates: no arrays (NULL) */
@@ -664,6 +665,10 @@ void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v) {
   int same_q = ks_jtree_at(T, y, NULL);
   if (!same_q) ks_jtree_positions(T, y);
   if (!same_q || !ks_jtree_at(T, y, y + je->off_u)) ks_jtree_velocities(T, y, y + je->off_u);
+  /* body by body, nothing shared: the same bits on any number of threads (from 1000
+   * bodies on: ~0.1 µs of work a body against a few µs to start the threads) */
+#pragma omp parallel for num_threads(je->opt.threads) if (je->opt.threads > 1 && m->nbody >= 1000) \
+    schedule(static)
   for (int b = 0; b < m->nbody; b++) {
     int i = T->body_node[b];
     double *qb = q + m->body_qadr[b], *vb = v + m->body_vadr[b], *prev = je->qbody + 4 * b;
