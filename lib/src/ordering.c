@@ -4,6 +4,7 @@
  * to KLU as a given order (see ordering.h). */
 #include "ordering.h"
 
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -234,6 +235,82 @@ SuiteSparse_long ks_ordering_given_klu(SuiteSparse_long n, SuiteSparse_long *Ap,
   free(xadj);
   free(adj);
   return lnz > 0 ? (SuiteSparse_long)lnz : -1;
+}
+
+/* A 32-bit KLU block pattern (n x n, nnz = Ap[n]) widened to int64 for the
+ * pattern-level routines above; 0 or KS_ERR_MEMORY (both set to NULL). */
+static int widen_pattern(int n, const int *Ap, const int *Ai, int64_t **Ap64, int64_t **Ai64) {
+  *Ap64 = malloc(sizeof(int64_t) * ((size_t)n + 1));
+  *Ai64 = malloc(sizeof(int64_t) * ((size_t)Ap[n] + 1));
+  if (!*Ap64 || !*Ai64) {
+    free(*Ap64);
+    free(*Ai64);
+    *Ap64 = *Ai64 = NULL;
+    return KS_ERR_MEMORY;
+  }
+  for (int k = 0; k <= n; k++) (*Ap64)[k] = Ap[k];
+  for (int p = 0; p < Ap[n]; p++) (*Ai64)[p] = Ai[p];
+  return 0;
+}
+
+/* KLU (32-bit) callback: METIS, as ks_ordering_metis_klu on a widened copy of
+ * the block (analysis only; METIS' own graph is larger than the copy). */
+int ks_ordering_metis_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Common) {
+  (void)Common;
+  if (n <= 0 || !Ap || !Ai || !Perm) return 0;
+  int64_t *Ap64, *Ai64, *perm = malloc(sizeof(int64_t) * ((size_t)n + 1));
+  if (!perm || widen_pattern(n, Ap, Ai, &Ap64, &Ai64)) {
+    free(perm);
+    return 0;
+  }
+  double lnz;
+  int rc = ks_ordering_metis(n, Ap64, Ai64, perm, &lnz);
+  for (int k = 0; k < n && !rc; k++) Perm[k] = (int)perm[k];
+  free(Ap64);
+  free(Ai64);
+  free(perm);
+  if (rc) return 0;
+  return lnz > 0 && lnz < INT_MAX ? (int)lnz : -1;
+}
+
+/* KLU (32-bit) callback: the order in Common->user_data, else the identity
+ * (as ks_ordering_given_klu, on a widened copy of the block). */
+int ks_ordering_given_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Common) {
+  if (n <= 0 || !Ap || !Ai || !Perm) return 0;
+  int64_t *Ap64, *Ai64, *perm = malloc(sizeof(int64_t) * ((size_t)n + 1));
+  if (!perm || widen_pattern(n, Ap, Ai, &Ap64, &Ai64)) {
+    free(perm);
+    return 0;
+  }
+  klu_l_common c64;
+  c64.user_data = Common ? Common->user_data : NULL;
+  SuiteSparse_long lnz = ks_ordering_given_klu(n, Ap64, Ai64, perm, &c64);
+  for (int k = 0; k < n; k++) Perm[k] = (int)perm[k];
+  free(Ap64);
+  free(Ai64);
+  free(perm);
+  return lnz > 0 && lnz < INT_MAX ? (int)lnz : -1;
+}
+
+/* Settings of a klu_l_common onto a klu_common (ordering callbacks to their
+ * 32-bit twins). */
+int ks_ordering_klu32_settings(klu_common *c32, const klu_l_common *c64) {
+  klu_defaults(c32);
+  c32->tol = c64->tol;
+  c32->memgrow = c64->memgrow;
+  c32->initmem_amd = c64->initmem_amd;
+  c32->initmem = c64->initmem;
+  c32->maxwork = c64->maxwork;
+  c32->btf = (int)c64->btf;
+  c32->ordering = (int)c64->ordering;
+  c32->scale = (int)c64->scale;
+  c32->halt_if_singular = (int)c64->halt_if_singular;
+  c32->user_data = c64->user_data;
+  if (!c64->user_order) c32->user_order = NULL;
+  else if (c64->user_order == ks_ordering_metis_klu) c32->user_order = ks_ordering_metis_klu32;
+  else if (c64->user_order == ks_ordering_given_klu) c32->user_order = ks_ordering_given_klu32;
+  else return KS_ERR_ARGUMENT;
+  return 0;
 }
 
 /* The graph of bodies (joints and springs between two bodies) as a CSC

@@ -99,6 +99,17 @@ SuiteSparse_long ks_ordering_metis_klu(SuiteSparse_long n, SuiteSparse_long *Ap,
 SuiteSparse_long ks_ordering_given_klu(SuiteSparse_long n, SuiteSparse_long *Ap, SuiteSparse_long *Ai,
                                        SuiteSparse_long *Perm, klu_l_common *Common);
 
+/* The same two for KLU's 32-bit interface (klu_common; what ks_klu_solver and
+ * the split solver use when the sizes fit in int): the same orders and
+ * estimates (-1 also when the estimate passes INT_MAX). */
+int ks_ordering_metis_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Common);
+int ks_ordering_given_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Common);
+
+/* Copy the settings of c64 (the parameters: ordering, btf, scale, tol,
+ * memory sizes, user_data) onto c32, the ordering callbacks above to their
+ * 32-bit twins. KS_ERR_ARGUMENT when c64 has another user_order (no twin). */
+int ks_ordering_klu32_settings(klu_common *c32, const klu_l_common *c64);
+
 /* The METIS ordering of an n x n CSC pattern: perm (n), perm[k] = original
  * index placed k-th; lnz (may be NULL) as the callbacks return. 0,
  * KS_ERR_ARGUMENT (too big for idx_t, or a bad index) or KS_ERR_MEMORY. */
