@@ -156,14 +156,16 @@ out_of_memory)
   # smaller steps (gen fourbars --n 100000 in 3-D before 902abfd). Forced here: KLU's
   # first L+U block of 1e7 x nnz(A) (KS_KLU_INITMEM, capped by KLU at n^2/2 entries,
   # ~800 MB for 7200 unknowns) under a 600 MB address-space limit; the same run with
-  # the default block runs under the same limit.
+  # the default block runs under the same limit. On KLU's 64-bit path
+  # (KS_KLU_INT32_LIMIT=1): the 32-bit one took a 120 MB peak with the same setting
+  # (its first block does not reach the n^2/2 cap) and ran.
   "$cli" gen chain --n 300 > c300.json
   if ! ( ulimit -v 600000 && "$cli" run c300.json --formulation maximal --no-planar --t-end 0.1 -o ok.csv 2> ok.txt ); then
     # AddressSanitizer reserves terabytes of address space for its shadow memory
     if grep -q AddressSanitizer ok.txt; then echo "out_of_memory: skipped (AddressSanitizer build)"; exit 77; fi
     fail "the default run failed under the limit: $(cat ok.txt)"
   fi
-  if ( ulimit -v 600000 && KS_KLU_INITMEM=1e7 "$cli" run c300.json --formulation maximal --no-planar --t-end 0.1 \
+  if ( ulimit -v 600000 && KS_KLU_INT32_LIMIT=1 KS_KLU_INITMEM=1e7 "$cli" run c300.json --formulation maximal --no-planar --t-end 0.1 \
          -o out.csv 2> err.txt ); then fail "ran with a 1e7 x nnz(A) block under 600 MB"; fi
   [ "$(grep -c '^error:' err.txt)" = 1 ] || fail "error lines: $(cat err.txt)"
   grep -q '^error: c300.json: integration failed at t = 0: out of memory factoring the Newton matrix (7200 unknowns, [0-9]* entries)$' err.txt \

@@ -1,5 +1,6 @@
 /* Our own SUNLinearSolver over KLU: analyse once, refactor at every setup. */
 #include "klu_solver.h"
+#include "ordering.h"
 #include "split_solver.h"
 
 #include <stdlib.h>
@@ -9,11 +10,28 @@
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+/* The factorisation runs on KLU's 32-bit interface (klu_*) whenever the sizes
+ * fit in int: KLU packs a row index beside each value of L and U, so 32-bit
+ * indices take a quarter off the factor and half off its symbolic and
+ * numeric arrays (gen chain --n 100000, planar: KB per body in the commit
+ * message). The SUNMatrix keeps SUNDIALS' 64-bit indices; the pattern is
+ * fixed for a run, so a 32-bit copy of it is made once at the analysis and
+ * the values are read from the SUNMatrix directly. The 64-bit interface
+ * (klu_l_*) stays as the fallback: when n or nnz(A) passes the limit
+ * (ks_klu_int32_limit), when the ordering hook set a callback without a
+ * 32-bit twin, or when the 32-bit factorisation overflows (KLU_TOO_LARGE: L
+ * and U pass INT_MAX units, about 17 GB). Same orderings and pivots either
+ * way, so the same arithmetic: results are bitwise equal. */
 typedef struct {
   int64_t n;
-  klu_l_common common;
+  int wide;              /* 1: klu_l_* on the SUNMatrix's own arrays; 0: klu_* on cp32, ri32 */
+  klu_l_common common;   /* the settings (the configure hook's); the 64-bit path's common */
   klu_l_symbolic *sym;
   klu_l_numeric *num;
+  klu_common common32;   /* common's settings for klu_* */
+  klu_symbolic *sym32;
+  klu_numeric *num32;
+  int32_t *cp32, *ri32;  /* (n + 1), (nnz): 32-bit copy of the pattern, made at the analysis */
   ks_klu_counts counts;
   double growth;   /* reciprocal pivot growth of the last full factorisation */
   long last_flag;
@@ -49,6 +67,112 @@ static SUNLinearSolver_Type gettype(SUNLinearSolver S) { return SUNLINEARSOLVER_
 /* Nothing to do before the first setup. */
 static int initialize(SUNLinearSolver S) { return SUNLS_SUCCESS; }
 
+/* The largest n, nnz(A) or L + U estimate the 32-bit path takes. */
+int64_t ks_klu_int32_limit(void) {
+  const char *v = getenv("KS_KLU_INT32_LIMIT");
+  return v && *v ? atoll(v) : (int64_t)INT32_MAX - 1;
+}
+
+/* Drop the 32-bit analysis, factors and pattern copy. */
+static void free_narrow(klu_content *c) {
+  if (c->num32) klu_free_numeric(&c->num32, &c->common32);
+  if (c->sym32) klu_free_symbolic(&c->sym32, &c->common32);
+  free(c->cp32);
+  free(c->ri32);
+  c->cp32 = c->ri32 = NULL;
+}
+
+/* The 32-bit analysis of the pattern (cp, ri) when it fits; 0 when it does
+ * not (the caller takes the 64-bit path), 1 when analysed, -1 on failure. */
+static int analyse_narrow(klu_content *c, const int64_t *cp, const int64_t *ri) {
+  int64_t n = c->n, nnz = cp[n], limit = ks_klu_int32_limit();
+  if (n > limit || nnz > limit || ks_ordering_klu32_settings(&c->common32, &c->common)) return 0;
+  c->cp32 = malloc(sizeof(int32_t) * ((size_t)n + 1));
+  c->ri32 = malloc(sizeof(int32_t) * ((size_t)nnz + 1));
+  if (!c->cp32 || !c->ri32) {
+    free_narrow(c);
+    return -1;
+  }
+  for (int64_t k = 0; k <= n; k++) c->cp32[k] = (int32_t)cp[k];
+  for (int64_t p = 0; p < nnz; p++) c->ri32[p] = (int32_t)ri[p];
+  c->sym32 = klu_analyze((int)n, c->cp32, c->ri32, &c->common32);
+  if (!c->sym32) {
+    free_narrow(c);
+    return c->common32.status == KLU_TOO_LARGE ? 0 : -1;
+  }
+  if (c->sym32->lnz + c->sym32->unz > (double)limit) { /* the estimate (AMD, METIS, given orders) */
+    free_narrow(c);
+    return 0;
+  }
+  return 1;
+}
+
+/* Analyse: 32-bit when the sizes fit, else 64-bit. 0 or -1. */
+static int analyse(klu_content *c, const int64_t *cp, const int64_t *ri) {
+  int narrow = c->wide ? 0 : analyse_narrow(c, cp, ri);
+  if (narrow < 0) return -1;
+  c->wide = !narrow;
+  if (narrow) return 0;
+  c->sym = klu_l_analyze(c->n, (int64_t *)cp, (int64_t *)ri, &c->common);
+  return c->sym ? 0 : -1;
+}
+
+/* The status of the last KLU call. */
+static long klu_status(const klu_content *c) { return c->wide ? c->common.status : c->common32.status; }
+
+/* 1 when factors exist. */
+static int have_factors(const klu_content *c) { return c->wide ? c->num != NULL : c->num32 != NULL; }
+
+/* Free the numeric factors. */
+static void free_factors(klu_content *c) {
+  if (c->num) klu_l_free_numeric(&c->num, &c->common);
+  if (c->num32) klu_free_numeric(&c->num32, &c->common32);
+}
+
+/* Reciprocal pivot growth of the current factors at values val; 0 on failure. */
+static double rgrowth(klu_content *c, int64_t *cp, int64_t *ri, double *val) {
+  if (c->wide) return klu_l_rgrowth(cp, ri, val, c->sym, c->num, &c->common) ? c->common.rgrowth : 0.0;
+  return klu_rgrowth(c->cp32, c->ri32, val, c->sym32, c->num32, &c->common32) ? c->common32.rgrowth : 0.0;
+}
+
+/* Refactor with the current pivots; 1 when kept (the pivot ratio, else the
+ * growth test), 0 when it is to be replaced by a full factorisation. */
+static int refactor(klu_content *c, int64_t *cp, int64_t *ri, double *val) {
+  int ok;
+  double rcond;
+  if (c->wide) {
+    ok = klu_l_refactor(cp, ri, val, c->sym, c->num, &c->common) && c->common.status == KLU_OK &&
+         klu_l_rcond(c->sym, c->num, &c->common);
+    rcond = c->common.rcond;
+  } else {
+    ok = klu_refactor(c->cp32, c->ri32, val, c->sym32, c->num32, &c->common32) && c->common32.status == KLU_OK &&
+         klu_rcond(c->sym32, c->num32, &c->common32);
+    rcond = c->common32.rcond;
+  }
+  if (ok && !(rcond > KS_KLU_RCOND)) ok = rgrowth(c, cp, ri, val) >= KS_KLU_GROWTH * c->growth;
+  return ok;
+}
+
+/* Factor from scratch; the 32-bit path gives way to the 64-bit one when L and
+ * U overflow int (KLU_TOO_LARGE). 1 when factors exist. */
+static int factor(klu_content *c, int64_t *cp, int64_t *ri, double *val) {
+  if (!c->wide) {
+    c->num32 = klu_factor(c->cp32, c->ri32, val, c->sym32, &c->common32);
+    if (c->num32 || c->common32.status != KLU_TOO_LARGE) return c->num32 != NULL;
+    free_narrow(c);
+    c->wide = 1;
+    if (analyse(c, cp, ri)) return 0;
+  }
+  c->num = klu_l_factor(cp, ri, val, c->sym, &c->common);
+  return c->num != NULL;
+}
+
+/* Entries of L + U (+ off-diagonal BTF blocks) of the current factors. */
+static int64_t lu_entries(const klu_content *c) {
+  return c->wide ? c->num->lnz + c->num->unz + c->num->nzoff
+                 : (int64_t)c->num32->lnz + c->num32->unz + c->num32->nzoff;
+}
+
 /* Analyse once, then refactor; a full factorisation when the refactorisation
  * breaks down or its pivots grew (KS_KLU_GROWTH). */
 static int setup(SUNLinearSolver S, SUNMatrix A) {
@@ -56,19 +180,16 @@ static int setup(SUNLinearSolver S, SUNMatrix A) {
   int64_t *cp = SUNSparseMatrix_IndexPointers(A), *ri = SUNSparseMatrix_IndexValues(A);
   double *val = SUNSparseMatrix_Data(A);
   double t0 = now_s();
-  if (!c->sym) {
-    c->sym = klu_l_analyze(c->n, cp, ri, &c->common);
+  if (!c->sym && !c->sym32) {
+    int rc = analyse(c, cp, ri);
     c->counts.analyses++;
     c->counts.analyse_s += now_s() - t0;
+    c->counts.index_bits = c->wide ? 64 : 32;
     t0 = now_s();
-    if (!c->sym) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_UNREC);
+    if (rc) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_UNREC);
   }
-  if (c->num) {
-    int ok = klu_l_refactor(cp, ri, val, c->sym, c->num, &c->common) && c->common.status == KLU_OK;
-    if (ok) ok = klu_l_rcond(c->sym, c->num, &c->common);
-    if (ok && !(c->common.rcond > KS_KLU_RCOND))
-      ok = klu_l_rgrowth(cp, ri, val, c->sym, c->num, &c->common) &&
-           c->common.rgrowth >= KS_KLU_GROWTH * c->growth;
+  if (have_factors(c)) {
+    int ok = refactor(c, cp, ri, val);
     c->counts.refactor_s += now_s() - t0;
     t0 = now_s();
     if (ok) {
@@ -76,31 +197,34 @@ static int setup(SUNLinearSolver S, SUNMatrix A) {
       return (int)(c->last_flag = SUNLS_SUCCESS);
     }
     c->counts.rejected++;
-    klu_l_free_numeric(&c->num, &c->common);
+    free_factors(c);
   }
-  c->num = klu_l_factor(cp, ri, val, c->sym, &c->common);
+  int ok = factor(c, cp, ri, val);
   c->counts.factors++;
   c->counts.factor_s += now_s() - t0;
-  if (!c->num && c->common.status == KLU_OUT_OF_MEMORY) { /* a smaller step cannot help */
+  c->counts.index_bits = c->wide ? 64 : 32;
+  if (!ok && klu_status(c) == KLU_OUT_OF_MEMORY) { /* a smaller step cannot help */
     c->counts.out_of_memory = 1;
     return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_UNREC);
   }
-  if (!c->num || c->common.status == KLU_SINGULAR) {
-    if (c->num) klu_l_free_numeric(&c->num, &c->common);
+  if (!ok || klu_status(c) == KLU_SINGULAR) {
+    free_factors(c);
     return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC); /* IDA retries with a smaller step */
   }
-  c->counts.lu_nnz = c->num->lnz + c->num->unz + c->num->nzoff;
-  c->growth = klu_l_rgrowth(cp, ri, val, c->sym, c->num, &c->common) ? c->common.rgrowth : 0.0;
+  c->counts.lu_nnz = lu_entries(c);
+  c->growth = rgrowth(c, cp, ri, val);
   return (int)(c->last_flag = SUNLS_SUCCESS);
 }
 
 /* x = A⁻¹ b with the current factors. */
 static int solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, realtype tol) {
   klu_content *c = CONTENT(S);
-  if (!c->num) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC);
+  if (!have_factors(c)) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC);
   double t0 = now_s();
   N_VScale(1.0, b, x);
-  int ok = (int)klu_l_solve(c->sym, c->num, c->n, 1, N_VGetArrayPointer(x), &c->common);
+  double *xa = N_VGetArrayPointer(x);
+  int ok = c->wide ? (int)klu_l_solve(c->sym, c->num, c->n, 1, xa, &c->common)
+                   : klu_solve(c->sym32, c->num32, (int)c->n, 1, xa, &c->common32);
   c->counts.solve_s += now_s() - t0;
   if (!ok) return (int)(c->last_flag = SUNLS_PACKAGE_FAIL_REC);
   c->counts.solves++;
@@ -115,8 +239,9 @@ static int solver_free(SUNLinearSolver S) {
   if (!S) return SUNLS_SUCCESS;
   klu_content *c = CONTENT(S);
   if (c) {
-    if (c->num) klu_l_free_numeric(&c->num, &c->common);
+    free_factors(c);
     if (c->sym) klu_l_free_symbolic(&c->sym, &c->common);
+    free_narrow(c);
     free(c);
   }
   S->content = NULL;

@@ -1,4 +1,5 @@
-/* Our own SUNLinearSolver over KLU (klu_l_*): symbolic analysis once, numeric
+/* Our own SUNLinearSolver over KLU (klu_* on 32-bit indices when the sizes
+ * fit, else klu_l_*; klu_solver.c says why): symbolic analysis once, numeric
  * refactorisation at every setup and a full factorisation only when the
  * refactorisation breaks down (a zero pivot, or a pivot ratio below 1e-13
  * together with pivot growth 100 x that of the last full factorisation). SUNDIALS' own KLU
@@ -19,12 +20,18 @@ typedef struct {
                                                       estimate counts with the refactorisation) */
   int64_t lu_nnz;     /* entries of L + U (+ off-diagonal BTF blocks) of the last factorisation */
   int out_of_memory;  /* 1: a factorisation failed for want of memory (setup failed unrecoverably) */
+  int index_bits;     /* 32: KLU's int interface (klu_*), 64: klu_l_*; 0 before the first setup */
 } ks_klu_counts;
 
 /* A direct solver for n x n CSC SUNMatrix_Sparse matrices. configure (may be
  * NULL) is called once on the klu_l_common before the analysis (orderings). */
 SUNLinearSolver ks_klu_solver_new(SUNContext ctx, int64_t n, void (*configure)(klu_l_common *, void *),
                                   void *configure_data);
+
+/* The largest n, nnz(A) and L + U estimate that KLU's 32-bit interface is
+ * used for: INT32_MAX - 1, or the environment's KS_KLU_INT32_LIMIT (tests
+ * lower it to force the 64-bit path). */
+int64_t ks_klu_int32_limit(void);
 
 /* The counters. */
 void ks_klu_solver_counts(SUNLinearSolver S, ks_klu_counts *c);
