@@ -20,6 +20,7 @@
 #include "newton_test.h"
 #include "newton_sunmatrix.h"
 #include "parallel.h"
+#include "planar_fill.h"
 #include "planar_kkt.h"
 #include "planar_loads.h"
 #include "planar_rank.h"
@@ -43,6 +44,7 @@ struct ks_planar_engine {
   int *row_on;         /* (na) 1: enforced; 0: switched off by the rank monitor (λ = μ = 0) */
   ks_planar_rank rank; /* the loop blocks' rank monitor over the active rows */
   ks_csc A;            /* Newton-matrix pattern */
+  ks_planar_fill fill; /* residual and Newton fill on threads (planar_fill.h) */
   ks_planar_kkt kkt;   /* acceleration-level / projection system [W Jᵀ; J 0] */
   double *f;           /* (np) forces */
   SUNContext ctx;
@@ -69,37 +71,11 @@ static double wall_now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* The GGL residual. */
+/* The GGL residual (planar_fill.h: rows and coordinates on threads). */
 void ks_planar_engine_residual(ks_planar_engine *pe, double t, const double *y, const double *yp,
                                double *F) {
-  const ks_pmodel *p = &pe->p;
-  int np = p->np;
-  const double *q = y, *v = y + pe->off_v, *lam = y + pe->off_lam, *mu = y + pe->off_mu;
-  double *Fq = F, *Fv = F + pe->off_v, *Fl = F + pe->off_lam, *Fm = F + pe->off_mu;
-  ks_pmodel_forces(p, q, v, pe->f);
-  for (int i = 0; i < np; i++) {
-    Fq[i] = yp[i] - v[i];
-    Fv[i] = p->mdiag[i] * yp[pe->off_v + i] - pe->f[i];
-  }
-  for (int a = 0; a < pe->na; a++) {
-    if (!pe->row_on[a]) { /* switched off: λ = μ = 0 */
-      Fl[a] = lam[a];
-      Fm[a] = mu[a];
-      continue;
-    }
-    const ks_prow *r = p->rows + pe->act[a];
-    double phi, g[6], jv = 0;
-    ks_prow_eval(r, q, &phi, g, NULL);
-    for (int z = 0; z < 6; z++) {
-      int i = r->loc[z];
-      if (i < 0) continue;
-      jv += g[z] * v[i];
-      Fq[i] -= g[z] * mu[a];
-      Fv[i] -= g[z] * lam[a];
-    }
-    Fl[a] = jv;
-    Fm[a] = phi;
-  }
+  ks_pmodel_forces(&pe->p, y, y + pe->off_v, pe->f);
+  ks_planar_fill_residual(&pe->fill, &pe->p, pe->row_on, pe->f, y, yp, F);
   (void)t;
 }
 
@@ -109,48 +85,15 @@ static void put(const ks_csc *A, double *val, int64_t row, int64_t col, double x
   if (k >= 0) val[k] += x;
 }
 
-/* Newton matrix ∂F/∂y + cj ∂F/∂ẏ. */
+/* Newton matrix ∂F/∂y + cj ∂F/∂ẏ (planar_fill.h; the force elements after, serial). */
 void ks_planar_engine_newton(ks_planar_engine *pe, double t, double cj, const double *y,
                              const double *yp, const ks_csc **Aout, double *val) {
   const ks_pmodel *p = &pe->p;
   const ks_csc *A = &pe->A;
-  int np = p->np;
-  int64_t ov = pe->off_v, ol = pe->off_lam, om = pe->off_mu;
-  const double *q = y, *v = y + ov, *lam = y + ol, *mu = y + om;
+  int64_t ov = pe->off_v;
+  const double *q = y, *v = y + ov;
   if (Aout) *Aout = A;
-  memset(val, 0, sizeof(double) * (size_t)A->nnz);
-  for (int i = 0; i < np; i++) {
-    put(A, val, i, i, cj);
-    put(A, val, i, ov + i, -1.0);
-    put(A, val, ov + i, ov + i, cj * p->mdiag[i]);
-  }
-  for (int a = 0; a < pe->na; a++) {
-    if (!pe->row_on[a]) {
-      put(A, val, ol + a, ol + a, 1.0);
-      put(A, val, om + a, om + a, 1.0);
-      continue;
-    }
-    const ks_prow *r = p->rows + pe->act[a];
-    double phi, g[6], H[36];
-    ks_prow_eval(r, q, &phi, g, H);
-    for (int z = 0; z < 6; z++) {
-      int64_t i = r->loc[z];
-      if (!ks_prow_grad_mask(r, z)) continue;
-      put(A, val, ol + a, ov + i, g[z]);
-      put(A, val, om + a, i, g[z]);
-      put(A, val, i, om + a, -g[z]);
-      put(A, val, ov + i, ol + a, -g[z]);
-      double hv = 0;
-      for (int zz = 0; zz < 6; zz++) {
-        int64_t k = r->loc[zz];
-        if (k < 0 || !ks_prow_hess_mask(r->kind, z, zz)) continue;
-        hv += H[6 * zz + z] * v[k];
-        put(A, val, i, k, -mu[a] * H[6 * z + zz]);
-        put(A, val, ov + i, k, -lam[a] * H[6 * z + zz]);
-      }
-      put(A, val, ol + a, i, hv);
-    }
-  }
+  ks_planar_fill_newton(&pe->fill, p, pe->row_on, cj, y, val); /* all but the force elements */
   /* state-dependent forces: −∂f/∂q, −∂f/∂v of each element by central
    * differences over its 6 + 6 local unknowns (springs, prismatic forces: few,
    * O(1) each); everything else above is analytic */
@@ -474,9 +417,10 @@ static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *da
   ks_planar_engine *pe = data;
   ks_planar_engine_residual(pe, t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
   const double *F = N_VGetArrayPointer(r);
-  for (int64_t i = 0; i < pe->ny; i++)
-    if (!isfinite(F[i])) return 1;
-  return 0;
+  int bad = 0;
+#pragma omp parallel for num_threads(pe->fill.threads) if (pe->fill.threads > 1) schedule(static) reduction(|: bad)
+  for (int64_t i = 0; i < pe->ny; i++) bad |= !isfinite(F[i]);
+  return bad;
 }
 
 /* IDA Jacobian callback. */
@@ -529,6 +473,10 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   if (!pe->row_on) { rc = KS_ERR_MEMORY; goto fail_rc; }
   for (int a = 0; a < pe->na; a++) pe->row_on[a] = 1;
   if ((rc = build_pattern(pe))) goto fail_rc;
+  { /* two cores: the residual and Newton fill on threads above the split solver's size (parallel.h) */
+    int threads = pe->opt.threads > 1 && pe->ny >= KS_PARALLEL_MIN_UNKNOWNS ? pe->opt.threads : 1;
+    if ((rc = ks_planar_fill_init(&pe->fill, &pe->p, pe->act, pe->na, &pe->A, threads))) goto fail_rc;
+  }
   if ((rc = ks_planar_kkt_init(&pe->kkt, &pe->p, pe->act, pe->na))) goto fail_rc;
   if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na))) goto fail_rc;
   sunindextype ny = pe->ny;
@@ -674,9 +622,12 @@ static int restart_after_switch(ks_planar_engine *pe, ks_error *err) {
   return 0;
 }
 
-/* Largest |φ| and |J v| of the active rows after a step. */
+/* Largest |φ| and |J v| of the active rows after a step (on the fill's threads: a maximum is exact in any order). */
 static void track_violation(ks_planar_engine *pe) {
   const double *y = N_VGetArrayPointer(pe->yy);
+  double pos = pe->st.max_position_violation, vel = pe->st.max_velocity_violation;
+#pragma omp parallel for num_threads(pe->fill.threads) if (pe->fill.threads > 1) schedule(static) \
+    reduction(max: pos, vel)
   for (int a = 0; a < pe->na; a++) {
     const ks_prow *r = pe->p.rows + pe->act[a];
     double phi, g[6], jv = 0;
@@ -685,9 +636,11 @@ static void track_violation(ks_planar_engine *pe) {
     for (int z = 0; z < 6; z++)
       if (r->loc[z] >= 0) jv += g[z] * y[pe->off_v + r->loc[z]];
     double w = r->kind == KS_PROW_ANGLE ? pe->m->length_scale : 1.0;
-    if (fabs(phi) * w > pe->st.max_position_violation) pe->st.max_position_violation = fabs(phi) * w;
-    if (fabs(jv) * w > pe->st.max_velocity_violation) pe->st.max_velocity_violation = fabs(jv) * w;
+    if (fabs(phi) * w > pos) pos = fabs(phi) * w;
+    if (fabs(jv) * w > vel) vel = fabs(jv) * w;
   }
+  pe->st.max_position_violation = pos;
+  pe->st.max_velocity_violation = vel;
 }
 
 /* The body or joint of unknown i, as text. */
@@ -874,6 +827,7 @@ void ks_planar_engine_free(ks_planar_engine **ppe) {
   if (pe->yout) N_VDestroy(pe->yout);
   if (pe->ctx) SUNContext_Free(&pe->ctx);
   ks_csc_free(&pe->A);
+  ks_planar_fill_free(&pe->fill);
   ks_planar_kkt_free(&pe->kkt);
   free(pe->row_on);
   free(pe->atol);
