@@ -1,12 +1,15 @@
 # Planar mode of the maximal path (issue #4): detection on every scene and
 # generator, the rhombic linkage against eq. (83), trajectories and loads
 # against the 3-D path, energy on a chain, the Newton matrix against finite
-# differences, and the switches (no_planar, joint formulation).
+# differences, the switches (no_planar, joint formulation), and one thread
+# against two above the parallel size (residual and Newton fill on threads).
 ks_test_program(test_planar ${KANESIM_TEST_DIR}/test_planar.c)
 foreach(case detect rhombic compare energy jacobian switch)
   add_test(NAME planar.${case} COMMAND test_planar ${case} ${KANESIM_SCENE_DIR})
   set_tests_properties(planar.${case} PROPERTIES LABELS unit)
 endforeach()
+add_test(NAME planar.threads COMMAND test_planar threads ${KANESIM_SCENE_DIR})
+set_tests_properties(planar.threads PROPERTIES LABELS scene)
 # The CLI: check prints planar=1 for the rhombic linkage, planar=0 with its
 # reason for the rope; run --stats reports planar mode on the maximal path and
 # not with --no-planar.

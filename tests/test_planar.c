@@ -1,12 +1,14 @@
 /* Planar mode of the maximal path (issue #4): detection on every scene and
  * generator, the rhombic linkage against eq. (83), trajectories and loads
  * against the 3-D maximal path (--no-planar), energy conservation on a chain,
- * and the analytic planar Newton matrix against central differences.
+ * the analytic planar Newton matrix against central differences, and two
+ * threads against one above the parallel size.
  *
- *   test_planar detect|rhombic|compare|energy|jacobian|switch SCENE_DIR */
+ *   test_planar detect|rhombic|compare|energy|jacobian|switch|threads SCENE_DIR */
 #define _POSIX_C_SOURCE 200809L /* open_memstream */
 #include "testutil.h"
 #include "kanesim/exact.h"
+#include "parallel.h"
 #include "planar.h"
 #include "planar_engine.h"
 #include "sim_internal.h"
@@ -360,9 +362,101 @@ static void test_switch(const char *dir) {
   }
 }
 
+/* A chain of n rods with a spring from rod a to rod b (text; NULL if out of memory). */
+static char *chain_with_spring(long n, int a, int b) {
+  char *base = gen_text("chain", n, 0);
+  const char *empty = "\"forces\": []";
+  char *at = base ? strstr(base, empty) : NULL, *text = at ? malloc(strlen(base) + 512) : NULL;
+  if (text) {
+    size_t head = (size_t)(at - base);
+    memcpy(text, base, head);
+    int k = snprintf(text + head, 512,
+                     "\"forces\": [{\"type\": \"spring\", \"body1\": \"rod%d\", \"body2\": \"rod%d\", "
+                     "\"stiffness\": 50, \"damping\": 0.5, \"rest_length\": 2}]", a, b);
+    strcpy(text + head + k, at + strlen(empty));
+  }
+  free(base);
+  return text;
+}
+
+/* Two threads against one above KS_PARALLEL_MIN_UNKNOWNS, where the planar
+ * residual and Newton fill run on threads (planar_fill.h): the split solver
+ * forced on for both and serial vectors (as test_split_solver's sim case), so
+ * any difference is the fill's. Bitwise equal: a short run's output row and
+ * state, then the residual and the Newton matrix of both engines at one state
+ * with λ and μ shifted (every term counts). A chain of 2500 rods with a
+ * spring across 40 rods (entries of the force element alone), a ladder
+ * (loops), a row of four-bars (distance and loop rows). */
+static void test_threads(const char *dir) {
+  static const struct { const char *label, *gen; long n; } cases[] = {
+      {"chain 2500 + spring", NULL, 2500}, {"ladder 800", "ladder", 800}, {"fourbars 1200", "fourbars", 1200}};
+  setenv("KS_SPLIT", "1", 1);
+  setenv("KS_OMP_VECTORS", "0", 1);
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    char *text = cases[c].gen ? gen_text(cases[c].gen, cases[c].n, 0) : chain_with_spring(cases[c].n, 1000, 1040);
+    CHECK(text != NULL, "%s: scene", cases[c].label);
+    if (!text) continue;
+    tu_run r[2];
+    memset(r, 0, sizeof r);
+    int ok = 1;
+    for (int k = 0; k < 2 && ok; k++) {
+      ks_sim_options o = tu_options(1e-6, 1e-8);
+      o.threads = k + 1;
+      o.t_stop = 0.02;
+      ok = !tu_open(&r[k], text, 0, &o) && r[k].sim->pe != NULL && !tu_advance(&r[k], 0.02);
+    }
+    free(text);
+    CHECK(ok, "%s: runs in planar mode", cases[c].label);
+    if (!ok) {
+      for (int k = 0; k < 2; k++) tu_close(&r[k]);
+      continue;
+    }
+    ks_planar_engine *pe[2] = {r[0].sim->pe, r[1].sim->pe};
+    int64_t n = ks_planar_engine_size(pe[0]);
+    CHECK(n >= KS_PARALLEL_MIN_UNKNOWNS, "%s: %lld unknowns, below the parallel size", cases[c].label, (long long)n);
+    int same_run = r[0].ncol == r[1].ncol && !memcmp(r[0].row, r[1].row, sizeof(double) * (size_t)r[0].ncol) &&
+                   !memcmp(ks_planar_engine_y(pe[0]), ks_planar_engine_y(pe[1]), sizeof(double) * (size_t)n);
+    const ks_csc *A = ks_planar_engine_pattern(pe[0]);
+    double *y = malloc(sizeof(double) * (size_t)n), *yp = malloc(sizeof(double) * (size_t)n);
+    double *F[2], *val[2];
+    for (int k = 0; k < 2; k++) {
+      F[k] = malloc(sizeof(double) * (size_t)n);
+      val[k] = malloc(sizeof(double) * (size_t)(A->nnz + 1));
+    }
+    memcpy(y, ks_planar_engine_y(pe[0]), sizeof(double) * (size_t)n);
+    memcpy(yp, ks_planar_engine_yp(pe[0]), sizeof(double) * (size_t)n);
+    int np, na;
+    ks_planar_engine_rows(pe[0], &np, &na);
+    srand(11);
+    for (int64_t k = n - 2 * (int64_t)na; k < n; k++) y[k] += 0.5 + (double)rand() / RAND_MAX; /* λ, μ */
+    for (int k = 0; k < 2; k++) {
+      ks_planar_engine_residual(pe[k], 0.02, y, yp, F[k]);
+      ks_planar_engine_newton(pe[k], 0.02, 37.0, y, yp, NULL, val[k]);
+    }
+    int same_F = !memcmp(F[0], F[1], sizeof(double) * (size_t)n);
+    int same_J = A->nnz == ks_planar_engine_pattern(pe[1])->nnz &&
+                 !memcmp(val[0], val[1], sizeof(double) * (size_t)A->nnz);
+    printf("%-20s %lld unknowns, nnz %lld: 1 vs 2 threads: run %s, residual %s, Newton matrix %s\n",
+           cases[c].label, (long long)n, (long long)A->nnz, same_run ? "bitwise equal" : "DIFFER",
+           same_F ? "bitwise equal" : "DIFFER", same_J ? "bitwise equal" : "DIFFER");
+    CHECK(same_run, "%s: the runs on 1 and 2 threads differ", cases[c].label);
+    CHECK(same_F, "%s: the residuals on 1 and 2 threads differ", cases[c].label);
+    CHECK(same_J, "%s: the Newton matrices on 1 and 2 threads differ", cases[c].label);
+    free(y); free(yp);
+    for (int k = 0; k < 2; k++) {
+      free(F[k]);
+      free(val[k]);
+      tu_close(&r[k]);
+    }
+  }
+  unsetenv("KS_SPLIT");
+  unsetenv("KS_OMP_VECTORS");
+  (void)dir;
+}
+
 int main(int argc, char **argv) {
   if (argc < 3) {
-    fprintf(stderr, "usage: test_planar detect|rhombic|compare|energy|jacobian|switch SCENE_DIR\n");
+    fprintf(stderr, "usage: test_planar detect|rhombic|compare|energy|jacobian|switch|threads SCENE_DIR\n");
     return 2;
   }
   const char *c = argv[1], *dir = argv[2];
@@ -372,6 +466,7 @@ int main(int argc, char **argv) {
   else if (!strcmp(c, "energy")) test_energy(dir);
   else if (!strcmp(c, "jacobian")) test_jacobian(dir);
   else if (!strcmp(c, "switch")) test_switch(dir);
+  else if (!strcmp(c, "threads")) test_threads(dir);
   else { fprintf(stderr, "unknown case %s\n", c); return 2; }
   return tu_result(c);
 }
