@@ -186,21 +186,59 @@ int ks_planar_fill_init(ks_planar_fill *pf, const ks_pmodel *p, const int *act, 
   pf->off_v = p->np;
   pf->off_lam = 2 * (int64_t)p->np;
   pf->off_mu = pf->off_lam + na;
-  pf->row_g = malloc(sizeof(double) * (6 * (size_t)na + 1));
-  int rc = !pf->row_g ? KS_ERR_MEMORY : 0;
-  if (!rc) rc = plan_incidences(pf, p);
+  int rc = 0;
+  if (pf->threads > 1) { /* the residual's two passes (one thread scatters directly) */
+    pf->row_g = malloc(sizeof(double) * (6 * (size_t)na + 1));
+    rc = !pf->row_g ? KS_ERR_MEMORY : plan_incidences(pf, p);
+  }
   if (!rc) rc = plan_puts(pf, p, A);
   if (rc) ks_planar_fill_free(pf);
   return rc;
 }
 
-/* The residual: rows, then coordinates gathering their rows' terms. */
+/* The residual on one thread: each row's terms scattered as it is evaluated
+ * (the same operations in the same order per entry as the two passes; one
+ * pass over memory instead of two). */
+static void residual_serial(ks_planar_fill *pf, const ks_pmodel *p, const int *on, const double *f,
+                            const double *y, const double *yp, double *F) {
+  const double *q = y, *v = y + pf->off_v, *lam = y + pf->off_lam, *mu = y + pf->off_mu;
+  double *Fq = F, *Fv = F + pf->off_v, *Fl = F + pf->off_lam, *Fm = F + pf->off_mu;
+  for (int i = 0; i < pf->np; i++) {
+    Fq[i] = yp[i] - v[i];
+    Fv[i] = p->mdiag[i] * yp[pf->off_v + i] - f[i];
+  }
+  for (int a = 0; a < pf->na; a++) {
+    if (!on[a]) { /* switched off: λ = μ = 0 */
+      Fl[a] = lam[a];
+      Fm[a] = mu[a];
+      continue;
+    }
+    const ks_prow *r = p->rows + pf->act[a];
+    double phi, g[6], jv = 0;
+    ks_prow_eval(r, q, &phi, g, NULL);
+    for (int z = 0; z < 6; z++) {
+      int i = r->loc[z];
+      if (i < 0) continue;
+      jv += g[z] * v[i];
+      Fq[i] -= g[z] * mu[a];
+      Fv[i] -= g[z] * lam[a];
+    }
+    Fl[a] = jv;
+    Fm[a] = phi;
+  }
+}
+
+/* The residual: rows, then coordinates gathering their rows' terms (one thread: residual_serial). */
 void ks_planar_fill_residual(ks_planar_fill *pf, const ks_pmodel *p, const int *on, const double *f,
                              const double *y, const double *yp, double *F) {
+  if (pf->threads <= 1) {
+    residual_serial(pf, p, on, f, y, yp, F);
+    return;
+  }
   int np = pf->np, na = pf->na;
   const double *q = y, *v = y + pf->off_v, *lam = y + pf->off_lam, *mu = y + pf->off_mu;
   double *Fq = F, *Fv = F + pf->off_v, *Fl = F + pf->off_lam, *Fm = F + pf->off_mu;
-#pragma omp parallel num_threads(pf->threads) if (pf->threads > 1)
+#pragma omp parallel num_threads(pf->threads)
   {
 #pragma omp for schedule(static)
     for (int a = 0; a < na; a++) {

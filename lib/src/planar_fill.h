@@ -7,7 +7,7 @@
  *   residual: rows (φ, J v, gradients kept per row), then coordinates, each
  *     gathering its rows' terms in the order of an incidence list built once
  *     (rows ascending, then the row's six locations), as the loop over rows
- *     added them;
+ *     added them (on one thread that loop itself: one pass over memory);
  *   Newton matrix: coordinates and rows write their terms ("puts") at value
  *     indices found once at create; an entry with one put is written by it,
  *     an entry with several gets its puts in a slot buffer and is then summed
@@ -27,8 +27,8 @@ typedef struct {
   int np, na;         /* coordinates, active rows */
   const int *act;     /* (na) active rows into p->rows (the engine's) */
   int64_t off_v, off_lam, off_mu;
-  double *row_g;      /* (na x 6) gradients of the rows in the last residual */
-  int64_t *inc_ptr;   /* (np + 1) incidences of coordinate i: inc_slot[inc_ptr[i] .. inc_ptr[i+1]) */
+  double *row_g;      /* (na x 6) gradients of the rows in the last residual (threads > 1, else NULL) */
+  int64_t *inc_ptr;   /* (np + 1; threads > 1, else NULL) incidences of coordinate i: inc_slot[inc_ptr[i] .. inc_ptr[i+1]) */
   int64_t *inc_slot;  /* (ninc) 6 a + z: location z of active row a, index into row_g */
   int64_t *body_dest; /* (np x 3) where the coordinate's three puts go (put_dest coding) */
   int64_t *row_first; /* (na + 1) first put of row a in row_dest */
