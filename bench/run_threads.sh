@@ -5,8 +5,10 @@
 # the per-step wall and CPU times of bench_scaling's window (10 warm-up steps,
 # then STEPS). Two threads on the maximal engines = the split solver (METIS
 # bisection, two KLU factorisations, separator Schur complement) and OpenMP
-# state vectors (lib/src/parallel.h); the joint path has no parallel part and
-# is listed for completeness. Raw lines: bench/results/threads.log; table:
+# state vectors (lib/src/parallel.h), and on the planar engine its residual
+# and Newton fill (lib/src/planar_fill.c); the joint path has OpenMP vectors
+# and its per-body conversion to maximal coordinates, its tree recursions are
+# serial. Raw lines: bench/results/threads.log; table:
 # bench/results/threads.md.
 #
 #   bench/run_threads.sh [BUILD_DIR]        (default build; from the repository root)
@@ -98,7 +100,7 @@ END {
 {
   echo "# Two threads against one"
   echo
-  echo "\`bench/run_threads.sh\` ($(sed -n 1p "$LOG" | cut -c3-)); raw lines in \`threads.log\`. Per-step wall time of bench_scaling's window (10 warm-up steps, then 20 on the 3-D path, 60 on the others), medians of the alternating runs per thread count (*runs*); *CPU/wall* of the two-thread runs (2.0: both cores busy with the run); load average before the runs. Two threads = the split solver and OpenMP vectors on the maximal engines (lib/src/parallel.h); the joint path is serial."
+  echo "\`bench/run_threads.sh\` ($(sed -n 1p "$LOG" | cut -c3-)); raw lines in \`threads.log\`. Per-step wall time of bench_scaling's window (10 warm-up steps, then 20 on the 3-D path, 60 on the others), medians of the alternating runs per thread count (*runs*); *CPU/wall* of the two-thread runs (2.0: both cores busy with the run); load average before the runs. Two threads = the split solver and OpenMP vectors on the maximal engines (lib/src/parallel.h), the planar residual and Newton fill (lib/src/planar_fill.c); on the joint path OpenMP vectors and the per-body conversion to maximal coordinates, its tree recursions serial."
   echo
   cat "$RES/threads.table"
 } > "$RES/threads.md"
