@@ -1,6 +1,7 @@
 /* The planar residual and Newton fill on threads (planar_fill.h). */
 #include "planar_fill.h"
 
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,8 +10,8 @@
 /* Where a pass's puts go: planning (A set; index NULL: only counted) or filling (dest set). */
 typedef struct {
   const ks_csc *A;     /* planning: the pattern */
-  int64_t *index;      /* planning: value index of each put, -1 outside the pattern */
-  const int64_t *dest; /* filling: row_dest coding (planar_fill.h) */
+  int32_t *index;      /* planning: value index of each put, -1 outside the pattern */
+  const int32_t *dest; /* filling: row_dest coding (planar_fill.h) */
   double *val, *slot;  /* filling: the values, the shared entries' slots */
   int64_t n;           /* puts so far */
 } put_sink;
@@ -18,11 +19,11 @@ typedef struct {
 /* One put of x at (row, col): planned, or written where the plan says. */
 static inline void sink_put(put_sink *s, int64_t row, int64_t col, double x) {
   if (s->A) {
-    if (s->index) s->index[s->n] = ks_csc_find(s->A, row, col);
+    if (s->index) s->index[s->n] = (int32_t)ks_csc_find(s->A, row, col);
     s->n++;
     return;
   }
-  int64_t d = s->dest[s->n++];
+  int32_t d = s->dest[s->n++];
   if (d >= 0)
     s->val[d] = 0.0 + x; /* as val = 0, val += x did: -0 becomes +0 */
   else if (d <= -2)
@@ -103,14 +104,15 @@ static int plan_puts(ks_planar_fill *pf, const ks_pmodel *p, const ks_csc *A) {
   int np = pf->np, na = pf->na;
   put_sink s = {A, NULL, NULL, NULL, NULL, 0};
   pf->row_first = malloc(sizeof(int64_t) * ((size_t)na + 1));
-  pf->body_dest = malloc(sizeof(int64_t) * (3 * (size_t)np + 1));
+  pf->body_dest = malloc(sizeof(int32_t) * (3 * (size_t)np + 1));
   if (!pf->row_first || !pf->body_dest) return KS_ERR_MEMORY;
   for (int a = 0; a < na; a++) {
     pf->row_first[a] = s.n;
     row_puts(&s, pf, p->rows + pf->act[a], a, 0, NULL, NULL, NULL, 0, 0);
   }
   int64_t nput = pf->row_first[na] = s.n;
-  pf->row_dest = malloc(sizeof(int64_t) * ((size_t)nput + 1));
+  if (A->nnz >= INT32_MAX || nput + 3 * (int64_t)np >= INT32_MAX - 2) return KS_ERR_MEMORY; /* 32-bit codes */
+  pf->row_dest = malloc(sizeof(int32_t) * ((size_t)nput + 1));
   int64_t *count = calloc((size_t)A->nnz + 1, sizeof(int64_t));
   if (!pf->row_dest || !count) {
     free(count);
@@ -139,9 +141,9 @@ static int plan_puts(ks_planar_fill *pf, const ks_pmodel *p, const ks_csc *A) {
     pf->nsum += count[k] != 1;
     if (count[k] > 1) nslot += count[k];
   }
-  pf->sum_entry = malloc(sizeof(int64_t) * ((size_t)pf->nsum + 1));
-  pf->sum_first = malloc(sizeof(int64_t) * ((size_t)pf->nsum + 1));
-  pf->sum_slot = malloc(sizeof(int64_t) * ((size_t)nslot + 1));
+  pf->sum_entry = malloc(sizeof(int32_t) * ((size_t)pf->nsum + 1));
+  pf->sum_first = malloc(sizeof(int32_t) * ((size_t)pf->nsum + 1));
+  pf->sum_slot = malloc(sizeof(int32_t) * ((size_t)nslot + 1));
   pf->slot = malloc(sizeof(double) * ((size_t)nslot + 1));
   if (!pf->sum_entry || !pf->sum_first || !pf->sum_slot || !pf->slot) {
     free(count);
@@ -154,21 +156,22 @@ static int plan_puts(ks_planar_fill *pf, const ks_pmodel *p, const ks_csc *A) {
       count[k] = -1;
       continue;
     }
-    pf->sum_entry[e] = k;
-    pf->sum_first[e++] = at;
+    pf->sum_entry[e] = (int32_t)k;
+    pf->sum_first[e++] = (int32_t)at;
     int64_t c = count[k];
     count[k] = at;
     at += c;
   }
-  pf->sum_first[e] = at;
+  pf->sum_first[e] = (int32_t)at;
   int64_t next_slot = 0; /* slots numbered in put order: body puts, then rows */
   for (int pass = 0; pass < 2; pass++) {
-    int64_t *dest = pass ? pf->row_dest : pf->body_dest, n = pass ? nput : 3 * (int64_t)np;
+    int32_t *dest = pass ? pf->row_dest : pf->body_dest;
+    int64_t n = pass ? nput : 3 * (int64_t)np;
     for (int64_t j = 0; j < n; j++) {
       int64_t k = dest[j];
       if (k < 0 || count[k] < 0) continue;
-      pf->sum_slot[count[k]++] = next_slot;
-      dest[j] = -2 - next_slot++;
+      pf->sum_slot[count[k]++] = (int32_t)next_slot;
+      dest[j] = (int32_t)(-2 - next_slot++);
     }
   }
   free(count);

@@ -30,15 +30,15 @@ typedef struct {
   double *row_g;      /* (na x 6) gradients of the rows in the last residual (threads > 1, else NULL) */
   int64_t *inc_ptr;   /* (np + 1; threads > 1, else NULL) incidences of coordinate i: inc_slot[inc_ptr[i] .. inc_ptr[i+1]) */
   int64_t *inc_slot;  /* (ninc) 6 a + z: location z of active row a, index into row_g */
-  int64_t *body_dest; /* (np x 3) where the coordinate's three puts go (put_dest coding) */
+  int32_t *body_dest; /* (np x 3) where the coordinate's three puts go (row_dest coding) */
   int64_t *row_first; /* (na + 1) first put of row a in row_dest */
-  int64_t *row_dest;  /* (nput) >= 0: value index written by this put alone; -1: outside the
-                         pattern; <= -2: slot -2 - dest of slot */
+  int32_t *row_dest;  /* (nput) >= 0: value index written by this put alone; -1: outside the
+                         pattern; <= -2: slot -2 - dest of slot (32-bit: ~80 puts a body) */
   double *slot;       /* (nslot) puts into shared entries */
   int64_t nsum;       /* shared entries (several puts, or none: summed from 0) */
-  int64_t *sum_entry; /* (nsum) value index */
-  int64_t *sum_first; /* (nsum + 1) slots of each: sum_slot[sum_first[e] .. sum_first[e+1]) */
-  int64_t *sum_slot;  /* (nslot) slot indices in put order */
+  int32_t *sum_entry; /* (nsum) value index */
+  int32_t *sum_first; /* (nsum + 1) slots of each: sum_slot[sum_first[e] .. sum_first[e+1]) */
+  int32_t *sum_slot;  /* (nslot) slot indices in put order */
 } ks_planar_fill;
 
 /* Plan the passes for the active rows act (na; kept by reference) of p over
