@@ -23,17 +23,7 @@
 #include "maximal.h"
 #include "newton_matrix.h"
 #include "ordering.h"
-
-static unsigned long long rng = 0x9E3779B97F4A7C15ULL;
-
-/* Uniform in [-1, 1) (xorshift). */
-static double rnd(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (double)(rng >> 11) / 4503599627370496.0 - 1.0;
-}
-
+#include "testrand.h"
 
 /* 1 when p (n) holds each of 0..n-1 once. */
 static int is_perm(int64_t n, const int64_t *p) {
@@ -242,13 +232,13 @@ static void dominant_values(const ks_csc *A, double *val) {
   for (int64_t j = 0; j < n; j++)
     for (int64_t p = A->colptr[j]; p < A->colptr[j + 1]; p++)
       if (A->rowind[p] != j) {
-        val[p] = rnd();
+        val[p] = tu_rnd();
         sum[j] += fabs(val[p]);
         sum[A->rowind[p]] += fabs(val[p]);
       }
   for (int64_t j = 0; j < n; j++)
     for (int64_t p = A->colptr[j]; p < A->colptr[j + 1]; p++)
-      if (A->rowind[p] == j) val[p] = (rnd() < 0 ? -1 : 1) * (1.0 + sum[j] * (1.5 + 0.5 * rnd()));
+      if (A->rowind[p] == j) val[p] = (tu_rnd() < 0 ? -1 : 1) * (1.0 + sum[j] * (1.5 + 0.5 * tu_rnd()));
   free(sum);
 }
 
@@ -365,7 +355,7 @@ static void check_pattern(const char *label, const ks_model *m, int pattern_real
   int64_t *perm = malloc(sizeof(int64_t) * (size_t)n);
   dominant_values(A, val);
   dominant_values(A, val2);
-  for (int64_t i = 0; i < n; i++) xt[i] = rnd();
+  for (int64_t i = 0; i < n; i++) xt[i] = tu_rnd();
   matvec(A, val, xt, b);
   matvec(A, val2, xt, b2);
   int have_ref = 0;
@@ -602,6 +592,7 @@ static void test_refactor(void) {
 }
 
 int main(int argc, char **argv) {
+  tu_rnd_seed(0x9E3779B97F4A7C15ULL); /* the sequence these tests were written with */
   if (argc < 2) return 2;
   if (!strcmp(argv[1], "parse")) {
     test_parse();

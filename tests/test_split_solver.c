@@ -35,22 +35,10 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include "klu_solver.h"
-#include "maximal.h"
-#include "newton_analytic.h"
-#include "newton_matrix.h"
 #include "ordering.h"
 #include "parallel.h"
 #include "split_solver.h"
-
-static unsigned long long rng = 0x2545F4914F6CDD1DULL;
-
-/* Uniform in [-1, 1) (xorshift). */
-static double rnd(void) {
-  rng ^= rng << 13;
-  rng ^= rng >> 7;
-  rng ^= rng << 17;
-  return (double)(rng >> 11) / 4503599627370496.0 - 1.0;
-}
+#include "testnewton.h"
 
 /* Backward error of x for A x = b (CSC A), infinity norms. */
 static double backward_error(SUNMatrix A, const double *x, const double *b) {
@@ -76,49 +64,21 @@ static double backward_error(SUNMatrix A, const double *x, const double *b) {
   return nr / (na * nx + nb);
 }
 
-/* Newton-matrix values at the initial state with each coordinate and speed
- * moved by up to scale (random) and multipliers random, for c_j = cj. */
-static void fill_matrix(ks_newton_matrix *nm, ks_maximal *e, const ks_model *m, double cj, double scale,
-                        SUNMatrix A) {
-  int64_t ny = e->ny;
-  double *y = calloc((size_t)ny, sizeof(double)), *yp = calloc((size_t)ny, sizeof(double));
-  memcpy(y, m->q0, sizeof(double) * (size_t)m->nq);
-  for (int64_t i = 0; i < m->nq; i++) y[i] += scale * rnd();
-  for (int64_t i = e->off_v; i < ny; i++) y[i] = rnd();
-  ks_newton_matrix_fill_analytic(nm, e, 0.0, cj, y, yp, SUNSparseMatrix_Data(A));
-  free(y);
-  free(yp);
-}
-
 /* Everything above on one scene (JSON text). */
 static void check_scene(const char *label, const char *json, int max_separator_bodies) {
-  ks_scene *s = NULL;
-  ks_model *m = NULL;
-  ks_error err = {0};
-  int rc = ks_scene_load_string(json, label, &s, &err);
-  if (!rc) rc = ks_model_compile(s, &m, &err);
-  CHECK(!rc, "%s: %s", label, err.text);
-  if (rc) {
-    ks_scene_free(&s);
-    return;
-  }
-  ks_maximal e;
-  ks_newton_matrix nm;
-  CHECK(!ks_maximal_init(&e, m) && !ks_newton_matrix_init(&nm, &e), "%s: engine", label);
-  SUNContext ctx;
-  SUNContext_Create(NULL, &ctx);
-  int64_t ny = e.ny;
-  SUNMatrix A = SUNSparseMatrix(ny, ny, nm.A.nnz, CSC_MAT, ctx);
-  memcpy(SUNSparseMatrix_IndexPointers(A), nm.A.colptr, sizeof(int64_t) * (size_t)(ny + 1));
-  memcpy(SUNSparseMatrix_IndexValues(A), nm.A.rowind, sizeof(int64_t) * (size_t)nm.A.nnz);
-  SUNLinearSolver split[2] = {ks_parallel_split_maximal(ctx, &e, &nm.A, 1), ks_parallel_split_maximal(ctx, &e, &nm.A, 2)};
+  tu_newton t;
+  if (tu_newton_open(&t, label, json)) return;
+  SUNContext ctx = t.ctx;
+  SUNMatrix A = t.A;
+  int64_t ny = t.ny;
+  SUNLinearSolver split[2] = {ks_parallel_split_maximal(ctx, &t.e, &t.nm.A, 1), ks_parallel_split_maximal(ctx, &t.e, &t.nm.A, 2)};
   SUNLinearSolver klu = ks_klu_solver_new(ctx, ny, NULL, NULL);
   CHECK(split[0] && split[1] && klu, "%s: solvers", label);
   N_Vector b = N_VNew_Serial(ny, ctx), x[3] = {N_VNew_Serial(ny, ctx), N_VNew_Serial(ny, ctx), N_VNew_Serial(ny, ctx)};
   for (int round = 0; round < 2 && split[0] && split[1] && klu; round++) {
-    fill_matrix(&nm, &e, m, round ? 3e4 : 50.0, round ? 1e-3 : 0.0, A);
+    tu_newton_fill(&t, round ? 3e4 : 50.0, round ? 1e-3 : 0.0);
     double *bb = N_VGetArrayPointer(b);
-    for (int64_t i = 0; i < ny; i++) bb[i] = rnd();
+    for (int64_t i = 0; i < ny; i++) bb[i] = tu_rnd();
     int ok = 1;
     for (int k = 0; k < 2; k++) ok &= !SUNLinSolSetup(split[k], A) && !SUNLinSolSolve(split[k], A, x[k], b, 0.0);
     ok &= !SUNLinSolSetup(klu, A) && !SUNLinSolSolve(klu, A, x[2], b, 0.0);
@@ -152,32 +112,12 @@ static void check_scene(const char *label, const char *json, int max_separator_b
   for (int k = 0; k < 2; k++)
     if (split[k]) SUNLinSolFree(split[k]);
   if (klu) SUNLinSolFree(klu);
-  SUNMatDestroy(A);
-  SUNContext_Free(&ctx);
-  ks_newton_matrix_free(&nm);
-  ks_maximal_free(&e);
-  ks_model_free(&m);
-  ks_scene_free(&s);
-}
-
-/* A generator's scene as text (write(f, n) into memory). */
-static char *generated(int (*write)(FILE *, long), long n) {
-  char *text = NULL;
-  size_t len = 0;
-  FILE *f = open_memstream(&text, &len);
-  if (!f) return NULL;
-  int rc = write(f, n);
-  fclose(f);
-  if (rc) {
-    free(text);
-    return NULL;
-  }
-  return text;
+  tu_newton_close(&t);
 }
 
 /* A chain of n rods with a spring from rod a to rod b (text). */
 static char *chain_with_spring(long n, int a, int b) {
-  char *base = generated(ks_gen_chain_write, n);
+  char *base = tu_generated(ks_gen_chain_write, n);
   const char *empty = "\"forces\": []";
   char *at = base ? strstr(base, empty) : NULL;
   if (!at) {
@@ -244,9 +184,10 @@ static void compare_threads(const char *label, const char *json, int no_planar, 
 }
 
 int main(int argc, char **argv) {
+  tu_rnd_seed(0x2545F4914F6CDD1DULL); /* the sequence these tests were written with */
   if (argc >= 2 && !strcmp(argv[1], "sim")) {
     setenv("KS_SPLIT", "1", 1);
-    char *chain = generated(ks_gen_chain_write, 40), *planar = generated(ks_gen_chain_write, 120);
+    char *chain = tu_generated(ks_gen_chain_write, 40), *planar = tu_generated(ks_gen_chain_write, 120);
     for (int k = 0; k < 2; k++) {
       double rtol = k ? 1e-8 : 1e-5;
       if (chain) compare_threads("3-D chain 40", chain, 1, 0.2, rtol);
@@ -266,7 +207,7 @@ int main(int argc, char **argv) {
                {"rope 150", ks_gen_rope_write, 150, 1},   {"ladder 40", ks_gen_ladder_write, 40, 2},
                {"fourbars 30", ks_gen_fourbars_write, 30, 2}};
   for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
-    char *text = generated(cases[k].write, cases[k].n);
+    char *text = tu_generated(cases[k].write, cases[k].n);
     CHECK(text != NULL, "%s: generator", cases[k].label);
     if (text) check_scene(cases[k].label, text, cases[k].separator_bodies);
     free(text);
