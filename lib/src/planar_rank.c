@@ -31,17 +31,15 @@ int ks_planar_rank_init(ks_planar_rank *pr, const ks_pmodel *p, const int *list,
     if (k >= 0) cnt[2 * k + !m->joint_in_tree[j] + 1]++;
   }
   for (int s = 1; s <= 2 * m->nblock; s++) cnt[s] += cnt[s - 1];
+  /* block k's rows start at cnt[2k]; rows outside every block (tree branches
+   * beside the loops) are in no block and are not listed */
+  for (int k = 0; k <= m->nblock; k++) pr->adr[k] = cnt[2 * k];
   for (int i = 0; i < n; i++) {
     int j = p->rows[list[i]].joint, k = m->joint_block[j];
     if (k >= 0) pr->rows[cnt[2 * k + !m->joint_in_tree[j]]++] = i;
   }
   free(cnt);
-  int maxr = 0, pos = 0;
-  for (int k = 0; k < m->nblock; k++) {
-    pr->adr[k] = pos;
-    while (pos < n && m->joint_block[p->rows[list[pr->rows[pos]]].joint] == k) pos++;
-  }
-  pr->adr[m->nblock] = pos;
+  int maxr = 0;
   int rc = 0;
   for (int k = 0; k < m->nblock && !rc; k++) {
     int r0 = pr->adr[k], nr = pr->adr[k + 1] - r0;
