@@ -1,5 +1,6 @@
 /* kanesim run: simulate a scene and write its trajectory. */
 #define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <math.h>
 #include <omp.h>
 #include <time.h>
@@ -226,7 +227,7 @@ int ks_cmd_run(int argc, char **argv) {
   if (a.output) {
     out = strcmp(a.output, "-") ? fopen(a.output, "w") : stdout;
     if (!out) {
-      status = ks_cli_error("run: cannot open '%s' for writing", a.output);
+      status = ks_cli_error("run: cannot open '%s' for writing: %s", a.output, strerror(errno));
       goto done;
     }
     for (int i = 0; i < ncol; i++) fprintf(out, i ? ",%s" : "%s", ks_sim_column_name(sim, i));
