@@ -10,6 +10,11 @@ double ks_lam_step_scale(const ks_sim_options *o, double tout) {
   return f * (o->t_stop > 0 ? o->t_stop : fabs(tout));
 }
 
+/* The smallest step. */
+double ks_min_step(double t, double tout) {
+  return 1e-14 * fmax(fabs(t), fmin(fabs(tout), 1.0));
+}
+
 /* The weights. */
 void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, double rtol, const double *atol,
                       double h, double h_lam) {

@@ -20,6 +20,13 @@
  * without an end time; KS_H_LAM replaces the 1e-6 (0: off) for experiments. */
 double ks_lam_step_scale(const ks_sim_options *o, double tout);
 
+/* IDA's smallest step at time t on the way to output time tout: 1e-14 of
+ * max(|t|, min(|tout|, 1)). A step below it is a failure, not progress (a
+ * crawl at h ~ 1e-19 looked like a hang), but it follows the time reached: a
+ * floor of 1e-14 of the end time stopped the double pendulum run to t = 1e9 at
+ * t = 53.94 with h = 1e-5 (issue 13, defect 4). */
+double ks_min_step(double t, double tout);
+
 /* The weights w (n) of state y (n) for step h (0 before the first). */
 void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, double rtol, const double *atol,
                       double h, double h_lam);

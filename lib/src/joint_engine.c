@@ -37,6 +37,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
+#include "error_weights.h"
 #include "joint_linsol.h"
 #include "joint_loops.h"
 #include "joint_tree.h"
@@ -381,9 +382,6 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
    * ones, the same norm at the cost of a masked sweep */
   IDASetSuppressAlg(je->ida, ny > je->off_mu ? SUNTRUE : SUNFALSE);
   if (je->opt.t_stop > 0) IDASetStopTime(je->ida, je->opt.t_stop);
-  /* a step below 1e-14 of the run is a failure, not progress (as sim.c: an exploding
-   * spring, k = 1e30, otherwise crawls at h ~ 1e-20 for ever) */
-  if (je->opt.t_stop > 0) IDASetMinStep(je->ida, 1e-14 * je->opt.t_stop);
   je->ls.T = T;
   je->ls.ida = je->ida;
   je->ls.ny = je->ny;
@@ -510,6 +508,11 @@ static int solve_chunked(ks_joint_engine *je, double tout, realtype *tret, int *
   for (;;) {
     long left = max - steps_so_far(je);
     IDASetMaxNumSteps(je->ida, left < KS_JOINT_STEP_CHUNK ? (left > 0 ? left : 1) : KS_JOINT_STEP_CHUNK);
+    /* the step floor (error_weights.h; an exploding spring, k = 1e30, otherwise
+     * crawls at h ~ 1e-20 for ever) follows the time reached, chunk by chunk */
+    realtype tnow = 0;
+    IDAGetCurrentTime(je->ida, &tnow);
+    IDASetMinStep(je->ida, ks_min_step(tnow, tout));
     int flag = IDASolve(je->ida, tout, tret, je->yy, je->yp, IDA_NORMAL);
     if (flag != IDA_TOO_MUCH_WORK || steps_so_far(je) >= max) return flag;
     if (je->opt.cancel && *je->opt.cancel) {

@@ -514,10 +514,7 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
     if (flag) goto fail;
   }
   IDASetSuppressAlg(pe->ida, SUNTRUE);
-  if (pe->opt.t_stop > 0) {
-    IDASetStopTime(pe->ida, pe->opt.t_stop);
-    IDASetMinStep(pe->ida, 1e-14 * pe->opt.t_stop);
-  }
+  if (pe->opt.t_stop > 0) IDASetStopTime(pe->ida, pe->opt.t_stop);
   IDASetMaxNumSteps(pe->ida, pe->opt.max_steps > 0 ? pe->opt.max_steps : 100000000L);
   pe->J = ks_newton_sunmatrix(&pe->A, pe->ctx);
   if (!pe->J) goto fail;
@@ -703,10 +700,9 @@ int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
                         pe->m->scene->source, pe->t_ida, pe->opt.max_steps);
       break;
     }
-    if (pe->opt.t_stop <= 0) { /* no end time given: the floor on the step follows the output time */
-      IDASetMinStep(pe->ida, 1e-14 * fmax(fabs(tout), fabs(pe->t_ida)));
+    IDASetMinStep(pe->ida, ks_min_step(pe->t_ida, tout));
+    if (pe->opt.t_stop <= 0) /* no end time given: λ's step scale follows the output time */
       pe->h_lam = ks_lam_step_scale(&pe->opt, fmax(fabs(tout), fabs(pe->t_ida)));
-    }
     if (pe->rank_pending) { /* the step that passed the last output time: checked after its output */
       pe->rank_pending = 0;
       if (ks_planar_rank_update(&pe->rank, &pe->p, pe->act, N_VGetArrayPointer(pe->yy), pe->row_on) > 0 &&

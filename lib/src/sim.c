@@ -250,9 +250,6 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   if (getenv("KS_DCJ")) IDASetDeltaCjLSetup(s->ida, atof(getenv("KS_DCJ")));
   if (getenv("KS_NOSCALE")) IDASetLinearSolutionScaling(s->ida, SUNFALSE);
   if (s->opt.t_stop > 0) IDASetStopTime(s->ida, s->opt.t_stop);
-  /* a step below 1e-14 of the run is a failure, not progress (a crawl at h ~
-   * 1e-19 looked like a hang) */
-  if (s->opt.t_stop > 0) IDASetMinStep(s->ida, 1e-14 * s->opt.t_stop);
   IDASetMaxNumSteps(s->ida, s->opt.max_steps > 0 ? s->opt.max_steps : 100000000L);
   s->J = ks_newton_sunmatrix(&s->nm.A, s->ctx);
   if (!s->J) goto fail;
@@ -479,10 +476,9 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
                         s->m->scene->source, s->t_ida, s->opt.max_steps);
       break;
     }
-    if (s->opt.t_stop <= 0) { /* no end time given: the floor on the step follows the output time */
-      IDASetMinStep(s->ida, 1e-14 * fmax(fabs(tout), fabs(s->t_ida)));
+    IDASetMinStep(s->ida, ks_min_step(s->t_ida, tout));
+    if (s->opt.t_stop <= 0) /* no end time given: λ's step scale follows the output time */
       s->h_lam = ks_lam_step_scale(&s->opt, fmax(fabs(tout), fabs(s->t_ida)));
-    }
     if (s->rank_pending) { /* the step that passed the last output time: checked after its output */
       s->rank_pending = 0;
       if (ks_rank_monitor_update(&s->rm, &s->eng, N_VGetArrayPointer(s->yy)) > 0 && (rc = restart_after_switch(s, err)))
