@@ -72,8 +72,7 @@ static int gen_chain(int argc, char **argv) {
   long n;
   if (parse_count(ntext, &n))
     return ks_cli_error("gen: --n must be a whole number from 1 to 1000000, got '%s'", ntext);
-  if (ks_gen_chain_write(stdout, n)) return ks_cli_error("gen: cannot write the scene to stdout");
-  return 0;
+  return ks_gen_chain_write(stdout, n) ? ks_cli_write_failed("stdout", errno) : 0;
 }
 
 /* One option of a generator: its name ("--n"), what it counts (for messages)
@@ -121,7 +120,7 @@ static int gen_parse(int argc, char **argv, const char *usage_line, gen_option *
 /* The message of a generator's failure status; returns the exit status 1. */
 static int gen_failed(const char *name, int rc) {
   if (rc == KS_ERR_MEMORY) return ks_cli_error("gen: %s: out of memory", name);
-  if (rc == KS_ERR_IO) return ks_cli_error("gen: %s: cannot write the scene to stdout", name);
+  if (rc == KS_ERR_IO) return ks_cli_write_failed("stdout", errno);
   return ks_cli_error("gen: %s: invalid size", name);
 }
 

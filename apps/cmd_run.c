@@ -1,6 +1,7 @@
 /* kanesim run: simulate a scene and write its trajectory. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <omp.h>
 #include <time.h>
@@ -9,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "commands.h"
 #include "kanesim/exact.h"
@@ -89,11 +91,89 @@ static double row_time(long k, long nrows, double t_end, double dt) {
   return k == nrows - 1 ? t_end : k * dt;
 }
 
-/* Write one CSV row with full precision and flush it. */
-static void write_csv_row(FILE *f, const double *row, int n) {
-  for (int i = 0; i < n; i++) fprintf(f, i ? ",%.17g" : "%.17g", row[i]);
-  fputc('\n', f);
-  fflush(f);
+/* The CSV output: each line (header, row) goes to the file in one write(2)
+ * as soon as it is made, so that the file holds whole lines; after a write
+ * error a regular file is cut back to its last whole line. */
+typedef struct {
+  int fd;           /* -1: none */
+  int own;          /* opened here (closed at the end); 0 for stdout */
+  int can_cut;      /* a regular file not in append mode: a partial line can be cut off */
+  off_t whole;      /* end of the last whole line in the file */
+  const char *name; /* for messages: the file name, or "stdout" */
+  char *line;       /* one line's text (cap bytes) */
+  size_t cap;
+} csv_out;
+
+/* Open path ("-": stdout) for a CSV of ncol columns named by s. Returns 0, or
+ * 1 after an error line. */
+static int csv_open(csv_out *c, const char *path, const ks_sim *s, int ncol) {
+  memset(c, 0, sizeof *c);
+  c->fd = -1;
+  size_t names = 0;
+  for (int i = 0; i < ncol; i++) names += strlen(ks_sim_column_name(s, i)) + 1;
+  /* a row: ncol numbers of at most 24 characters ("-2.2250738585072014e-308") and their separators */
+  c->cap = 25 * (size_t)ncol + 2;
+  if (names + 2 > c->cap) c->cap = names + 2;
+  c->line = malloc(c->cap);
+  if (!c->line) return ks_cli_error("run: out of memory");
+  c->own = strcmp(path, "-") != 0;
+  c->name = c->own ? path : "stdout";
+  c->fd = c->own ? open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666) : STDOUT_FILENO;
+  if (c->fd < 0) return ks_cli_error("run: cannot open '%s' for writing: %s", path, strerror(errno));
+  struct stat st;
+  int flags = fcntl(c->fd, F_GETFL);
+  c->whole = lseek(c->fd, 0, SEEK_CUR);
+  c->can_cut = fstat(c->fd, &st) == 0 && S_ISREG(st.st_mode) && flags != -1 && !(flags & O_APPEND) && c->whole >= 0;
+  return 0;
+}
+
+/* Write the len bytes of c->line. Returns 0, or the errno of the failure
+ * after cutting a regular file back to its last whole line. */
+static int csv_put(csv_out *c, size_t len) {
+  for (size_t done = 0; done < len;) {
+    ssize_t w = write(c->fd, c->line + done, len - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      int e = w < 0 ? errno : EIO;
+      if (c->can_cut && ftruncate(c->fd, c->whole) != 0) c->can_cut = 0;
+      return e;
+    }
+    done += (size_t)w;
+  }
+  c->whole += (off_t)len;
+  return 0;
+}
+
+/* Write the header line. Returns 0 or the errno of the failure. */
+static int csv_header(csv_out *c, const ks_sim *s, int ncol) {
+  size_t len = 0;
+  for (int i = 0; i < ncol; i++) {
+    const char *name = ks_sim_column_name(s, i);
+    size_t n = strlen(name);
+    if (i) c->line[len++] = ',';
+    memcpy(c->line + len, name, n);
+    len += n;
+  }
+  c->line[len++] = '\n';
+  return csv_put(c, len);
+}
+
+/* Write one row of n numbers with full precision. Returns 0 or the errno of the failure. */
+static int csv_row(csv_out *c, const double *row, int n) {
+  size_t len = 0;
+  for (int i = 0; i < n; i++) len += (size_t)snprintf(c->line + len, c->cap - len, i ? ",%.17g" : "%.17g", row[i]);
+  c->line[len++] = '\n';
+  return csv_put(c, len);
+}
+
+/* Close a file opened by csv_open and free its line. A failure to close is
+ * the run's error unless it has one already; returns the run's exit status. */
+static int csv_close(csv_out *c, int status) {
+  if (c->own && c->fd >= 0 && close(c->fd) != 0 && status == 0) status = ks_cli_write_failed(c->name, errno);
+  free(c->line);
+  memset(c, 0, sizeof *c);
+  c->fd = -1;
+  return status;
 }
 
 /* First non-finite entry of a row, -1 if none. */
@@ -216,7 +296,7 @@ int ks_cmd_run(int argc, char **argv) {
   ks_sim *sim = NULL;
   ks_error err = {0};
   int status = 0;
-  FILE *out = NULL;
+  csv_out out = {.fd = -1};
   double *rows = NULL, *row = NULL;
   if (ks_sim_create(model, &o, &sim, &err)) {
     status = ks_cli_error("%s", err.text);
@@ -225,14 +305,15 @@ int ks_cmd_run(int argc, char **argv) {
   int ncol = ks_sim_ncolumns(sim);
   long nrows = count_rows(t_end, dt);
   if (a.output) {
-    out = strcmp(a.output, "-") ? fopen(a.output, "w") : stdout;
-    if (!out) {
-      status = ks_cli_error("run: cannot open '%s' for writing: %s", a.output, strerror(errno));
+    if (csv_open(&out, a.output, sim, ncol)) {
+      status = 1;
       goto done;
     }
-    for (int i = 0; i < ncol; i++) fprintf(out, i ? ",%s" : "%s", ks_sim_column_name(sim, i));
-    fputc('\n', out);
-    fflush(out);
+    int e = csv_header(&out, sim, ncol);
+    if (e) {
+      status = ks_cli_write_failed(out.name, e);
+      goto done;
+    }
     row = malloc(sizeof(double) * (size_t)ncol);
   } else {
     rows = malloc(sizeof(double) * (size_t)ncol * (size_t)nrows);
@@ -267,7 +348,12 @@ int ks_cmd_run(int argc, char **argv) {
                             scene->source, ks_sim_column_name(sim, bad), t);
       break;
     }
-    if (out) write_csv_row(out, r, ncol);
+    int e = out.fd >= 0 ? csv_row(&out, r, ncol) : 0;
+    if (e) {
+      status = ks_cli_error("%s: write failed: %s; stopped at t = %.9g, %ld rows written", out.name, strerror(e), t,
+                            written);
+      break;
+    }
     written++;
     if (show_progress) progress(sim, t, t_end, start, &last, k == nrows - 1);
     if (interrupted) {
@@ -276,7 +362,7 @@ int ks_cmd_run(int argc, char **argv) {
       break;
     }
   }
-  if (!out && status == 0) {
+  if (out.fd < 0 && status == 0) { /* the table; main() reports a failed write to stdout */
     if (table1)
       print_table1(rows, ncol, (int)written, sim);
     else
@@ -284,7 +370,7 @@ int ks_cmd_run(int argc, char **argv) {
   }
   if (a.stats) print_stats(sim);
 done:
-  if (out && out != stdout) fclose(out);
+  status = csv_close(&out, status);
   free(row);
   free(rows);
   ks_sim_free(&sim);

@@ -19,4 +19,8 @@ int ks_cli_error(const char *fmt, ...)
 #endif
     ;
 
+/* Print "error: FILE: write failed: <strerror(errnum)>" to stderr; returns
+ * the exit status 1. */
+int ks_cli_write_failed(const char *file, int errnum);
+
 #endif

@@ -1,4 +1,5 @@
 /* kanesim: the command-line tool. Dispatches to the subcommands. */
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -50,7 +51,21 @@ int ks_cli_error(const char *fmt, ...) {
   return 1;
 }
 
-int main(int argc, char **argv) {
+/* Print "error: FILE: write failed: <strerror(errnum)>"; returns the exit status 1. */
+int ks_cli_write_failed(const char *file, int errnum) {
+  return ks_cli_error("%s: write failed: %s", file, strerror(errnum ? errnum : EIO));
+}
+
+/* Write out what stdio still holds for stdout and close it: a write error
+ * there, now or earlier, is an error of the command. Returns 0 or 1. */
+static int close_stdout(void) {
+  if (fflush(stdout) != 0 || ferror(stdout)) return ks_cli_write_failed("stdout", errno);
+  if (fclose(stdout) != 0 && errno != EBADF) return ks_cli_write_failed("stdout", errno); /* EBADF: closed, unused */
+  return 0;
+}
+
+/* Run the command named by argv[1]. */
+static int dispatch(int argc, char **argv) {
   if (argc < 2) {
     fputs(usage, stderr);
     return ks_cli_error("no command given (try 'kanesim --help')");
@@ -69,4 +84,10 @@ int main(int argc, char **argv) {
   if (!strcmp(cmd, "putd")) return ks_cmd_putd(argc - 1, argv + 1);
   if (!strcmp(cmd, "gen")) return ks_cmd_gen(argc - 1, argv + 1);
   return ks_cli_error("unknown command '%s' (try 'kanesim --help')", cmd);
+}
+
+int main(int argc, char **argv) {
+  int status = dispatch(argc, argv);
+  /* a command that failed has said why in its one error line */
+  return status ? status : close_stdout();
 }

@@ -15,6 +15,16 @@ one_error() { # $1 = grep pattern of the line   $2 = what ran
   [ "$(wc -l < err.txt)" = 1 ] && grep -q "$1" err.txt || fail "$2: stderr is not one line '$1': $(cat err.txt)"
 }
 
+# Every line of CSV file $1 has $2 fields and ends with a newline; every field
+# after the header is a number. $3 says what ran.
+complete_rows() { # $1 = file   $2 = columns   $3 = what ran
+  [ -s "$1" ] || fail "$3: $1 is empty"
+  [ "$(tail -c 1 "$1" | od -An -c | tr -d ' ')" = '\n' ] || fail "$3: $1 does not end with a newline"
+  awk -F, -v n="$2" 'NF != n { exit 1 }
+    NR > 1 { for (i = 1; i <= NF; i++) if ($i !~ /^-?[0-9.]+(e[-+][0-9]+)?$/) exit 1 }' "$1" \
+    || fail "$3: $1 has a partial or unparseable row"
+}
+
 case $case in
 open_error)
   # the reason an output file cannot be opened is in the error line
@@ -23,6 +33,48 @@ open_error)
   mkdir -p adir
   "$cli" run "$rhombic" -o adir 2> err.txt && fail "run wrote onto a directory"
   one_error "^error: run: cannot open 'adir' for writing: Is a directory$" "directory"
+  ;;
+write_errors)
+  # a full device on stdout: non-zero exit and one error line, for every command that prints
+  nostdout() { # $@ = the command after kanesim
+    "$cli" "$@" > /dev/full 2> err.txt && fail "'$*' into /dev/full exited 0"
+    one_error "^error: stdout: write failed: No space left on device" "'$*' into /dev/full"
+  }
+  nostdout check "$rhombic"
+  nostdout gen chain --n 3
+  nostdout gen tree --depth 2 --branching 2
+  nostdout putd --matrix "0.5,0.866,0.866;0.866,-1.5,-0.5"
+  nostdout run
+  nostdout run "$rhombic"
+  nostdout --help
+  nostdout --version
+  nostdout run "$rhombic" -o -
+  "$cli" run "$rhombic" -o /dev/full 2> err.txt && fail "run -o /dev/full exited 0"
+  one_error "^error: /dev/full: write failed: No space left on device$" "run -o /dev/full"
+  ;;
+full_disk)
+  # A file-size limit (ulimit -f 64, SIGXFSZ ignored: writes past it fail with
+  # EFBIG) stands for a full disk: the run stops at the first row it cannot
+  # write, with one error line, non-zero, and the file holds only complete rows.
+  "$cli" gen chain --n 3 > chain3.json || fail "gen"
+  for out in out.csv -; do
+    if [ "$out" = - ]; then name=stdout; else name=out.csv; fi
+    ( ulimit -f 64 && trap '' XFSZ && exec timeout 60 "$cli" run chain3.json --t-end 1000 --dt-out 0.001 -o $out \
+        --stats > stdout.csv ) 2> err.txt && fail "-o $out: exit 0 past the file-size limit"
+    [ "$out" = - ] && mv stdout.csv out.csv
+    grep '^stat\.' err.txt > stats.txt; grep -v '^stat\.' err.txt > err1.txt; mv err1.txt err.txt
+    one_error "^error: $name: write failed: File too large; stopped at t = [0-9.]*, [0-9]* rows written$" "-o $out"
+    complete_rows out.csv 19 "-o $out"
+    rows=$(($(wc -l < out.csv) - 1))
+    grep -q " $rows rows written" err.txt || fail "-o $out: $rows rows on disk: $(cat err.txt)"
+    # the integration stopped at the row that could not be written
+    t_fail=$(sed 's/.*stopped at t = \([0-9.]*\),.*/\1/' err.txt)
+    t_last=$(tail -1 out.csv | cut -d, -f1)
+    awk -v a="$t_last" -v b="$t_fail" 'BEGIN { exit !(b - a > 0.0009 && b - a < 0.0011) }' \
+      || fail "-o $out: last row at $t_last, failure at $t_fail"
+    awk -F= -v b="$t_fail" '$1 == "stat.t_end" { d = $2 - b; found = d < 1e-9 && d > -1e-9 } END { exit !found }' \
+      stats.txt || fail "-o $out: integrated past the failure at $t_fail: $(grep t_end stats.txt)"
+  done
   ;;
 *) echo "unknown case $case" >&2; exit 2 ;;
 esac
