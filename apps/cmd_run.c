@@ -2,11 +2,13 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <time.h>
 #include <unistd.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -79,11 +81,22 @@ static int parse_args(int argc, char **argv, run_args *a) {
   return 0;
 }
 
-/* Output times: k·dt for k = 0.. while below t_end, then t_end. */
-static long count_rows(double t_end, double dt) {
-  long n = (long)floor(t_end / dt * (1 + 1e-12));
+/* The number of output rows into *nrows: times k·dt for k = 0.. while below
+ * t_end, then t_end. Counted in double; more rows than a double counts
+ * exactly (2^53) or than a long holds is an error. A k·dt within 1e-12 of
+ * t_end (relative) is t_end itself, within 1e-3 dt when there are more than
+ * 10^9 rows (else the margin would add rows after t_end). Returns 0, or 1
+ * after an error line. */
+static int count_rows(double t_end, double dt, long *nrows) {
+  double r = t_end / dt;
+  double n = r < 1e9 ? floor(r * (1 + 1e-12)) : floor(r + 1e-3);
+  const double max_rows = fmin(0x1p53, (double)(LONG_MAX / 2));
+  if (!(n < max_rows))
+    return ks_cli_error("run: t_end %g / dt_out %g gives %.3g output rows, more than %.0f", t_end,
+                        dt, n, max_rows);
   if (n * dt < t_end * (1 - 1e-12)) n++;
-  return n + 1;
+  *nrows = (long)n + 1;
+  return 0;
 }
 
 /* Time of output row k. */
@@ -230,8 +243,9 @@ static int column_index(const ks_sim *s, const char *name) {
   return -1;
 }
 
-/* The paper's Table 1 (θ of rod 1) beside the exact solution of eq. (83). */
-static void print_table1(const double *rows, int ncol, int nrows, const ks_sim *s) {
+/* The paper's Table 1 (θ of rod 1, at t = 0.1, 0.2, .., 1.0) beside the
+ * exact solution of eq. (83); other times without the paper's columns. */
+static void print_table1(const double *rows, int ncol, long nrows, const ks_sim *s) {
   static const double paper[10][3] = {
       {0.3095, -0.7758, -7.172}, {0.1997, -1.380, -4.670}, {0.0440, -1.672, -1.037},
       {-0.1217, -1.578, 2.858},  {-0.2595, -1.124, 6.041}, {-0.3381, -0.4178, 7.809},
@@ -243,23 +257,26 @@ static void print_table1(const double *rows, int ncol, int nrows, const ks_sim *
   printf("rhombic linkage (PUTD paper, example 2): theta of rod 1, kanesim vs exact eq. (83) vs paper Table 1\n");
   printf("%5s  %10s %10s %10s   %10s %10s %10s   %8s %8s %8s\n", "t", "theta", "theta'", "theta''",
          "exact", "exact'", "exact''", "paper", "paper'", "paper''");
-  for (int k = 0; k < nrows; k++) {
+  for (long k = 0; k < nrows; k++) {
     const double *r = rows + (size_t)k * ncol;
     double th, thd, thdd;
     ks_exact_pendulum(theta0, omega, r[0], &th, &thd, &thdd);
-    printf("%5.2f  %10.6f %10.6f %10.5f   %10.6f %10.6f %10.5f   %8.4f %8.4f %8.4f\n", r[0], r[iq],
-           r[iq + 1], r[iq + 2], th, thd, thdd, paper[k][0], paper[k][1], paper[k][2]);
+    printf("%5.2f  %10.6f %10.6f %10.5f   %10.6f %10.6f %10.5f", r[0], r[iq], r[iq + 1], r[iq + 2], th, thd, thdd);
+    long p = lround(10 * r[0]) - 1; /* the paper's row at t = 0.1 (p + 1) */
+    if (p >= 0 && p < 10 && fabs(r[0] - 0.1 * (double)(p + 1)) < 1e-9)
+      printf("   %8.4f %8.4f %8.4f", paper[p][0], paper[p][1], paper[p][2]);
+    printf("\n");
   }
 }
 
 /* A short human-readable table: time, then each joint's coordinates, rates, accelerations. */
-static void print_table(const double *rows, int ncol, int nrows, const ks_sim *s) {
+static void print_table(const double *rows, int ncol, long nrows, const ks_sim *s) {
   int shown = ncol;
   int limit = 1 + 3 * 6; /* t and about six joints */
   if (shown > limit) shown = limit;
   for (int i = 0; i < shown; i++) printf(i ? " %14s" : "%10s", ks_sim_column_name(s, i));
   printf("\n");
-  for (int k = 0; k < nrows; k++) {
+  for (long k = 0; k < nrows; k++) {
     const double *r = rows + (size_t)k * ncol;
     for (int i = 0; i < shown; i++) printf(i ? " %14.6g" : "%10.4g", r[i]);
     printf("\n");
@@ -303,7 +320,11 @@ int ks_cmd_run(int argc, char **argv) {
     goto done;
   }
   int ncol = ks_sim_ncolumns(sim);
-  long nrows = count_rows(t_end, dt);
+  long nrows = 0;
+  if (count_rows(t_end, dt, &nrows)) {
+    status = 1;
+    goto done;
+  }
   if (a.output) {
     if (csv_open(&out, a.output, sim, ncol)) {
       status = 1;
@@ -315,8 +336,14 @@ int ks_cmd_run(int argc, char **argv) {
       goto done;
     }
     row = malloc(sizeof(double) * (size_t)ncol);
-  } else {
-    rows = malloc(sizeof(double) * (size_t)ncol * (size_t)nrows);
+  } else { /* the table: every row kept for printing at the end */
+    int fits = (size_t)nrows <= SIZE_MAX / sizeof(double) / (size_t)ncol;
+    rows = fits ? malloc(sizeof(double) * (size_t)ncol * (size_t)nrows) : NULL;
+    if (!rows) {
+      status = ks_cli_error("run: out of memory for the table of %ld rows x %d columns (%.3g GB); -o FILE writes "
+                            "the rows as they are computed", nrows, ncol, 8e-9 * (double)nrows * ncol);
+      goto done;
+    }
   }
   if (!row && !rows) {
     status = ks_cli_error("run: out of memory");
@@ -364,9 +391,9 @@ int ks_cmd_run(int argc, char **argv) {
   }
   if (out.fd < 0 && status == 0) { /* the table; main() reports a failed write to stdout */
     if (table1)
-      print_table1(rows, ncol, (int)written, sim);
+      print_table1(rows, ncol, written, sim);
     else
-      print_table(rows, ncol, (int)written, sim);
+      print_table(rows, ncol, written, sim);
   }
   if (a.stats) print_stats(sim);
 done:

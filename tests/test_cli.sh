@@ -29,6 +29,13 @@ run_default)
   "$cli" run > out.txt 2> err.txt || fail "run exited $?: $(cat err.txt)"
   [ "$(grep -c '^ *0\.[1-9]0 \|^ *1\.00 ' out.txt)" = 10 ] || fail "run: not ten rows t = 0.1 .. 1.0"
   grep -q ' 1\.00 *0\.0359' out.txt || fail "run: theta(1.0) is not 0.0359..."
+  # the paper's columns only at the paper's times (t = 0.1 .. 1.0): none at 0.25, none after 1.0
+  "$cli" run --t-end 0.25 > short.txt 2> err.txt || fail "run --t-end 0.25 exited $?: $(cat err.txt)"
+  [ "$(awk '$1 == "0.20" { print NF } $1 == "0.25" { print NF }' short.txt | tr '\n' ' ')" = "10 7 " ] \
+    || fail "run --t-end 0.25: $(cat short.txt)"
+  "$cli" run --t-end 1.5 > long.txt 2> err.txt || fail "run --t-end 1.5 exited $?: $(cat err.txt)"
+  [ "$(awk '$1 ~ /^[01]\.[0-9]0$/ { print NF }' long.txt | sort | uniq -c | tr -s ' \n' ' ')" = " 10 10 5 7 " ] \
+    || fail "run --t-end 1.5: $(cat long.txt)"
   ;;
 run_csv)
   "$cli" run "$scenes/rhombic_linkage.json" -o out.csv --reactions --stats 2> err.txt || fail "run exited $?"

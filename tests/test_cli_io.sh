@@ -76,6 +76,22 @@ full_disk)
       stats.txt || fail "-o $out: integrated past the failure at $t_fail: $(grep t_end stats.txt)"
   done
   ;;
+row_count)
+  # more output rows than can be counted: one error line naming the number, nothing run
+  for times in "1 1e-19 1 1e-19 1e+19" "1e9 1e-12 1e+09 1e-12 1e+21" "1e300 1e-300 1e+300 1e-300 inf"; do
+    set -- $times # the options, then as the message prints them: t_end, dt_out, rows
+    "$cli" run "$rhombic" --t-end $1 --dt-out $2 -o out.csv 2> err.txt && fail "t_end $1 / dt_out $2 accepted"
+    one_error "^error: run: t_end $3 / dt_out $4 gives $5 output rows, more than 9007199254740992$" "t_end $1 / dt_out $2"
+  done
+  # a table (no -o) of 10^15 + 1 rows is representable but does not fit in memory: one line, no crash
+  ASAN_OPTIONS=allocator_may_return_null=1 "$cli" run --t-end 1e14 2> err.txt > out.txt && fail "a table of 1e15 rows"
+  one_error "^error: run: out of memory for the table of 1000000000000001 rows x 22 columns" "table of 1e15 rows"
+  [ -s out.txt ] && fail "table of 1e15 rows: printed $(head -3 out.txt)"
+  # the largest countable table is rejected before its size is multiplied out
+  "$cli" run --t-end 1e15 2> err.txt > out.txt && fail "a table of 1e16 rows"
+  one_error "^error: run: t_end 1e+15 / dt_out 0.1 gives 1e+16 output rows, more than 9007199254740992$" \
+    "table of 1e16 rows"
+  ;;
 *) echo "unknown case $case" >&2; exit 2 ;;
 esac
 echo "$case: ok"
