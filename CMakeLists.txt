@@ -8,6 +8,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+# -std=c11 (no extensions) hides POSIX from <time.h>, <stdio.h>, <stdlib.h>:
+# clock_gettime / CLOCK_MONOTONIC, open_memstream, setenv, strdup. Ask for
+# POSIX.1-2008 everywhere instead of relying on -fopenmp's _REENTRANT (gcc).
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
 
 option(KANESIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(KANESIM_BUILD_TESTS "Build the test suite" ON)
