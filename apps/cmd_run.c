@@ -32,6 +32,13 @@ static volatile int interrupted = 0; /* set by the signal handler; int stores ar
 /* SIGINT/SIGTERM: finish the current row, then stop. */
 static void on_signal(int sig) { interrupted = sig; }
 
+/* The error line of a run stopped by signal sig at time t after writing
+ * rows; returns the exit status 128 + sig (130 for SIGINT, 143 for SIGTERM). */
+static int interrupted_status(int sig, double t, long rows) {
+  ks_cli_error("interrupted by signal %d at t = %.9g; %ld rows written", sig, t, rows);
+  return 128 + sig;
+}
+
 /* Parse a positive finite number for option opt. */
 static int parse_positive(const char *opt, const char *text, double *out) {
   char *end = NULL;
@@ -358,8 +365,7 @@ int ks_cmd_run(int argc, char **argv) {
     double t = row_time(k, nrows, t_end, dt);
     if (k > 0 && ks_sim_advance(sim, t, &err)) {
       if (interrupted)
-        status = ks_cli_error("interrupted by signal %d at t = %.9g; %ld rows written", (int)interrupted,
-                              ks_sim_time(sim), written);
+        status = interrupted_status(interrupted, ks_sim_time(sim), written);
       else
         status = ks_cli_error("%s", err.text);
       break;
@@ -384,8 +390,7 @@ int ks_cmd_run(int argc, char **argv) {
     written++;
     if (show_progress) progress(sim, t, t_end, start, &last, k == nrows - 1);
     if (interrupted) {
-      status = ks_cli_error("interrupted by signal %d at t = %.9g; %ld rows written", (int)interrupted, t,
-                            written);
+      status = interrupted_status(interrupted, t, written);
       break;
     }
   }

@@ -76,22 +76,41 @@ failure_keeps_rows)
   fi
   grep -q "^error: r100.json: integration failed at t = [0-9.]*\( (planar mode)\)\?: IDA_[A-Z_]* (.*); most involved: \(joint 'pin[1-4]'\|body 'rod[1-3]'\|loop closure 'pin[1-4]'\)" err.txt \
     || fail "error line: $(cat err.txt)"
+  [ "$(wc -l < err.txt)" = 1 ] || fail "not one error line: $(cat err.txt)"
   t_fail=$(sed 's/.*failed at t = \([0-9.]*\).*/\1/' err.txt)
   n=$(wc -l < out.csv)
   [ "$n" -gt 2 ] || fail "no rows before the failure"
   awk -F, -v tf="$t_fail" 'NR > 1 && (NF != 13 + 9 || $1 > tf) { exit 1 }' out.csv || fail "partial or late row"
+  [ "$(tail -c 1 out.csv | od -An -c | tr -d ' ')" = '\n' ] || fail "no newline at the end"
+  # every row before the failure is there: the last one is the last output time (dt_out 0.01) before it
+  tail -1 out.csv | awk -F, -v tf="$t_fail" '{ exit !($1 < tf && tf <= $1 + 0.01 + 1e-9) }' \
+    || fail "last row at t = $(tail -1 out.csv | cut -d, -f1), failure at $t_fail"
   ;;
 interrupt)
-  # SIGTERM part-way: complete rows kept, an error line, non-zero exit
+  # SIGINT / SIGTERM part-way: exit status 128 + signal (130 / 143), one error line
+  # with the time and the rows written, every row complete, a newline at the end
   "$cli" gen chain --n 20 > chain.json
-  "$cli" run chain.json --t-end 1000 --dt-out 0.001 -o out.csv 2> err.txt &
-  pid=$!
-  sleep 2
-  kill -TERM $pid
-  wait $pid && fail "exit status 0 after SIGTERM"
-  grep -q "^error: interrupted by signal 15 at t = " err.txt || fail "no interruption message: $(cat err.txt)"
-  [ "$(wc -l < out.csv)" -gt 2 ] || fail "no rows kept"
-  awk -F, 'NR > 1 && NF != 1 + 60 + 60 { exit 1 }' out.csv || fail "a partial row"
+  for sig in INT:2 TERM:15; do
+    num=${sig#*:}; sig=${sig%:*}
+    rm -f out.csv
+    "$cli" run chain.json --t-end 1000 --dt-out 0.001 -o out.csv 2> err.txt &
+    pid=$!
+    # a running run (the handlers are set before the first row): some rows on disk
+    i=0
+    while [ "$(cat out.csv 2> /dev/null | wc -l)" -lt 50 ]; do
+      i=$((i + 1)); [ $i -lt 300 ] || { kill -KILL $pid; fail "SIG$sig: no rows after 30 s"; }
+      sleep 0.1
+    done
+    kill -$sig $pid
+    wait $pid; rc=$?
+    [ $rc = $((128 + num)) ] || fail "exit status $rc after SIG$sig, not $((128 + num))"
+    [ "$(wc -l < err.txt)" = 1 ] && grep -q "^error: interrupted by signal $num at t = [0-9.]*; [0-9]* rows written$" err.txt \
+      || fail "SIG$sig: not one interruption line: $(cat err.txt)"
+    rows=$(sed 's/.*; \([0-9]*\) rows written/\1/' err.txt)
+    [ "$(wc -l < out.csv)" = $((rows + 1)) ] || fail "SIG$sig: $rows rows written, $(wc -l < out.csv) lines on disk"
+    [ "$(tail -c 1 out.csv | od -An -c | tr -d ' ')" = '\n' ] || fail "SIG$sig: no newline at the end"
+    awk -F, 'NR > 1 && NF != 1 + 60 + 60 { exit 1 }' out.csv || fail "SIG$sig: a partial row"
+  done
   ;;
 formulation)
   # auto takes the joint path on a tree and on a small loop (with the reason), the

@@ -25,6 +25,15 @@ complete_rows() { # $1 = file   $2 = columns   $3 = what ran
     || fail "$3: $1 has a partial or unparseable row"
 }
 
+# Wait until file $1 has $2 lines, for 30 s at most; then kill -9 process $3 and fail.
+wait_lines() { # $1 = file   $2 = lines   $3 = pid
+  i=0
+  while [ "$(cat "$1" 2> /dev/null | wc -l)" -lt "$2" ]; do
+    i=$((i + 1)); [ $i -lt 300 ] || { kill -KILL "$3"; fail "$1: not $2 lines after 30 s"; }
+    sleep 0.1
+  done
+}
+
 case $case in
 open_error)
   # the reason an output file cannot be opened is in the error line
@@ -91,6 +100,31 @@ row_count)
   "$cli" run --t-end 1e15 2> err.txt > out.txt && fail "a table of 1e16 rows"
   one_error "^error: run: t_end 1e+15 / dt_out 0.1 gives 1e+16 output rows, more than 9007199254740992$" \
     "table of 1e16 rows"
+  ;;
+killed)
+  # SIGKILL: each row is on disk as soon as it is computed, so a killed run loses
+  # at most its last line. The header and the row at t = 0 are there while the
+  # run works on the next row, 10^5 s of the chain away (hours).
+  "$cli" gen chain --n 20 > chain.json || fail "gen"
+  "$cli" run chain.json --t-end 1e6 --dt-out 1e5 -o slow.csv 2> err.txt &
+  pid=$!
+  wait_lines slow.csv 2 $pid
+  sleep 0.5
+  kill -KILL $pid
+  wait $pid 2> /dev/null; rc=$? # (no "Killed" from the shell)
+  [ $rc = 137 ] || fail "exit status $rc after SIGKILL, not 137"
+  [ "$(wc -l < slow.csv)" = 2 ] || fail "slow.csv: $(wc -l < slow.csv) lines, not the header and t = 0"
+  complete_rows slow.csv 121 "slow run"
+  # killed while rows stream out (a thousand a second): all lines but the last are complete
+  "$cli" run chain.json --t-end 1000 --dt-out 0.001 -o fast.csv 2> err.txt &
+  pid=$!
+  wait_lines fast.csv 200 $pid
+  kill -KILL $pid
+  wait $pid 2> /dev/null
+  n=$(wc -l < fast.csv)
+  head -n $((n - 1)) fast.csv > whole.csv
+  complete_rows whole.csv 121 "fast run"
+  head -1 fast.csv | grep -q '^t,pin1.q,pin1.u,pin1.a,pin2.q,' || fail "fast run: header $(head -c 80 fast.csv)"
   ;;
 *) echo "unknown case $case" >&2; exit 2 ;;
 esac
