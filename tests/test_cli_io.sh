@@ -93,7 +93,9 @@ row_count)
     one_error "^error: run: t_end $3 / dt_out $4 gives $5 output rows, more than 9007199254740992$" "t_end $1 / dt_out $2"
   done
   # a table (no -o) of 10^15 + 1 rows is representable but does not fit in memory: one line, no crash
-  ASAN_OPTIONS=allocator_may_return_null=1 "$cli" run --t-end 1e14 2> err.txt > out.txt && fail "a table of 1e15 rows"
+  # (in a sanitizer build: malloc returns NULL, and its warning line is not ours)
+  ASAN_OPTIONS=allocator_may_return_null=1 "$cli" run --t-end 1e14 2> err1.txt > out.txt && fail "a table of 1e15 rows"
+  grep -v '^==[0-9]*==WARNING: AddressSanitizer failed to allocate' err1.txt > err.txt
   one_error "^error: run: out of memory for the table of 1000000000000001 rows x 22 columns" "table of 1e15 rows"
   [ -s out.txt ] && fail "table of 1e15 rows: printed $(head -3 out.txt)"
   # the largest countable table is rejected before its size is multiplied out
