@@ -125,17 +125,18 @@ static int build_scene(const char *name, long n, ks_scene **out) {
 static void time_pieces(ks_sim *s, int k, double *res_s, double *jac_s) {
   double t[64];
   if (k > 64) k = 64;
-  double *F = N_VGetArrayPointer(s->work), *val = SUNSparseMatrix_Data(s->J);
-  const double *y = N_VGetArrayPointer(s->yy), *yp = N_VGetArrayPointer(s->yp);
+  ks_ida_driver *d = s->me->drv;
+  double *F = N_VGetArrayPointer(d->work), *val = SUNSparseMatrix_Data(d->J);
+  const double *y = N_VGetArrayPointer(d->yy), *yp = N_VGetArrayPointer(d->yp);
   for (int i = 0; i < k; i++) {
     double t0 = wall_now();
-    ks_maximal_residual(&s->eng, s->t_ida, y, yp, F);
+    ks_maximal_residual(&s->eng, d->t_ida, y, yp, F);
     t[i] = wall_now() - t0;
   }
   *res_s = median(t, k);
   for (int i = 0; i < k; i++) {
     double t0 = wall_now();
-    ks_newton_matrix_fill_analytic(&s->nm, &s->eng, s->t_ida, 100.0, y, yp, val);
+    ks_newton_matrix_fill_analytic(&s->me->nm, &s->eng, d->t_ida, 100.0, y, yp, val);
     t[i] = wall_now() - t0;
   }
   *jac_s = median(t, k);
@@ -245,11 +246,11 @@ int main(int argc, char **argv) {
     if (!in_window && st.steps >= warmup) {
       in_window = 1;
       st0 = st;
-      if (maximal) ks_klu_solver_counts(s->LS, &kc0);
+      if (maximal) ks_klu_solver_counts(s->me->drv->LS, &kc0);
     } else if (in_window && st.steps - st0.steps >= steps_max) break;
   }
   if (rc) fprintf(stderr, "bench_scaling: %s\n", err.text);
-  if (maximal) ks_klu_solver_counts(s->LS, &kc);
+  if (maximal) ks_klu_solver_counts(s->me->drv->LS, &kc);
   /* the window's counts */
   st.steps -= st0.steps;
   st.res_evals -= st0.res_evals;
@@ -274,8 +275,8 @@ int main(int argc, char **argv) {
   if (maximal) {
     time_pieces(s, pieces, &res_s, &jac_s);
     ny = s->eng.ny;
-    nnz = s->nm.A.nnz;
-    ord = s->nm_choice.ordering;
+    nnz = s->me->nm.A.nnz;
+    ord = s->me->choice.ordering;
   }
   long nb = m->nbody;
   double per_step = st.steps ? wall / (double)st.steps : -1;

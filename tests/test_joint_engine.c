@@ -431,9 +431,9 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     }
     if (mode == STATE) {
       ks_joint_engine_maximal_state(je, qm, vm);
-      if (sim->yout) tu_sim_set_state(sim, t, qm, vm);
+      if (sim->me) tu_sim_set_state(sim, t, qm, vm);
     }
-    if (mode == STATE && !sim->yout) { /* ks_sim runs another engine (planar mode): the KKT row directly */
+    if (mode == STATE && !sim->me) { /* ks_sim runs another engine (planar mode): the KKT row directly */
       if (ks_joint_engine_output_row(je, r2, &err) || kkt_row(m, &kkt, t, qm, vm, r2, r1)) {
         CHECK(0, "%s: %s", label, err.text);
         break;

@@ -212,7 +212,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   }
   const ks_model *m = J.model;
   ks_error err = {0};
-  if (state && !M.sim->yout) { /* the maximal path runs another engine (planar mode): no KKT state to set */
+  if (state && !M.sim->me) { /* the maximal path runs another engine (planar mode): no KKT state to set */
     printf("%s (same states): the maximal path has no IDA state of its own here; skipped\n", label);
     tu_close(&J);
     tu_close(&M);

@@ -29,7 +29,7 @@ static const char *const tu_group_name[6] = {"q", "u", "a", "x", "F", "M"};
 /* Put the maximal engine at time t and maximal state (q, v) (its output row is
  * then computed there, from its own acceleration-level system). */
 TU_FN void tu_sim_set_state(ks_sim *s, double t, const double *q, const double *v) {
-  double *y = N_VGetArrayPointer(s->yout);
+  double *y = N_VGetArrayPointer(s->me->drv->yout);
   memcpy(y, q, sizeof(double) * (size_t)s->m->nq);
   memcpy(y + s->eng.off_v, v, sizeof(double) * (size_t)s->m->nv);
   s->t = t;

@@ -7,18 +7,12 @@
 #include <string.h>
 #include <time.h>
 
-#include <ida/ida.h>
-#include <ida/ida_ls.h>
 #include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunmatrix/sunmatrix_sparse.h>
 
 #include "kanesim/putd.h"
 #include "block_rank.h"
-#include "error_weights.h"
+#include "ida_driver.h"
 #include "klu_solver.h"
-#include "newton_test.h"
-#include "newton_sunmatrix.h"
 #include "parallel.h"
 #include "planar_fill.h"
 #include "planar_kkt.h"
@@ -47,29 +41,8 @@ struct ks_planar_engine {
   ks_planar_fill fill; /* residual and Newton fill on threads (planar_fill.h) */
   ks_planar_kkt kkt;   /* acceleration-level / projection system [W Jᵀ; J 0] */
   double *f;           /* (np) forces */
-  SUNContext ctx;
-  void *ida;
-  N_Vector yy, yp, yout;
-  SUNMatrix J;
-  SUNLinearSolver LS;
-  ks_newton_test newton; /* IDA's Newton iteration with our convergence test */
-  double t, t_ida, lam_relax;
-  double *atol;        /* (ny) absolute tolerances of the error weights (set_tolerances) */
-  double floor_k;      /* attainable-accuracy floor in eps x scale (0: none; raised after lam_relax, as sim.c) */
-  N_Vector floor;      /* (ny) the floor added to every 1/weight, or NULL */
-  double h_lam;        /* steps below it scale the multipliers' weights by h / h_lam (as sim.c) */
-  int rank_pending;    /* the last step passed the output time: its rank check waits for the next step */
-  long base[7];
-  ks_sim_stats st;
-  char ida_msg[KS_ERROR_TEXT];
+  ks_ida_driver *drv;  /* the integrator (ida_driver.h) */
 };
-
-/* Monotonic wall clock in seconds. */
-static double wall_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 /* The GGL residual (planar_fill.h: rows and coordinates on threads). */
 void ks_planar_engine_residual(ks_planar_engine *pe, double t, const double *y, const double *yp,
@@ -327,7 +300,7 @@ static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double 
  * enforced (the equations output.c solved in 3-D before; the rank monitor's
  * switches only concern the integration). */
 int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **acc, const double **lam) {
-  const double *y = N_VGetArrayPointer(pe->yout);
+  const double *y = N_VGetArrayPointer(pe->drv->yout);
   int np = pe->p.np;
   accel_rhs(pe, y, y + pe->off_v, NULL);
   int rc = kkt_solve(pe, y, NULL);
@@ -375,13 +348,51 @@ static int project_state(ks_planar_engine *pe, double *y) {
   return 0;
 }
 
-/* Per-component absolute tolerances as sim.c's set_tolerances: coordinates and
- * speeds atol; λ rtol x the force scale (weight, or the largest start load),
- * times the length scale for angle rows (moments), relaxed by lam_relax; μ
- * 1e6 x the length scale. */
-static void set_tolerances(ks_planar_engine *pe, double *a) {
+/* The model's q0, v0 in planar coordinates into y. */
+static void op_initial(void *data, double *y) {
+  ks_planar_engine *pe = data;
+  ks_pmodel_from_maximal(&pe->p, pe->m->q0, pe->m->v0, y, y + pe->off_v);
+}
+
+/* Consistent λ, ẏ at (t, y). */
+static int op_consistent(void *data, double t, double *y, double *yp) {
+  return consistent_vectors(data, t, y, yp);
+}
+
+/* The residual; > 0 when not finite (checked on the fill's threads). */
+static int op_residual(void *data, double t, const double *y, const double *yp, double *F) {
+  ks_planar_engine *pe = data;
+  ks_planar_engine_residual(pe, t, y, yp, F);
+  int bad = 0;
+#pragma omp parallel for num_threads(pe->fill.threads) if (pe->fill.threads > 1) schedule(static) reduction(|: bad)
+  for (int64_t i = 0; i < pe->ny; i++) bad |= !isfinite(F[i]);
+  return bad;
+}
+
+/* The Newton matrix's values. */
+static void op_newton(void *data, double t, double cj, const double *y, const double *yp, const double *r,
+                      double *val) {
+  ks_planar_engine_newton(data, t, cj, y, yp, NULL, val);
+  (void)r;
+}
+
+/* The Newton-matrix pattern. */
+static ks_csc *op_pattern(void *data) { return &((ks_planar_engine *)data)->A; }
+
+/* KLU, or the split solver on two cores (parallel.h). */
+static SUNLinearSolver op_linsol(void *data, SUNContext ctx) {
+  ks_planar_engine *pe = data;
+  SUNLinearSolver LS = NULL;
+  if (ks_parallel_split_wanted(pe->ny, pe->opt.threads))
+    LS = ks_parallel_split_planar(ctx, &pe->p, pe->act, pe->na, &pe->A, pe->opt.threads);
+  return LS ? LS : ks_klu_solver_new(ctx, pe->ny, NULL, NULL);
+}
+
+/* λ's tolerances: fl x the force scale (weight, or the largest load at y),
+ * times the length scale for angle rows (moments). */
+static void op_lam_tolerances(void *data, const double *y, double fl, double *a) {
+  ks_planar_engine *pe = data;
   const ks_model *m = pe->m;
-  const double *y = N_VGetArrayPointer(pe->yy);
   double F = 0;
   for (int b = 0; b < m->nbody; b++) F += m->body_mass[b];
   F *= sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
@@ -391,56 +402,106 @@ static void set_tolerances(ks_planar_engine *pe, double *a) {
     if (l > F) F = l;
   }
   if (F <= 0) F = 1.0;
-  double fl = (getenv("KS_ATOL_LAM") ? atof(getenv("KS_ATOL_LAM")) : pe->opt.rtol) * pe->lam_relax;
-  double fm = getenv("KS_ATOL_MU") ? atof(getenv("KS_ATOL_MU")) : 1e6;
-  for (int64_t i = 0; i < pe->off_lam; i++) a[i] = pe->opt.atol;
   for (int k = 0; k < pe->na; k++)
-    a[pe->off_lam + k] =
-        fl * F * (pe->p.rows[pe->act[k]].kind == KS_PROW_ANGLE ? m->length_scale : 1.0);
-  for (int64_t i = pe->off_mu; i < pe->ny; i++) a[i] = fm * m->length_scale;
+    a[k] = fl * F * (pe->p.rows[pe->act[k]].kind == KS_PROW_ANGLE ? m->length_scale : 1.0);
 }
 
-
-/* IDA's error weights (error_weights.h). */
-static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
+/* The floor: x, y by the length scale, θ by 1, their rates by a speed scale V
+ * (the largest body speed now, at least sqrt(g L)) and V / L. */
+static void op_floor(void *data, const double *yy, double k, double *f) {
   ks_planar_engine *pe = data;
-  double h = 0;
-  IDAGetCurrentStep(pe->ida, &h);
-  ks_error_weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), pe->ny, pe->off_lam, pe->opt.rtol, pe->atol,
-                   h, pe->h_lam);
-  if (pe->floor) ks_error_weights_floor(N_VGetArrayPointer(ewt), N_VGetArrayPointer(pe->floor), pe->off_lam);
-  return 0;
+  const ks_model *m = pe->m;
+  const ks_pmodel *p = &pe->p;
+  double L = m->length_scale;
+  double g = sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
+  double V = sqrt(g * L);
+  const double *v = yy + pe->off_v;
+  for (int b = 0; b < m->nbody; b++) {
+    int a = p->padr[b], nb = (b + 1 < m->nbody ? p->padr[b + 1] : p->np) - a;
+    V = fmax(V, sqrt(v[a] * v[a] + v[a + 1] * v[a + 1]));
+    if (nb == 3) V = fmax(V, L * fabs(v[a + 2]));
+  }
+  memset(f, 0, sizeof(double) * (size_t)pe->ny);
+  for (int b = 0; b < m->nbody; b++) {
+    int a = p->padr[b], nb = (b + 1 < m->nbody ? p->padr[b + 1] : p->np) - a;
+    for (int i = 0; i < nb; i++) {
+      f[a + i] = k * (i < 2 ? L : 1.0);
+      f[pe->off_v + a + i] = k * (i < 2 ? V : V / L);
+    }
+  }
 }
 
-/* IDA residual callback. */
-static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data) {
+/* Project onto the enforced rows. */
+static int op_project(void *data, double *y) { return project_state(data, y); }
+
+/* The loop blocks' rank monitor after a step. */
+static int op_rank_update(void *data, const double *y) {
   ks_planar_engine *pe = data;
-  ks_planar_engine_residual(pe, t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
-  const double *F = N_VGetArrayPointer(r);
-  int bad = 0;
-#pragma omp parallel for num_threads(pe->fill.threads) if (pe->fill.threads > 1) schedule(static) reduction(|: bad)
-  for (int64_t i = 0; i < pe->ny; i++) bad |= !isfinite(F[i]);
-  return bad;
+  return ks_planar_rank_update(&pe->rank, &pe->p, pe->act, y, pe->row_on);
 }
 
-/* IDA Jacobian callback. */
-static int jacobian_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
-                       void *data, N_Vector t1, N_Vector t2, N_Vector t3) {
-  ks_planar_engine *pe = data; /* J holds the pattern since ks_newton_sunmatrix */
-  ks_newton_test_matrix_updated(&pe->newton);
-  ks_planar_engine_newton(pe, t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), NULL,
-                          SUNSparseMatrix_Data(J));
-  (void)r; (void)t1; (void)t2; (void)t3;
-  return 0;
-}
-
-/* Keep IDA's messages for our error line. */
-static void error_cb(int code, const char *module, const char *function, char *msg, void *data) {
+/* Largest |φ| and |J v| of the active rows after a step (on the fill's threads: a maximum is exact in any order). */
+static void op_after_step(void *data, const double *y, ks_sim_stats *st) {
   ks_planar_engine *pe = data;
-  snprintf(pe->ida_msg, sizeof pe->ida_msg, "%s", msg);
-  (void)code; (void)module; (void)function;
+  double pos = st->max_position_violation, vel = st->max_velocity_violation;
+#pragma omp parallel for num_threads(pe->fill.threads) if (pe->fill.threads > 1) schedule(static) \
+    reduction(max: pos, vel)
+  for (int a = 0; a < pe->na; a++) {
+    const ks_prow *r = pe->p.rows + pe->act[a];
+    double phi, g[6], jv = 0;
+    if (!pe->row_on[a]) continue;
+    ks_prow_eval(r, y, &phi, g, NULL);
+    for (int z = 0; z < 6; z++)
+      if (r->loc[z] >= 0) jv += g[z] * y[pe->off_v + r->loc[z]];
+    double w = r->kind == KS_PROW_ANGLE ? pe->m->length_scale : 1.0;
+    if (fabs(phi) * w > pos) pos = fabs(phi) * w;
+    if (fabs(jv) * w > vel) vel = fabs(jv) * w;
+  }
+  st->max_position_violation = pos;
+  st->max_velocity_violation = vel;
 }
 
+/* The body or joint of unknown i, as text. */
+static void op_describe(const void *data, int64_t i, char *buf, size_t n) {
+  const ks_planar_engine *pe = data;
+  const ks_model *m = pe->m;
+  if (i < pe->off_lam) {
+    int64_t k = i < pe->off_v ? i : i - pe->off_v;
+    int b = 0;
+    while (b + 1 < m->nbody && pe->p.padr[b + 1] <= k) b++;
+    snprintf(buf, n, "body '%s' (%s)", m->scene->bodies[b].name, i < pe->off_v ? "coordinates" : "speeds");
+  } else {
+    int64_t a = i < pe->off_mu ? i - pe->off_lam : i - pe->off_mu;
+    const ks_prow *r = pe->p.rows + pe->act[a];
+    static const char *kind[4] = {"in-plane position", "in-plane position", "angle", "distance"};
+    snprintf(buf, n, "joint '%s' (%s constraint)", m->scene->joints[r->joint].name, kind[r->kind]);
+  }
+}
+
+/* Rank checks and switches, output solves. */
+static void op_stats(const void *data, ks_sim_stats *st) {
+  const ks_planar_engine *pe = data;
+  st->rank_checks = pe->rank.checks;
+  st->rank_switches = pe->rank.switches;
+  st->accel_solves = pe->naccel;
+}
+
+static const ks_engine_ops planar_ops = {
+    .mode_note = " (planar mode)",
+    .initial = op_initial,
+    .consistent = op_consistent,
+    .residual = op_residual,
+    .newton = op_newton,
+    .pattern = op_pattern,
+    .linsol = op_linsol,
+    .lam_tolerances = op_lam_tolerances,
+    .floor = op_floor,
+    .project = op_project,
+    .rank_update = op_rank_update,
+    .after_step = op_after_step,
+    .describe = op_describe,
+    .stats = op_stats,
+};
 /* Create at the model's initial state. */
 int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_options *o,
                             ks_planar_engine **out, ks_error *err) {
@@ -448,7 +509,6 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   ks_planar_engine *pe = calloc(1, sizeof *pe);
   if (!pe) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   pe->m = m;
-  pe->lam_relax = 1.0;
   if (o) pe->opt = *o; else ks_sim_options_default(&pe->opt);
   int rc = ks_pmodel_init(&pe->p, m, pl);
   if (rc) goto fail_rc;
@@ -479,307 +539,35 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   }
   if ((rc = ks_planar_kkt_init(&pe->kkt, &pe->p, pe->act, pe->na))) goto fail_rc;
   if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na))) goto fail_rc;
-  sunindextype ny = pe->ny;
-  if (SUNContext_Create(NULL, &pe->ctx)) goto fail;
-  pe->yy = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
-  pe->yp = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
-  pe->yout = ks_parallel_vector(ny, pe->opt.threads, pe->ctx);
-  if (!pe->yy || !pe->yp || !pe->yout) goto fail;
-  double *y = N_VGetArrayPointer(pe->yy);
-  memset(y, 0, sizeof(double) * (size_t)ny);
-  ks_pmodel_from_maximal(&pe->p, m->q0, m->v0, y, y + pe->off_v);
-  rc = consistent_vectors(pe, 0.0, y, N_VGetArrayPointer(pe->yp));
-  if (rc) {
+  ks_engine e = {.ops = &planar_ops, .data = pe, .m = m, .ny = pe->ny, .off_v = pe->off_v,
+                 .off_lam = pe->off_lam, .off_mu = pe->off_mu, .monitored = pe->rank.nblock > 0};
+  if ((rc = ks_ida_driver_create(&e, &pe->opt, &pe->drv, err))) {
     ks_planar_engine_free(&pe);
-    return ks_error_set(err, rc, "%s: planar mode: singular acceleration system at t = 0", m->scene->source);
+    return rc;
   }
-  N_VScale(1.0, pe->yy, pe->yout);
-  pe->ida = IDACreate(pe->ctx);
-  if (!pe->ida) goto fail;
-  IDASetErrHandlerFn(pe->ida, error_cb, pe);
-  if (IDAInit(pe->ida, residual_cb, 0.0, pe->yy, pe->yp)) goto fail;
-  pe->atol = malloc(sizeof(double) * ((size_t)ny + 1));
-  if (!pe->atol) goto fail;
-  pe->h_lam = ks_lam_step_scale(&pe->opt, 0.0);
-  set_tolerances(pe, pe->atol);
-  if (IDAWFtolerances(pe->ida, error_weights_cb)) goto fail;
-  IDASetUserData(pe->ida, pe);
-  { /* IDA keeps its own copy of the differential / algebraic flags */
-    N_Vector idv = N_VClone(pe->yy);
-    if (!idv) goto fail;
-    double *id = N_VGetArrayPointer(idv);
-    for (sunindextype i = 0; i < ny; i++) id[i] = i < pe->off_lam ? 1.0 : 0.0;
-    int flag = IDASetId(pe->ida, idv);
-    N_VDestroy(idv);
-    if (flag) goto fail;
-  }
-  IDASetSuppressAlg(pe->ida, SUNTRUE);
-  if (pe->opt.t_stop > 0) IDASetStopTime(pe->ida, pe->opt.t_stop);
-  IDASetMaxNumSteps(pe->ida, pe->opt.max_steps > 0 ? pe->opt.max_steps : 100000000L);
-  pe->J = ks_newton_sunmatrix(&pe->A, pe->ctx);
-  if (!pe->J) goto fail;
-  /* the pattern is held once: pe->A uses J's index arrays from now on */
-  ks_csc_move_into(&pe->A, SUNSparseMatrix_IndexPointers(pe->J), SUNSparseMatrix_IndexValues(pe->J));
-  if (ks_parallel_split_wanted(ny, pe->opt.threads)) /* two cores: parallel.h */
-    pe->LS = ks_parallel_split_planar(pe->ctx, &pe->p, pe->act, pe->na, &pe->A, pe->opt.threads);
-  if (!pe->LS) pe->LS = ks_klu_solver_new(pe->ctx, ny, NULL, NULL);
-  if (!pe->LS || IDASetLinearSolver(pe->ida, pe->LS, pe->J)) goto fail;
-  IDASetJacFn(pe->ida, jacobian_cb);
-  /* KS_IDA_TEST=1: IDA's own Newton convergence test (experiments; newton_test.h) */
-  if (!getenv("KS_IDA_TEST") && ks_newton_test_attach(&pe->newton, pe->ida, pe->yy, pe->ctx)) goto fail;
-  pe->st.formulation = KS_FORMULATION_MAXIMAL;
   *out = pe;
   return 0;
 fail_rc:
   ks_planar_engine_free(&pe);
   return ks_error_set(err, rc, "out of memory setting up the planar engine");
-fail:
-  ks_planar_engine_free(&pe);
-  return ks_error_set(err, KS_ERR_SOLVER, "cannot set up the integrator (SUNDIALS IDA / KLU)");
-}
-
-/* IDA's counters added to c (see sim.c). */
-static void ida_counters(const ks_planar_engine *pe, long c[7]) {
-  long v[7] = {0, 0, 0, 0, 0, 0, 0};
-  IDAGetNumSteps(pe->ida, &v[0]);
-  IDAGetNumResEvals(pe->ida, &v[1]);
-  IDAGetNumJacEvals(pe->ida, &v[2]);
-  IDAGetNumLinSolvSetups(pe->ida, &v[3]);
-  IDAGetNumNonlinSolvIters(pe->ida, &v[4]);
-  IDAGetNumNonlinSolvConvFails(pe->ida, &v[5]);
-  IDAGetNumErrTestFails(pe->ida, &v[6]);
-  for (int i = 0; i < 7; i++) c[i] += v[i];
-}
-
-/* Whether a Newton stall at the current tolerances can still be retried looser. */
-static int can_relax(const ks_planar_engine *pe) {
-  return pe->lam_relax * pe->opt.rtol < 0.99 || ks_floor_next(pe->floor_k) > 0;
-}
-
-/* Raise the attainable-accuracy floor (1e3, 1e4, ... eps x scale; sim.c's
- * raise_floor): x, y by the length scale, θ by 1, their rates by a speed
- * scale V (the largest body speed now, at least sqrt(g L)) and V / L. */
-static int raise_floor(ks_planar_engine *pe) {
-  const ks_model *m = pe->m;
-  const ks_pmodel *p = &pe->p;
-  if (!pe->floor && !(pe->floor = N_VClone(pe->yy))) return -1;
-  pe->floor_k = ks_floor_next(pe->floor_k);
-  double L = m->length_scale, k = pe->floor_k * 2.220446049250313e-16;
-  double g = sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
-  double V = sqrt(g * L);
-  const double *v = N_VGetArrayPointer(pe->yy) + pe->off_v;
-  double *f = N_VGetArrayPointer(pe->floor);
-  for (int b = 0; b < m->nbody; b++) {
-    int a = p->padr[b], nb = (b + 1 < m->nbody ? p->padr[b + 1] : p->np) - a;
-    V = fmax(V, sqrt(v[a] * v[a] + v[a + 1] * v[a + 1]));
-    if (nb == 3) V = fmax(V, L * fabs(v[a + 2]));
-  }
-  memset(f, 0, sizeof(double) * (size_t)pe->ny);
-  for (int b = 0; b < m->nbody; b++) {
-    int a = p->padr[b], nb = (b + 1 < m->nbody ? p->padr[b + 1] : p->np) - a;
-    for (int i = 0; i < nb; i++) {
-      f[a + i] = k * (i < 2 ? L : 1.0);
-      f[pe->off_v + a + i] = k * (i < 2 ? V : V / L);
-    }
-  }
-  return ks_newton_test_set_floor(&pe->newton, pe->floor);
-}
-
-/* Newton stalled: loosen the multipliers' tolerance 100-fold up to the force
- * scale, then raise the attainable-accuracy floor, and restart from the last
- * accepted state, projected onto the constraints first (as sim.c's
- * retry_looser: Andrews' squeezer at rtol 1e-11 failed the error test down to
- * the step floor after an unprojected restart). */
-static int retry_looser(ks_planar_engine *pe) {
-  if (pe->lam_relax * pe->opt.rtol < 0.99)
-    pe->lam_relax *= 100.0;
-  else if (raise_floor(pe))
-    return -1;
-  pe->st.tolerance_relaxations++;
-  double *y = N_VGetArrayPointer(pe->yy);
-  if (project_state(pe, y) || consistent_vectors(pe, pe->t_ida, y, N_VGetArrayPointer(pe->yp))) return -1;
-  ida_counters(pe, pe->base);
-  IDAReInit(pe->ida, pe->t_ida, pe->yy, pe->yp);
-  set_tolerances(pe, pe->atol);
-  if (pe->opt.t_stop > 0) IDASetStopTime(pe->ida, pe->opt.t_stop);
-  return 0;
-}
-
-/* Rows were switched off or on: project onto the rows now enforced, make λ,
- * μ and ẏ consistent and restart IDA there (as sim.c's restart_after_switch). */
-static int restart_after_switch(ks_planar_engine *pe, ks_error *err) {
-  double *y = N_VGetArrayPointer(pe->yy);
-  if (project_state(pe, y) || consistent_vectors(pe, pe->t_ida, y, N_VGetArrayPointer(pe->yp)))
-    return ks_error_set(err, KS_ERR_SOLVER,
-                        "%s: at t = %.9g a loop block changed rank and the planar state could not be "
-                        "projected back onto its constraints", pe->m->scene->source, pe->t_ida);
-  ida_counters(pe, pe->base);
-  IDAReInit(pe->ida, pe->t_ida, pe->yy, pe->yp);
-  if (pe->opt.t_stop > 0) IDASetStopTime(pe->ida, pe->opt.t_stop);
-  return 0;
-}
-
-/* Largest |φ| and |J v| of the active rows after a step (on the fill's threads: a maximum is exact in any order). */
-static void track_violation(ks_planar_engine *pe) {
-  const double *y = N_VGetArrayPointer(pe->yy);
-  double pos = pe->st.max_position_violation, vel = pe->st.max_velocity_violation;
-#pragma omp parallel for num_threads(pe->fill.threads) if (pe->fill.threads > 1) schedule(static) \
-    reduction(max: pos, vel)
-  for (int a = 0; a < pe->na; a++) {
-    const ks_prow *r = pe->p.rows + pe->act[a];
-    double phi, g[6], jv = 0;
-    if (!pe->row_on[a]) continue;
-    ks_prow_eval(r, y, &phi, g, NULL);
-    for (int z = 0; z < 6; z++)
-      if (r->loc[z] >= 0) jv += g[z] * y[pe->off_v + r->loc[z]];
-    double w = r->kind == KS_PROW_ANGLE ? pe->m->length_scale : 1.0;
-    if (fabs(phi) * w > pos) pos = fabs(phi) * w;
-    if (fabs(jv) * w > vel) vel = fabs(jv) * w;
-  }
-  pe->st.max_position_violation = pos;
-  pe->st.max_velocity_violation = vel;
-}
-
-/* The body or joint of unknown i, as text. */
-static void describe_unknown(const ks_planar_engine *pe, int64_t i, char *buf, size_t n) {
-  const ks_model *m = pe->m;
-  if (i < pe->off_lam) {
-    int64_t k = i < pe->off_v ? i : i - pe->off_v;
-    int b = 0;
-    while (b + 1 < m->nbody && pe->p.padr[b + 1] <= k) b++;
-    snprintf(buf, n, "body '%s' (%s)", m->scene->bodies[b].name, i < pe->off_v ? "coordinates" : "speeds");
-  } else {
-    int64_t a = i < pe->off_mu ? i - pe->off_lam : i - pe->off_mu;
-    const ks_prow *r = pe->p.rows + pe->act[a];
-    static const char *kind[4] = {"in-plane position", "in-plane position", "angle", "distance"};
-    snprintf(buf, n, "joint '%s' (%s constraint)", m->scene->joints[r->joint].name, kind[r->kind]);
-  }
-}
-
-/* The unknown with the largest weighted local error (else the largest residual), -1 if none. */
-static int64_t most_involved(ks_planar_engine *pe) {
-  N_Vector wv = N_VClone(pe->yy), ele = N_VClone(pe->yy);
-  int64_t best = -1;
-  double worst = 0;
-  if (wv && ele && !IDAGetErrWeights(pe->ida, wv) && !IDAGetEstLocalErrors(pe->ida, ele)) {
-    const double *w = N_VGetArrayPointer(wv), *le = N_VGetArrayPointer(ele);
-    for (int64_t i = 0; i < pe->ny; i++) {
-      double v = fabs(le[i] * w[i]);
-      if (isfinite(v) && v > worst) { worst = v; best = i; }
-    }
-  }
-  if (best < 0 && ele) {
-    ks_planar_engine_residual(pe, pe->t_ida, N_VGetArrayPointer(pe->yy), N_VGetArrayPointer(pe->yp),
-                              N_VGetArrayPointer(ele));
-    const double *F = N_VGetArrayPointer(ele);
-    for (int64_t i = 0; i < pe->ny; i++) {
-      double v = fabs(F[i]);
-      if (!isfinite(v)) { best = i; break; }
-      if (v > worst) { worst = v; best = i; }
-    }
-  }
-  if (wv) N_VDestroy(wv);
-  if (ele) N_VDestroy(ele);
-  return best;
 }
 
 /* Integrate to tout. */
 int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
-  double t0 = wall_now();
-  int rc = 0;
-  while (pe->t_ida < tout * (1 - 1e-15) - 1e-300) {
-    realtype tret;
-    if (pe->opt.cancel && *pe->opt.cancel) {
-      rc = ks_error_set(err, KS_ERR_SOLVER, "interrupted at t = %.9g", pe->t_ida);
-      break;
-    }
-    long nst = 0; /* steps since the start across restarts (IDA's limit counts per call) */
-    IDAGetNumSteps(pe->ida, &nst);
-    if (pe->opt.max_steps > 0 && pe->base[0] + nst >= pe->opt.max_steps) {
-      rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration stopped at t = %.9g: max_steps (%ld) reached",
-                        pe->m->scene->source, pe->t_ida, pe->opt.max_steps);
-      break;
-    }
-    IDASetMinStep(pe->ida, ks_min_step(pe->t_ida, tout));
-    if (pe->opt.t_stop <= 0) /* no end time given: λ's step scale follows the output time */
-      pe->h_lam = ks_lam_step_scale(&pe->opt, fmax(fabs(tout), fabs(pe->t_ida)));
-    if (pe->rank_pending) { /* the step that passed the last output time: checked after its output */
-      pe->rank_pending = 0;
-      if (ks_planar_rank_update(&pe->rank, &pe->p, pe->act, N_VGetArrayPointer(pe->yy), pe->row_on) > 0 &&
-          (rc = restart_after_switch(pe, err)))
-        break;
-    }
-    int flag = IDASolve(pe->ida, tout, &tret, pe->yy, pe->yp, IDA_ONE_STEP);
-    /* up to λ's tolerance at the force scale (lam_relax x rtol = 1): the 1e6 cap
-     * stopped gen fourbars --n 40 at rtol 1e-8 at its first singular passage
-     * (t = 0.707 s); with four relaxations it runs the 20 s */
-    if (flag == IDA_CONV_FAIL && can_relax(pe) && !retry_looser(pe)) continue;
-    if (flag < 0) {
-      realtype tcur = pe->t_ida;
-      IDAGetCurrentTime(pe->ida, &tcur);
-      char who[256] = "";
-      int64_t i = most_involved(pe);
-      if (i >= 0) describe_unknown(pe, i, who, sizeof who);
-      char *flagname = IDAGetReturnFlagName(flag);
-      rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration failed at t = %.9g (planar mode): %s (%s)%s%s",
-                        pe->m->scene->source, tcur, flagname ? flagname : "?", pe->ida_msg,
-                        who[0] ? "; most involved: " : "", who);
-      free(flagname);
-      break;
-    }
-    pe->t_ida = tret;
-    track_violation(pe);
-    /* as sim.c: a restart drops the interpolant to an output time the step passed,
-     * so that step's check waits until the output is taken (fourbars 40 at rtol
-     * 1e-8: 4.75e-2 rad off at t = 3.22 s before, 2.5e-4 after) */
-    if (pe->rank.nblock && tret >= tout * (1 - 1e-15) - 1e-300)
-      pe->rank_pending = 1;
-    else if (pe->rank.nblock &&
-             ks_planar_rank_update(&pe->rank, &pe->p, pe->act, N_VGetArrayPointer(pe->yy), pe->row_on) > 0) {
-      rc = restart_after_switch(pe, err);
-      if (rc) break;
-    }
-    if (flag == IDA_TSTOP_RETURN) break;
-  }
-  if (!rc) {
-    if (fabs(pe->t_ida - tout) <= 1e-12 * fmax(1.0, fabs(tout)))
-      N_VScale(1.0, pe->yy, pe->yout);
-    else
-      IDAGetDky(pe->ida, tout, 0, pe->yout);
-    pe->t = tout;
-  }
-  pe->st.wall_s += wall_now() - t0;
-  return rc;
+  return ks_ida_driver_advance(pe->drv, tout, err);
 }
 
 /* The current state in maximal coordinates. */
 void ks_planar_engine_maximal_state(const ks_planar_engine *pe, double *q, double *v) {
-  const double *y = N_VGetArrayPointer(pe->yout);
+  const double *y = N_VGetArrayPointer(pe->drv->yout);
   ks_pmodel_to_maximal(&pe->p, y, y + pe->off_v, q, v);
 }
 
 /* Current time. */
-double ks_planar_engine_time(const ks_planar_engine *pe) { return pe->t; }
+double ks_planar_engine_time(const ks_planar_engine *pe) { return pe->drv->t; }
 
 /* Statistics so far. */
-void ks_planar_engine_stats(const ks_planar_engine *pe, ks_sim_stats *st) {
-  *st = pe->st;
-  long c[7];
-  for (int i = 0; i < 7; i++) c[i] = pe->base[i];
-  if (pe->ida) ida_counters(pe, c);
-  st->steps = c[0];
-  st->res_evals = c[1];
-  st->jac_evals = c[2];
-  st->lin_setups = c[3];
-  st->newton_iters = c[4];
-  st->newton_fails = c[5];
-  st->error_test_fails = c[6];
-  st->t = pe->t;
-  st->formulation = KS_FORMULATION_MAXIMAL;
-  st->rank_checks = pe->rank.checks;
-  st->rank_switches = pe->rank.switches;
-  st->accel_solves = pe->naccel;
-}
+void ks_planar_engine_stats(const ks_planar_engine *pe, ks_sim_stats *st) { ks_ida_driver_stats(pe->drv, st); }
 
 /* Unknowns of the DAE. */
 int64_t ks_planar_engine_size(const ks_planar_engine *pe) { return pe->ny; }
@@ -791,14 +579,14 @@ void ks_planar_engine_rows(const ks_planar_engine *pe, int *nrow, int *nactive) 
 }
 
 /* IDA's current y, ẏ. */
-const double *ks_planar_engine_y(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->yy); }
-const double *ks_planar_engine_yp(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->yp); }
+const double *ks_planar_engine_y(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->drv->yy); }
+const double *ks_planar_engine_yp(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->drv->yp); }
 
 /* The Newton-matrix pattern. */
 const ks_csc *ks_planar_engine_pattern(const ks_planar_engine *pe) { return &pe->A; }
 
 /* The planar state at the output time. */
-const double *ks_planar_engine_output_state(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->yout); }
+const double *ks_planar_engine_output_state(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->drv->yout); }
 
 /* The planar model. */
 const ks_pmodel *ks_planar_engine_pmodel(const ks_planar_engine *pe) { return &pe->p; }
@@ -813,20 +601,11 @@ int ks_planar_engine_loads_in_plane(const ks_planar_engine *pe) { return pe->loa
 void ks_planar_engine_free(ks_planar_engine **ppe) {
   if (!ppe || !*ppe) return;
   ks_planar_engine *pe = *ppe;
-  if (pe->ida) IDAFree(&pe->ida);
-  ks_newton_test_free(&pe->newton);
-  if (pe->floor) N_VDestroy(pe->floor);
-  if (pe->LS) SUNLinSolFree(pe->LS);
-  if (pe->J) SUNMatDestroy(pe->J);
-  if (pe->yy) N_VDestroy(pe->yy);
-  if (pe->yp) N_VDestroy(pe->yp);
-  if (pe->yout) N_VDestroy(pe->yout);
-  if (pe->ctx) SUNContext_Free(&pe->ctx);
+  ks_ida_driver_free(&pe->drv);
   ks_csc_free(&pe->A);
   ks_planar_fill_free(&pe->fill);
   ks_planar_kkt_free(&pe->kkt);
   free(pe->row_on);
-  free(pe->atol);
   ks_planar_rank_free(&pe->rank);
   ks_pmodel_free(&pe->p);
   free(pe->act);
