@@ -14,6 +14,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 
 option(KANESIM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(KANESIM_FUZZ "Build the libFuzzer harness tests/fuzz/ (clang; implies the sanitizers)" OFF)
 option(KANESIM_BUILD_TESTS "Build the test suite" ON)
 option(KANESIM_BUILD_BENCH "Build the benchmarks" ON)
 
