@@ -757,21 +757,30 @@ static void refuse(const char *label, const char *text_or_path, int is_path, con
   unload(&L);
 }
 
-/* An integration failure names the time, IDA's flag and a joint. */
+/* An integration failure names the time, IDA's flag and a joint (rtol 1e-20:
+ * IDA_TOO_MUCH_ACC at t = 0); max_steps stops the run with the time and the
+ * limit (the IDA driver's one line for every engine). */
 static void failure_report(const char *dir) {
   char *p = strf("%s/double_pendulum.json", dir);
   loaded L;
   if (load(&L, p, 1)) return;
-  ks_sim_options o = tu_options(1e-9, 1e-11);
-  o.max_steps = 3;
+  ks_sim_options o = tu_options(1e-20, 1e-22);
   ks_error err = {0};
   ks_joint_engine *je = NULL;
   int rc = ks_joint_engine_create(L.model, &o, &je, &err);
   if (!rc) rc = ks_joint_engine_advance(je, 1.0, &err);
-  printf("max_steps = 3: %d \"%s\"\n", rc, err.text);
-  CHECK(rc == KS_ERR_SOLVER && strstr(err.text, "integration failed at t = ") && strstr(err.text, "IDA_TOO_MUCH_WORK") &&
+  printf("rtol 1e-20: %d \"%s\"\n", rc, err.text);
+  CHECK(rc == KS_ERR_SOLVER && strstr(err.text, "integration failed at t = ") && strstr(err.text, "IDA_TOO_MUCH_ACC") &&
             strstr(err.text, "joint 'pin"),
         "failure report: %d \"%s\"", rc, err.text);
+  ks_joint_engine_free(&je);
+  o = tu_options(1e-9, 1e-11);
+  o.max_steps = 3;
+  rc = ks_joint_engine_create(L.model, &o, &je, &err);
+  if (!rc) rc = ks_joint_engine_advance(je, 1.0, &err);
+  printf("max_steps = 3: %d \"%s\"\n", rc, err.text);
+  CHECK(rc == KS_ERR_SOLVER && strstr(err.text, "integration stopped at t = ") && strstr(err.text, "max_steps (3) reached"),
+        "max_steps report: %d \"%s\"", rc, err.text);
   ks_joint_engine_free(&je);
   unload(&L);
   free(p);

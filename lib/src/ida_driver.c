@@ -60,15 +60,12 @@ static void error_cb(int code, const char *module, const char *function, char *m
  * 100-fold each time Newton stalls (retry_looser); μ, zero on the exact
  * solution, gets 1e6 x the length scale: Andrews' squeezer fails at t = 0 below
  * that at rtol 1e-10, and with it reaches the Test Set reference to 1e-8 (issue
- * #3/#5 notes). KS_ATOL_LAM / KS_ATOL_MU override the factors for experiments.
- * Steps below h_lam also scale the multipliers' weights by h (error_weights_cb). */
+ * #3/#5 notes); the engine's alg_tolerances sets both. Steps below h_lam also
+ * scale the multipliers' weights by h (error_weights_cb). */
 static void set_tolerances(ks_ida_driver *d) {
   const ks_engine *e = &d->eng;
-  double fl = (getenv("KS_ATOL_LAM") ? atof(getenv("KS_ATOL_LAM")) : d->opt.rtol) * d->lam_relax;
-  double fm = getenv("KS_ATOL_MU") ? atof(getenv("KS_ATOL_MU")) : 1e6;
-  for (int64_t i = 0; i < e->off_lam; i++) d->atol[i] = d->opt.atol;
-  e->ops->lam_tolerances(e->data, N_VGetArrayPointer(d->yy), fl, d->atol + e->off_lam);
-  for (int64_t i = e->off_mu; i < e->ny; i++) d->atol[i] = fm * e->m->length_scale;
+  for (int64_t i = 0; i < e->off_alg; i++) d->atol[i] = d->opt.atol;
+  e->ops->alg_tolerances(e->data, N_VGetArrayPointer(d->yy), d->opt.rtol, d->lam_relax, d->atol + e->off_alg);
 }
 
 /* IDA's error weights (error_weights.h). */
@@ -76,9 +73,13 @@ static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
   ks_ida_driver *d = data;
   double h = 0;
   IDAGetCurrentStep(d->ida, &h);
-  ks_error_weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), d->eng.ny, d->eng.off_lam, d->opt.rtol, d->atol,
+  if (d->eng.ops->weights) {
+    d->eng.ops->weights(d->eng.data, N_VGetArrayPointer(y), h, N_VGetArrayPointer(ewt));
+    return 0;
+  }
+  ks_error_weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), d->eng.ny, d->eng.off_alg, d->opt.rtol, d->atol,
                    h, d->h_lam);
-  if (d->floor) ks_error_weights_floor(N_VGetArrayPointer(ewt), N_VGetArrayPointer(d->floor), d->eng.off_lam);
+  if (d->floor) ks_error_weights_floor(N_VGetArrayPointer(ewt), N_VGetArrayPointer(d->floor), d->eng.off_alg);
   return 0;
 }
 
@@ -105,7 +106,7 @@ int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_d
   d->work = ks_parallel_vector(ny, d->opt.threads, d->ctx);
   if (!d->yy || !d->yp || !d->yout || !d->work) goto fail;
   double *y = N_VGetArrayPointer(d->yy);
-  memset(y, 0, sizeof(double) * (size_t)ny);
+  if (ny > 0) memset(y, 0, sizeof(double) * (size_t)ny); /* no unknowns: no arrays (NULL) */
   ops->initial(eng->data, y);
   if (ops->consistent(eng->data, 0.0, y, N_VGetArrayPointer(d->yp))) {
     int rc = singular_error(d, 0.0, err);
@@ -113,6 +114,10 @@ int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_d
     return rc;
   }
   N_VScale(1.0, d->yy, d->yout);
+  if (ny == 0) { /* nothing moves (every body welded to the ground): no integrator */
+    *out = d;
+    return 0;
+  }
   d->ida = IDACreate(d->ctx);
   if (!d->ida) goto fail;
   IDASetErrHandlerFn(d->ida, error_cb, d);
@@ -124,25 +129,30 @@ int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_d
   if (IDAWFtolerances(d->ida, error_weights_cb)) goto fail;
   IDASetUserData(d->ida, d);
   double *id = N_VGetArrayPointer(d->work); /* IDA keeps its own copy of the differential / algebraic flags */
-  for (sunindextype i = 0; i < ny; i++) id[i] = i < eng->off_lam ? 1.0 : 0.0;
+  for (sunindextype i = 0; i < ny; i++) id[i] = i < eng->off_alg ? 1.0 : 0.0;
   if (IDASetId(d->ida, d->work)) goto fail;
-  IDASetSuppressAlg(d->ida, SUNTRUE);
+  /* no algebraic unknowns: the error test's mask would be all ones, the same
+   * norm at the cost of a masked sweep */
+  IDASetSuppressAlg(d->ida, ny > eng->off_alg ? SUNTRUE : SUNFALSE);
   if (getenv("KS_NLCONV")) IDASetNonlinConvCoef(d->ida, atof(getenv("KS_NLCONV"))); /* experiments */
   if (getenv("KS_DCJ")) IDASetDeltaCjLSetup(d->ida, atof(getenv("KS_DCJ")));
   if (getenv("KS_NOSCALE")) IDASetLinearSolutionScaling(d->ida, SUNFALSE);
   if (d->opt.t_stop > 0) IDASetStopTime(d->ida, d->opt.t_stop);
   IDASetMaxNumSteps(d->ida, d->opt.max_steps > 0 ? d->opt.max_steps : 100000000L);
-  ks_csc *A = ops->pattern(eng->data);
-  d->nnz = A->nnz;
-  d->J = ks_newton_sunmatrix(A, d->ctx);
-  if (!d->J) goto fail;
-  /* the pattern is held once: the engine's pattern uses J's index arrays from now on */
-  ks_csc_move_into(A, SUNSparseMatrix_IndexPointers(d->J), SUNSparseMatrix_IndexValues(d->J));
-  d->LS = ops->linsol(eng->data, d->ctx);
+  ks_csc *A = ops->pattern ? ops->pattern(eng->data) : NULL;
+  if (A) {
+    d->nnz = A->nnz;
+    d->J = ks_newton_sunmatrix(A, d->ctx);
+    if (!d->J) goto fail;
+    /* the pattern is held once: the engine's pattern uses J's index arrays from now on */
+    ks_csc_move_into(A, SUNSparseMatrix_IndexPointers(d->J), SUNSparseMatrix_IndexValues(d->J));
+  }
+  d->LS = ops->linsol(eng->data, d->ctx, d->ida);
   if (!d->LS || IDASetLinearSolver(d->ida, d->LS, d->J)) goto fail;
-  IDASetJacFn(d->ida, jacobian_cb);
+  if (d->J) IDASetJacFn(d->ida, jacobian_cb);
   /* KS_IDA_TEST=1: IDA's own Newton convergence test (experiments; newton_test.h) */
-  if (!getenv("KS_IDA_TEST") && ks_newton_test_attach(&d->newton, d->ida, d->yy, d->ctx)) goto fail;
+  if (eng->newton_test && !getenv("KS_IDA_TEST") && ks_newton_test_attach(&d->newton, d->ida, d->yy, d->ctx))
+    goto fail;
   *out = d;
   return 0;
 fail:
@@ -199,12 +209,17 @@ static long steps_so_far(const ks_ida_driver *d) {
   return d->base[0] + n;
 }
 
-/* Restart IDA at its current time from the state in yy (consistent λ and ẏ first). */
+/* Restart IDA at its current time from the state in yy (consistent λ and ẏ
+ * first), at the last step size where the engine asks for it. */
 static int restart(ks_ida_driver *d) {
   if (d->eng.ops->consistent(d->eng.data, d->t_ida, N_VGetArrayPointer(d->yy), N_VGetArrayPointer(d->yp)))
     return KS_ERR_SINGULAR;
+  if (d->eng.ops->restart) d->eng.ops->restart(d->eng.data);
   ida_counters(d, d->base); /* IDAReInit resets IDA's counters: keep them */
-  IDAReInit(d->ida, d->t_ida, d->yy, d->yp);
+  realtype hlast = 0;
+  if (d->eng.restart_last_step) IDAGetLastStep(d->ida, &hlast);
+  if (IDAReInit(d->ida, d->t_ida, d->yy, d->yp)) return KS_ERR_SOLVER;
+  if (hlast > 0) IDASetInitStep(d->ida, hlast);
   return 0;
 }
 
@@ -212,7 +227,7 @@ static int restart(ks_ida_driver *d) {
  * onto the rows now enforced (a row coming back on may have drifted while it
  * was off), make multipliers and ẏ consistent, and restart IDA there. */
 static int restart_after_switch(ks_ida_driver *d, ks_error *err) {
-  if (d->eng.ops->project(d->eng.data, N_VGetArrayPointer(d->yy)))
+  if (d->eng.ops->project && d->eng.ops->project(d->eng.data, N_VGetArrayPointer(d->yy)))
     return ks_error_set(err, KS_ERR_SOLVER,
                         "%s: at t = %.9g%s a loop block changed rank and the state could not be "
                         "projected back onto its constraints", d->eng.m->scene->source, d->t_ida,
@@ -224,7 +239,7 @@ static int restart_after_switch(ks_ida_driver *d, ks_error *err) {
 
 /* Whether a Newton stall at the current tolerances can still be retried looser. */
 static int can_relax(const ks_ida_driver *d) {
-  return d->lam_relax * d->opt.rtol < 0.99 || ks_floor_next(d->floor_k) > 0;
+  return (d->eng.nlam > 0 && d->lam_relax * d->opt.rtol < 0.99) || (d->eng.ops->floor && ks_floor_next(d->floor_k) > 0);
 }
 
 /* Raise the attainable-accuracy floor (1e3, 1e4, ... eps x each unknown's
@@ -242,18 +257,19 @@ static int raise_floor(ks_ida_driver *d) {
 
 /* Newton stalled: loosen the multipliers' tolerance 100-fold (round-off in λ at
  * small h; see set_tolerances) up to the force scale, then raise the
- * attainable-accuracy floor, and restart IDA from its last accepted state,
+ * attainable-accuracy floor (relax 0: neither, the engine has changed its own
+ * settings, ks_engine_ops.stall), and restart IDA from its last accepted state,
  * projected onto the constraints first: IDA's solution meets them only to its
  * Newton tolerance, and a restart's first steps at h ~ 1e-16 correct that
  * remainder at every h, which the error test then rejects down to the step floor
  * (Andrews' squeezer, 3-D, rtol 1e-11: IDA_ERR_FAIL at t = 0.019 s). */
-static int retry_looser(ks_ida_driver *d, ks_error *err) {
-  if (d->lam_relax * d->opt.rtol < 0.99)
+static int retry_looser(ks_ida_driver *d, int relax, ks_error *err) {
+  if (relax && d->eng.nlam > 0 && d->lam_relax * d->opt.rtol < 0.99)
     d->lam_relax *= 100.0;
-  else if (raise_floor(d))
+  else if (relax && raise_floor(d))
     return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   d->st.tolerance_relaxations++;
-  if (d->eng.ops->project(d->eng.data, N_VGetArrayPointer(d->yy)))
+  if (d->eng.ops->project && d->eng.ops->project(d->eng.data, N_VGetArrayPointer(d->yy)))
     return ks_error_set(err, KS_ERR_SOLVER, "%s: at t = %.9g%s Newton stalled and the state could not be "
                         "projected back onto its constraints", d->eng.m->scene->source, d->t_ida,
                         d->eng.ops->mode_note);
@@ -296,6 +312,10 @@ int ks_ida_driver_advance(ks_ida_driver *d, double tout, ks_error *err) {
   const ks_engine *e = &d->eng;
   double t0 = wall_now();
   int rc = 0;
+  if (!d->ida) { /* nothing moves */
+    d->t = tout;
+    return 0;
+  }
   while (d->t_ida < tout * (1 - 1e-15) - 1e-300) {
     realtype tret;
     if (d->opt.cancel && *d->opt.cancel) {
@@ -318,13 +338,17 @@ int ks_ida_driver_advance(ks_ida_driver *d, double tout, ks_error *err) {
     /* up to λ's tolerance at the force scale (lam_relax x rtol = 1): the 1e6 cap
      * stopped gen fourbars --n 40 at rtol 1e-8 at its first singular passage
      * (t = 0.707 s); with four relaxations it runs the 20 s */
-    if (flag == IDA_CONV_FAIL && can_relax(d) && !retry_looser(d, err)) continue;
+    if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && e->ops->stall && e->ops->stall(e->data, flag)) {
+      if (!retry_looser(d, 0, err)) continue;
+    } else if (flag == IDA_CONV_FAIL && can_relax(d) && !retry_looser(d, 1, err)) {
+      continue;
+    }
     if (flag < 0) {
       rc = failure(d, flag, err);
       break;
     }
     d->t_ida = tret;
-    e->ops->after_step(e->data, N_VGetArrayPointer(d->yy), &d->st);
+    if (e->ops->after_step) e->ops->after_step(e->data, N_VGetArrayPointer(d->yy), &d->st);
     /* a restart drops IDA's history, and with it the interpolant to an output time
      * the step passed: the check of such a step waits until that output is taken
      * (restarting first left the output at the previous one, 0.01 s behind: gen
@@ -360,7 +384,6 @@ void ks_ida_driver_stats(const ks_ida_driver *d, ks_sim_stats *st) {
   st->newton_fails = c[5];
   st->error_test_fails = c[6];
   st->t = d->t;
-  st->formulation = KS_FORMULATION_MAXIMAL;
   d->eng.ops->stats(d->eng.data, st);
 }
 

@@ -30,14 +30,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
-#include <ida/ida.h>
-#include <ida/ida_ls.h>
 #include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
 
-#include "error_weights.h"
+#include "ida_driver.h"
 #include "joint_linsol.h"
 #include "joint_loops.h"
 #include "joint_tree.h"
@@ -57,11 +53,7 @@ struct ks_joint_engine {
   ks_jloops L;
   long ny;
   int off_u, off_mu, off_lam, off_muc, nc;
-  SUNContext ctx;
-  void *ida;
-  N_Vector yy, yp, yout, work;
-  SUNLinearSolver LS;
-  double t;              /* time of yout */
+  ks_ida_driver *drv;    /* the integrator (ida_driver.h) */
   double *ud;            /* (nu) accelerations at the output state */
   double *qbody;         /* (nbody x 4) last quaternions of ks_joint_engine_maximal_state */
   double *lam;           /* (nc) closure loads at the output state */
@@ -72,20 +64,10 @@ struct ks_joint_engine {
   double *qmax, *vmax, *vdot; /* (nq), (nv), (nv) maximal state for the closure joints' columns */
   double *qprev;         /* (njoint x 7) last coordinates of each closure joint (angle branch) */
   double max_pos, max_vel; /* largest closure violation seen at the output rows */
-  double lam_relax;      /* factor on λ's absolute tolerance (x100 each time Newton stalls) */
-  double *atol;          /* (ny) absolute tolerances of the error weights (set_tolerances) */
   double noise_k;        /* factor of the noise floor near singular configurations (error_weights_cb) */
   double x_scale;        /* largest |mass-centre coordinate| at the start over the length scale */
-  long nnoise;           /* noise_k raised after a stall near a singular configuration */
-  long base[5];          /* IDA counters before the last IDAReInit: steps, res, nni, ncfn, netf */
-  long nrelax;           /* tolerance relaxations of λ */
   long naccel;           /* forward-dynamics solves for output */
-  double wall_s;
-  char ida_msg[KS_ERROR_TEXT];
 };
-
-/* Steps per IDASolve call between looks at the cancel flag. */
-#define KS_JOINT_STEP_CHUNK 2000
 
 /* ρ_min (joint_rank.h) below which the loops count as at a singular configuration:
  * 1e-3, a flat four-bar within θ ~ 0.02 rad; Bricard's linkage stays above 2.7e-3,
@@ -96,13 +78,6 @@ struct ks_joint_engine {
  * engine accepts: 80 MB. */
 #define KS_JOINT_MAX_DENSE 1e7
 
-
-/* Monotonic wall clock in seconds. */
-static double wall_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 /* Whether the engine can simulate m; why not into why. */
 int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy) {
@@ -165,22 +140,9 @@ static int residual(void *data, double t, const double *y, const double *yp, dou
   return 0;
 }
 
-/* IDA residual callback. */
-static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data) {
-  return residual(data, t, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r));
-}
-
-/* Keep IDA's messages for our own error line instead of printing them. */
-static void error_cb(int code, const char *module, const char *function, char *msg, void *data) {
-  ks_joint_engine *je = data;
-  (void)code;
-  (void)module;
-  (void)function;
-  snprintf(je->ida_msg, sizeof je->ida_msg, "%s", msg);
-}
-
 /* Joint coordinates and rates of the model's consistent initial state. */
-static void initial_state(ks_joint_engine *je, double *y) {
+static void initial_state(void *data, double *y) {
+  ks_joint_engine *je = data;
   const ks_model *m = je->m;
   ks_jtree *T = &je->T;
   for (int i = 0; i < T->n; i++) {
@@ -235,7 +197,8 @@ static int accelerations(ks_joint_engine *je, double t, const double *q, const d
 
 /* Consistent ẏ and multipliers at (t, y): q̇ = K u, u̇ and λ from the
  * acceleration-level system; μ = μ_c = 0. */
-static int consistent_yp(ks_joint_engine *je, double t, double *y, double *yp) {
+static int consistent_yp(void *data, double t, double *y, double *yp) {
+  ks_joint_engine *je = data;
   ks_jtree *T = &je->T;
   if (je->ny == 0) return 0; /* nothing moves (bodies welded to ground): nothing to make consistent */
   memset(y + je->off_mu, 0, sizeof(double) * (size_t)(je->ny - je->off_mu));
@@ -252,9 +215,10 @@ static int consistent_yp(ks_joint_engine *je, double t, double *y, double *yp) {
  * largest closure load at the start), times the length scale on moment rows,
  * times lam_relax: the maximal path's measured choice (sim.c set_tolerances),
  * with its retry (retry_looser). */
-static void set_tolerances(ks_joint_engine *je, double *a) {
+static void alg_tolerances(void *data, const double *y, double rtol, double lam_relax, double *a) {
+  ks_joint_engine *je = data;
   const ks_model *m = je->m;
-  const double *lam = N_VGetArrayPointer(je->yy) + je->off_lam;
+  const double *lam = y + je->off_lam;
   double F = 0;
   for (int b = 0; b < m->nbody; b++) F += m->body_mass[b];
   F *= sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
@@ -264,11 +228,12 @@ static void set_tolerances(ks_joint_engine *je, double *a) {
   }
   if (!(F > 0)) F = 1;
   if (getenv("KS_JOINT_ATOL_LAM")) F *= atof(getenv("KS_JOINT_ATOL_LAM")); /* experiments */
-  F *= je->lam_relax;
-  for (long i = 0; i < je->ny; i++) a[i] = i < je->off_mu ? je->opt.atol : 1.0;
+  F *= lam_relax;
+  a -= je->off_mu; /* a holds the algebraic unknowns from off_mu on */
+  for (long i = je->off_mu; i < je->ny; i++) a[i] = 1.0;
   for (int k = 0; k < je->nc; k++) {
     int r = je->L.row[k];
-    a[je->off_lam + k] = je->opt.rtol * F * (m->row_kind[r] == KS_ROW_ANGULAR ? m->length_scale : 1.0);
+    a[je->off_lam + k] = rtol * F * (m->row_kind[r] == KS_ROW_ANGULAR ? m->length_scale : 1.0);
     a[je->off_muc + k] = 1e6 * m->length_scale;
   }
 }
@@ -290,17 +255,112 @@ static double noise_floor(const ks_joint_engine *je, const double *y) {
 /* IDA's error weights: 1 / (rtol |y| + atol) (IDASVtolerances'), λ_k's times
  * the conditioning factor of its row, all of them over the noise floor near a
  * singular configuration (joint_rank.h). */
-static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
+static void weights(void *data, const double *yy, double h, double *w) {
   ks_joint_engine *je = data;
-  double *w = N_VGetArrayPointer(ewt);
-  const double *yy = N_VGetArrayPointer(y);
-  for (long i = 0; i < je->ny; i++) w[i] = 1.0 / (je->opt.rtol * fabs(yy[i]) + je->atol[i]);
+  const double *atol = je->drv->atol;
+  for (long i = 0; i < je->ny; i++) w[i] = 1.0 / (je->opt.rtol * fabs(yy[i]) + atol[i]);
   for (int k = 0; k < je->nc; k++) w[je->off_lam + k] *= ks_jrank_lam_weight(&je->ls.rk, k);
   double f = noise_floor(je, yy);
   if (f > 1)
     for (long i = 0; i < je->ny; i++) w[i] /= f;
-  return 0;
+  (void)h;
 }
+
+/* The joint (or floating-root body) an unknown belongs to, as text. */
+static void describe_unknown(const void *data, int64_t k, char *buf, size_t n) {
+  const ks_joint_engine *je = data;
+  const ks_jtree *T = &je->T;
+  const ks_scene *sc = je->m->scene;
+  int i = 0;
+  const char *what;
+  if (k < je->off_u) {
+    while (i + 1 < T->n && T->node_qadr[i + 1] <= k) i++;
+    what = "coordinates";
+  } else if (k < je->off_mu) {
+    while (i + 1 < T->n && T->node_uadr[i + 1] <= k - je->off_u) i++;
+    what = "rates";
+  } else if (k < je->off_lam) {
+    i = T->quat_node[k - je->off_mu];
+    what = "quaternion norm";
+  } else {
+    int c = (int)(k < je->off_muc ? k - je->off_lam : k - je->off_muc), r = je->L.row[c];
+    snprintf(buf, n, "loop closure '%s' (%s of row %s)", sc->joints[je->m->row_joint[r]].name,
+             k < je->off_muc ? "load" : "position multiplier", ks_comp_name(je->m->row_comp[r]));
+    return;
+  }
+  int j = T->node_joint[i];
+  if (j >= 0)
+    snprintf(buf, n, "joint '%s' (%s)", sc->joints[j].name, what);
+  else
+    snprintf(buf, n, "floating body '%s' (%s)", sc->bodies[T->node_body[i]].name, what);
+}
+
+/* The O(N) Newton solver of joint_linsol.h. */
+static SUNLinearSolver linsol(void *data, SUNContext ctx, void *ida) {
+  ks_joint_engine *je = data;
+  je->ls.T = &je->T;
+  je->ls.ida = ida;
+  je->ls.ny = je->ny;
+  je->ls.off_u = je->off_u;
+  je->ls.off_mu = je->off_mu;
+  je->ls.res = residual;
+  je->ls.res_data = je;
+  /* M(q) refreshed at every step attempt. Reusing it for 3 steps saves 16-19 % of
+   * the instructions on gen chain N = 1000 (callgrind, rtol 1e-6 and 1e-9, same
+   * steps), but on a 3-D chain of spherical joints whose rods spin about their axes
+   * (axial inertia 1e-4 m L², so M in child-axes rates turns with the spin) a
+   * 3-step-old M took 8x the steps of a fresh one (660 against 81, N = 10).
+   * KS_JOINT_REFRESH=K (at most K steps old): experiments. */
+  je->ls.every = getenv("KS_JOINT_REFRESH") ? atoi(getenv("KS_JOINT_REFRESH")) : 1;
+  if (ks_jlinsol_init_springs(&je->ls)) return NULL;
+  if (ks_jlinsol_init_loops(&je->ls, &je->L, je->off_lam, je->off_muc)) return NULL;
+  return ks_jlinsol_new(ctx, &je->ls);
+}
+
+/* A stall (Newton or the error test) at a singular configuration of the loops:
+ * the noise floor there is higher than modelled, noise_k 10-fold and a restart
+ * (gen fourbars --n 40 at rtol 1e-11 passes its first flat configuration with 100). */
+static int stall(void *data, int flag) {
+  ks_joint_engine *je = data;
+  int singular = je->nc > 0 && je->ls.rk.rho_min < KS_JOINT_RHO_SINGULAR && je->noise_k > 0 && je->noise_k < 1e3;
+  if (!singular) return 0;
+  je->noise_k *= 10;
+  (void)flag;
+  return 1;
+}
+
+/* A restart: the factorisation workspace belongs to the old state. */
+static void restart(void *data) { ks_jlinsol_invalidate(&((ks_joint_engine *)data)->ls); }
+
+/* Statistics: Newton-matrix refreshes, output solves, the closure rows'
+ * largest violations at the output rows and conditioning checks. */
+static void stats(const void *data, ks_sim_stats *st) {
+  const ks_joint_engine *je = data;
+  st->res_evals += je->ls.nres_fd;
+  st->jac_evals = je->ls.nrefresh; /* Newton-matrix refreshes: M factorisations (or dense FD matrices) */
+  st->lin_setups = je->ls.nrefresh;
+  st->accel_solves = je->naccel;
+  /* tree joints hold by construction; the closure rows' largest |φ| and |J u| at the
+   * output rows (lengths; angular rows times the length scale) */
+  st->max_position_violation = je->max_pos;
+  st->max_velocity_violation = je->max_vel;
+  st->rank_checks = je->ls.rk.checks; /* conditioning checks of the closure rows (joint_rank.h) */
+  st->formulation = KS_FORMULATION_JOINT;
+}
+
+static const ks_engine_ops joint_ops = {
+    .mode_note = "",
+    .initial = initial_state,
+    .consistent = consistent_yp,
+    .residual = residual,
+    .linsol = linsol,
+    .alg_tolerances = alg_tolerances,
+    .weights = weights,
+    .stall = stall,
+    .restart = restart,
+    .describe = describe_unknown,
+    .stats = stats,
+};
 
 /* Create at the model's initial state. */
 int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_engine **out,
@@ -312,7 +372,6 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   ks_joint_engine *je = calloc(1, sizeof *je);
   if (!je) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   je->m = m;
-  je->lam_relax = 1.0;
   if (o) je->opt = *o; else ks_sim_options_default(&je->opt);
   if (ks_jtree_init(&je->T, m)) goto nomem;
   ks_jtree *T = &je->T;
@@ -343,64 +402,17 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   for (int b = 0; b < m->nbody; b++)
     if (!m->body_particle[b]) memcpy(je->qbody + 4 * b, m->q0 + m->body_qadr[b] + 3, 4 * sizeof(double));
 
-  if (SUNContext_Create(NULL, &je->ctx)) goto fail;
-  sunindextype ny = je->ny;
-  je->yy = ks_parallel_vector(ny, je->opt.threads, je->ctx);
-  je->yp = ks_parallel_vector(ny, je->opt.threads, je->ctx);
-  je->yout = ks_parallel_vector(ny, je->opt.threads, je->ctx);
-  je->work = ks_parallel_vector(ny, je->opt.threads, je->ctx);
-  if (!je->yy || !je->yp || !je->yout || !je->work) goto fail;
-  double *y = N_VGetArrayPointer(je->yy), *yp = N_VGetArrayPointer(je->yp);
-  if (ny > 0) memset(y, 0, sizeof(double) * (size_t)ny); /* no coordinates: no arrays (NULL) */
-  initial_state(je, y);
-  if (consistent_yp(je, 0.0, y, yp)) {
-    ks_joint_engine_free(&je);
-    return ks_error_set(err, KS_ERR_SINGULAR, "%s: singular joint-space inertia at t = 0", m->scene->source);
-  }
-  N_VScale(1.0, je->yy, je->yout);
-  if (ny == 0) { /* nothing moves (every body welded to the ground): no integrator */
-    *out = je;
-    return 0;
-  }
-  je->ida = IDACreate(je->ctx);
-  if (!je->ida) goto fail;
-  IDASetErrHandlerFn(je->ida, error_cb, je);
-  if (IDAInit(je->ida, residual_cb, 0.0, je->yy, je->yp)) goto fail;
-  double *a = N_VGetArrayPointer(je->work);
-  je->atol = malloc(sizeof(double) * ((size_t)ny + 1));
-  if (!je->atol) goto nomem;
-  set_tolerances(je, je->atol);
   je->noise_k = getenv("KS_JOINT_NOISE_K") ? atof(getenv("KS_JOINT_NOISE_K")) : 100.0; /* experiments */
   for (int b = 0; b < m->nbody; b++)
     for (int c = 0; c < 3; c++)
       je->x_scale = fmax(je->x_scale, fabs(m->q0[m->body_qadr[b] + c]) / m->length_scale);
-  if (IDAWFtolerances(je->ida, error_weights_cb)) goto fail;
-  IDASetUserData(je->ida, je);
-  for (sunindextype i = 0; i < ny; i++) a[i] = i < je->off_mu ? 1.0 : 0.0;
-  IDASetId(je->ida, je->work);
-  /* no algebraic unknowns (no quaternions, no loops): the error test's mask would be all
-   * ones, the same norm at the cost of a masked sweep */
-  IDASetSuppressAlg(je->ida, ny > je->off_mu ? SUNTRUE : SUNFALSE);
-  if (je->opt.t_stop > 0) IDASetStopTime(je->ida, je->opt.t_stop);
-  je->ls.T = T;
-  je->ls.ida = je->ida;
-  je->ls.ny = je->ny;
-  je->ls.off_u = je->off_u;
-  je->ls.off_mu = je->off_mu;
-  je->ls.res = residual;
-  je->ls.res_data = je;
-  /* M(q) refreshed at every step attempt. Reusing it for 3 steps saves 16-19 % of
-   * the instructions on gen chain N = 1000 (callgrind, rtol 1e-6 and 1e-9, same
-   * steps), but on a 3-D chain of spherical joints whose rods spin about their axes
-   * (axial inertia 1e-4 m L², so M in child-axes rates turns with the spin) a
-   * 3-step-old M took 8x the steps of a fresh one (660 against 81, N = 10).
-   * KS_JOINT_REFRESH=K (at most K steps old): experiments. */
-  je->ls.every = getenv("KS_JOINT_REFRESH") ? atoi(getenv("KS_JOINT_REFRESH")) : 1;
-  if (ks_jlinsol_init_springs(&je->ls)) goto nomem;
-  if (ks_jlinsol_init_loops(&je->ls, &je->L, je->off_lam, je->off_muc)) goto nomem;
-  je->LS = ks_jlinsol_new(je->ctx, &je->ls);
-  if (!je->LS) goto fail;
-  if (IDASetLinearSolver(je->ida, je->LS, NULL)) goto fail;
+  ks_engine e = {.ops = &joint_ops, .data = je, .m = m, .ny = je->ny, .off_alg = je->off_mu, .nlam = je->nc,
+                 .restart_last_step = 1};
+  int rc = ks_ida_driver_create(&e, &je->opt, &je->drv, err);
+  if (rc) {
+    ks_joint_engine_free(&je);
+    return rc;
+  }
   const char *mode = getenv("KS_JOINT_NEWTON"); /* experiments: recursive | every | dense */
   if (mode && ks_joint_engine_set_newton(je, !strcmp(mode, "dense")   ? KS_JNEWTON_DENSE_FD
                                              : !strcmp(mode, "every") ? KS_JNEWTON_RECURSIVE_EVERY
@@ -411,9 +423,6 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
 nomem:
   ks_joint_engine_free(&je);
   return ks_error_set(err, KS_ERR_MEMORY, "out of memory setting up the joint-coordinate engine");
-fail:
-  ks_joint_engine_free(&je);
-  return ks_error_set(err, KS_ERR_SOLVER, "cannot set up the integrator (SUNDIALS IDA) for the joint-coordinate engine");
 }
 
 /* Choose the Newton matrix (ks_jnewton_mode). */
@@ -422,165 +431,18 @@ int ks_joint_engine_set_newton(ks_joint_engine *je, int mode) {
   return ks_jlinsol_set_mode(&je->ls, mode);
 }
 
-/* The joint (or floating-root body) an unknown belongs to, as text. */
-static void describe_unknown(const ks_joint_engine *je, long k, char *buf, size_t n) {
-  const ks_jtree *T = &je->T;
-  const ks_scene *sc = je->m->scene;
-  int i = 0;
-  const char *what;
-  if (k < je->off_u) {
-    while (i + 1 < T->n && T->node_qadr[i + 1] <= k) i++;
-    what = "coordinates";
-  } else if (k < je->off_mu) {
-    while (i + 1 < T->n && T->node_uadr[i + 1] <= k - je->off_u) i++;
-    what = "rates";
-  } else if (k < je->off_lam) {
-    i = T->quat_node[k - je->off_mu];
-    what = "quaternion norm";
-  } else {
-    int c = (int)(k < je->off_muc ? k - je->off_lam : k - je->off_muc), r = je->L.row[c];
-    snprintf(buf, n, "loop closure '%s' (%s of row %s)", sc->joints[je->m->row_joint[r]].name,
-             k < je->off_muc ? "load" : "position multiplier", ks_comp_name(je->m->row_comp[r]));
-    return;
-  }
-  int j = T->node_joint[i];
-  if (j >= 0)
-    snprintf(buf, n, "joint '%s' (%s)", sc->joints[j].name, what);
-  else
-    snprintf(buf, n, "floating body '%s' (%s)", sc->bodies[T->node_body[i]].name, what);
-}
-
-/* The unknown with the largest weighted local error estimate, -1 if none. */
-static long most_involved(ks_joint_engine *je) {
-  if (IDAGetErrWeights(je->ida, je->work)) return -1;
-  N_Vector ele = N_VClone(je->work);
-  if (!ele) return -1;
-  IDAGetEstLocalErrors(je->ida, ele);
-  const double *w = N_VGetArrayPointer(je->work), *le = N_VGetArrayPointer(ele);
-  long best = -1;
-  double worst = 0;
-  for (long k = 0; k < je->ny; k++) {
-    double v = fabs(le[k] * w[k]);
-    if (isfinite(v) && v > worst) {
-      worst = v;
-      best = k;
-    }
-  }
-  N_VDestroy(ele);
-  return best;
-}
-
-/* Restart IDA from its last accepted state (at tret) with consistent λ and ẏ,
- * λ's tolerance loosened by the factor relax. */
-static int retry_looser(ks_joint_engine *je, double tret, double relax) {
-  long k[5] = {0, 0, 0, 0, 0};
-  IDAGetNumSteps(je->ida, &k[0]);
-  IDAGetNumResEvals(je->ida, &k[1]);
-  IDAGetNumNonlinSolvIters(je->ida, &k[2]);
-  IDAGetNumNonlinSolvConvFails(je->ida, &k[3]);
-  IDAGetNumErrTestFails(je->ida, &k[4]);
-  for (int i = 0; i < 5; i++) je->base[i] += k[i];
-  je->lam_relax *= relax;
-  if (relax != 1.0) je->nrelax++;
-  double *y = N_VGetArrayPointer(je->yy), *yp = N_VGetArrayPointer(je->yp);
-  if (consistent_yp(je, tret, y, yp)) return -1;
-  ks_jlinsol_invalidate(&je->ls);
-  realtype hlast = 0;
-  IDAGetLastStep(je->ida, &hlast); /* IDA's own first step from here would be ~1e-16 (|ẏ| / atol) */
-  if (IDAReInit(je->ida, tret, je->yy, je->yp)) return -1;
-  if (hlast > 0) IDASetInitStep(je->ida, hlast);
-  set_tolerances(je, je->atol);
-  if (je->opt.t_stop > 0) IDASetStopTime(je->ida, je->opt.t_stop);
-  return 0;
-}
-
-/* All IDA steps so far (across restarts). */
-static long steps_so_far(const ks_joint_engine *je) {
-  long k = 0;
-  if (je->ida) IDAGetNumSteps(je->ida, &k);
-  return k + je->base[0];
-}
-
-/* IDASolve to tout in chunks of at most KS_JOINT_STEP_CHUNK steps, so that the
- * cancel flag is seen and max_steps counts over the whole run. */
-static int solve_chunked(ks_joint_engine *je, double tout, realtype *tret, int *cancelled) {
-  long max = je->opt.max_steps > 0 ? je->opt.max_steps : 100000000L;
-  for (;;) {
-    long left = max - steps_so_far(je);
-    IDASetMaxNumSteps(je->ida, left < KS_JOINT_STEP_CHUNK ? (left > 0 ? left : 1) : KS_JOINT_STEP_CHUNK);
-    /* the step floor (error_weights.h; an exploding spring, k = 1e30, otherwise
-     * crawls at h ~ 1e-20 for ever) follows the time reached, chunk by chunk */
-    realtype tnow = 0;
-    IDAGetCurrentTime(je->ida, &tnow);
-    IDASetMinStep(je->ida, ks_min_step(tnow, tout));
-    int flag = IDASolve(je->ida, tout, tret, je->yy, je->yp, IDA_NORMAL);
-    if (flag != IDA_TOO_MUCH_WORK || steps_so_far(je) >= max) return flag;
-    if (je->opt.cancel && *je->opt.cancel) {
-      *cancelled = 1;
-      return flag;
-    }
-  }
-}
-
 /* Integrate to tout. */
 int ks_joint_engine_advance(ks_joint_engine *je, double tout, ks_error *err) {
-  double t0 = wall_now();
-  int rc = 0, cancelled = 0;
-  realtype tret = tout;
-  int flag = je->ida ? solve_chunked(je, tout, &tret, &cancelled) : IDA_SUCCESS;
-  /* Newton stalled with loop closures: as on the maximal path (round-off in λ at
-   * small h, eps F / h, meets its tolerance), λ's tolerance 100-fold looser and a
-   * restart at IDA's last accepted state with the last step size. Andrews' squeezer
-   * at rtol 1e-10 on the O(N) matrix needs one, at t = 0.0222 (a run of error-test
-   * failures, then the predicted μ_c leaves a large q-residual and the step
-   * shrinks to nothing); a restart with IDA's own first step (~1e-16 there, from
-   * |ẏ| / atol) fails even on the exact dense matrix. */
-  for (;;) {
-    /* a stall (Newton or the error test) at a singular configuration of the loops: the
-     * noise floor there is higher than modelled, noise_k 10-fold and a restart (gen
-     * fourbars --n 40 at rtol 1e-11 passes its first flat configuration with 100) */
-    int singular = je->nc > 0 && je->ls.rk.rho_min < KS_JOINT_RHO_SINGULAR && je->noise_k > 0 && je->noise_k < 1e3;
-    if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && singular && !cancelled) {
-      je->noise_k *= 10;
-      je->nnoise++;
-      if (retry_looser(je, tret, 1.0)) break;
-    } else if (flag == IDA_CONV_FAIL && je->nc > 0 && je->lam_relax < 1e6 && !cancelled) {
-      if (retry_looser(je, tret, 100.0)) break;
-    } else {
-      break;
-    }
-    flag = solve_chunked(je, tout, &tret, &cancelled);
-  }
-  if (cancelled) {
-    realtype tcur = je->t;
-    IDAGetCurrentTime(je->ida, &tcur);
-    rc = ks_error_set(err, KS_ERR_SOLVER, "interrupted at t = %.9g", tcur);
-  } else if (flag < 0) {
-    realtype tcur = je->t;
-    IDAGetCurrentTime(je->ida, &tcur);
-    char who[256] = "";
-    long k = most_involved(je);
-    if (k >= 0) describe_unknown(je, k, who, sizeof who);
-    char *flagname = IDAGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
-    rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration failed at t = %.9g: %s (%s)%s%s",
-                      je->m->scene->source, tcur, flagname ? flagname : "?", je->ida_msg,
-                      who[0] ? "; most involved: " : "", who);
-    free(flagname);
-  } else {
-    N_VScale(1.0, je->yy, je->yout);
-    je->t = tret;
-  }
-  je->wall_s += wall_now() - t0;
-  return rc;
+  return ks_ida_driver_advance(je->drv, tout, err);
 }
 
 /* Current time. */
-double ks_joint_engine_time(const ks_joint_engine *je) { return je->t; }
+double ks_joint_engine_time(const ks_joint_engine *je) { return je->drv->t; }
 
 /* Forward dynamics at the output state into je->ud (and the loads into T->wsub). */
 static int output_dynamics(ks_joint_engine *je, ks_error *err) {
-  const double *y = N_VGetArrayPointer(je->yout);
-  int rc = accelerations(je, je->t, y, y + je->off_u, je->ud, je->lam);
+  const double *y = N_VGetArrayPointer(je->drv->yout);
+  int rc = accelerations(je, je->drv->t, y, y + je->off_u, je->ud, je->lam);
   if (!rc && je->nc) { /* closure violations at this output state */
     double *vel = je->acc;
     ks_jloops_velocity(&je->L, vel);
@@ -595,7 +457,7 @@ static int output_dynamics(ks_joint_engine *je, ks_error *err) {
   if (rc)
     return ks_error_set(err, KS_ERR_SINGULAR,
                         "%s: singular joint-space inertia or loop-closure rows at t = %.9g",
-                        je->m->scene->source, je->t);
+                        je->m->scene->source, je->drv->t);
   return 0;
 }
 
@@ -605,7 +467,7 @@ int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) 
   const ks_jtree *T = &je->T;
   int rc = output_dynamics(je, err);
   if (rc) return rc;
-  const double *y = N_VGetArrayPointer(je->yout), *u = y + je->off_u;
+  const double *y = N_VGetArrayPointer(je->drv->yout), *u = y + je->off_u;
   int closure_coords = 0;
   for (int j = 0; j < m->njoint; j++) closure_coords |= !m->joint_in_tree[j] && m->joint_nq[j] > 0;
   if (closure_coords) { /* closure joints' coordinates from the bodies' maximal state */
@@ -618,7 +480,7 @@ int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) 
     }
   }
   int c = 0;
-  row[c++] = je->t;
+  row[c++] = je->drv->t;
   for (int j = 0; j < m->njoint; j++) {
     int i = T->joint_node[j], nq = m->joint_nq[j], nu = m->joint_nu[j];
     if (nq == 0) continue;
@@ -662,7 +524,7 @@ int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) 
 void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v) {
   const ks_model *m = je->m;
   ks_jtree *T = &je->T;
-  const double *y = N_VGetArrayPointer(je->yout);
+  const double *y = N_VGetArrayPointer(je->drv->yout);
   /* the Newton factorisation keeps its own copies: still valid. The output's forward dynamics
    * has usually just left the tree at this very state: then nothing to redo */
   int same_q = ks_jtree_at(T, y, NULL);
@@ -690,51 +552,19 @@ void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v) {
 }
 
 /* Statistics so far. */
-void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st) {
-  memset(st, 0, sizeof *st);
-  if (je->ida) {
-    IDAGetNumSteps(je->ida, &st->steps);
-    IDAGetNumResEvals(je->ida, &st->res_evals);
-    IDAGetNumNonlinSolvIters(je->ida, &st->newton_iters);
-    IDAGetNumNonlinSolvConvFails(je->ida, &st->newton_fails);
-    IDAGetNumErrTestFails(je->ida, &st->error_test_fails);
-  }
-  st->steps += je->base[0];
-  st->res_evals += je->base[1];
-  st->newton_iters += je->base[2];
-  st->newton_fails += je->base[3];
-  st->error_test_fails += je->base[4];
-  st->tolerance_relaxations = je->nrelax + je->nnoise; /* λ's atol x100, or the noise floor x10 */
-  st->res_evals += je->ls.nres_fd;
-  st->jac_evals = je->ls.nrefresh; /* Newton-matrix refreshes: M factorisations (or dense FD matrices) */
-  st->lin_setups = je->ls.nrefresh;
-  st->accel_solves = je->naccel;
-  st->wall_s = je->wall_s;
-  /* tree joints hold by construction; the closure rows' largest |φ| and |J u| at the
-   * output rows (lengths; angular rows times the length scale) */
-  st->max_position_violation = je->max_pos;
-  st->max_velocity_violation = je->max_vel;
-  st->rank_checks = je->ls.rk.checks; /* conditioning checks of the closure rows (joint_rank.h) */
-  st->t = je->t;
-}
+void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st) { ks_ida_driver_stats(je->drv, st); }
 
 /* Free and set to NULL. */
 void ks_joint_engine_free(ks_joint_engine **pje) {
   if (!pje || !*pje) return;
   ks_joint_engine *je = *pje;
-  if (je->ida) IDAFree(&je->ida);
-  if (je->LS) SUNLinSolFree(je->LS);
-  if (je->yy) N_VDestroy(je->yy);
-  if (je->yp) N_VDestroy(je->yp);
-  if (je->yout) N_VDestroy(je->yout);
-  if (je->work) N_VDestroy(je->work);
-  if (je->ctx) SUNContext_Free(&je->ctx);
+  ks_ida_driver_free(&je->drv);
   ks_jlinsol_free(&je->ls);
   ks_jtree_free(&je->T);
   free(je->ud);
   free(je->qbody);
   free(je->lam); free(je->Z); free(je->S); free(je->piv); free(je->acc); free(je->wu);
-  free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev); free(je->atol);
+  free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev);
   ks_jloops_free(&je->L);
   free(je);
   *pje = NULL;
