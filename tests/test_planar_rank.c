@@ -112,7 +112,7 @@ static void test_layout(void) {
      * order so that list indices differ from row indices */
     int *list = malloc(sizeof(int) * ((size_t)p.nrow + 1)), *seen = calloc((size_t)p.nrow + 1, sizeof(int));
     for (int r = 0; r < p.nrow; r++) list[r] = p.nrow - 1 - r;
-    CHECK(ks_planar_rank_init(&pr, &p, list, p.nrow) == 0, "%s: rank init", shapes[i].name);
+    CHECK(ks_planar_rank_init(&pr, &p, list, p.nrow, 30) == 0, "%s: rank init", shapes[i].name);
     int in_blocks = 0;
     for (int r = 0; r < p.nrow; r++) in_blocks += m->joint_block[p.rows[r].joint] >= 0;
     CHECK(pr.adr[0] == 0 && pr.adr[m->nblock] == in_blocks, "%s: blocks hold rows [%d, %d), expected [0, %d)",

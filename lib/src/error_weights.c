@@ -5,10 +5,17 @@
 #include <stdlib.h>
 
 /* The step below which the multipliers' weights scale with h. */
-double ks_lam_step_scale(const ks_sim_options *o, double tout) {
-  double f = getenv("KS_H_LAM") ? atof(getenv("KS_H_LAM")) : 1e-6;
+double ks_lam_step_scale(double f, const ks_sim_options *o, double tout) {
   return f * (o->t_stop > 0 ? o->t_stop : fabs(tout));
 }
+
+/* λ's factor. */
+double ks_lam_atol_factor(const ks_tuning *t, double rtol, double lam_relax) {
+  return (isnan(t->atol_lam) ? rtol : t->atol_lam) * lam_relax;
+}
+
+/* μ's factor. */
+double ks_mu_atol_factor(const ks_tuning *t) { return t->atol_mu; }
 
 /* The smallest step. */
 double ks_min_step(double t, double tout) {

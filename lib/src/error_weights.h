@@ -15,10 +15,11 @@
 #include <stdint.h>
 
 #include "kanesim/sim.h"
+#include "tuning.h"
 
-/* h_lam: 1e-6 of the run (1e8 x the step floor), or of the output time tout
- * without an end time; KS_H_LAM replaces the 1e-6 (0: off) for experiments. */
-double ks_lam_step_scale(const ks_sim_options *o, double tout);
+/* h_lam: f (ks_tuning.h_lam, 1e-6 = 1e8 x the step floor) of the run, or of
+ * the output time tout without an end time (f = 0: off). */
+double ks_lam_step_scale(double f, const ks_sim_options *o, double tout);
 
 /* IDA's smallest step at time t on the way to output time tout: 1e-14 of
  * max(|t|, min(|tout|, 1)). A step below it is a failure, not progress (a
@@ -26,6 +27,13 @@ double ks_lam_step_scale(const ks_sim_options *o, double tout);
  * floor of 1e-14 of the end time stopped the double pendulum run to t = 1e9 at
  * t = 53.94 with h = 1e-5 (issue 13, defect 4). */
 double ks_min_step(double t, double tout);
+
+/* λ's absolute tolerance per unit of force scale: rtol (t->atol_lam where
+ * set) x lam_relax, the relaxation after Newton stalls. */
+double ks_lam_atol_factor(const ks_tuning *t, double rtol, double lam_relax);
+/* μ's (the GGL position multipliers') absolute tolerance per unit of length
+ * scale: t->atol_mu (1e6). */
+double ks_mu_atol_factor(const ks_tuning *t);
 
 /* The weights w (n) of state y (n) for step h (0 before the first). */
 void ks_error_weights(const double *y, double *w, int64_t n, int64_t off_lam, double rtol, const double *atol,

@@ -96,6 +96,7 @@ int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_d
   if (!d) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   d->eng = *eng;
   d->opt = *o;
+  d->tune = ks_tuning_from_env();
   d->lam_relax = 1.0;
   const ks_engine_ops *ops = eng->ops;
   sunindextype ny = eng->ny;
@@ -124,7 +125,7 @@ int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_d
   if (IDAInit(d->ida, residual_cb, 0.0, d->yy, d->yp)) goto fail;
   d->atol = malloc(sizeof(double) * ((size_t)ny + 1));
   if (!d->atol) goto fail;
-  d->h_lam = ks_lam_step_scale(&d->opt, 0.0);
+  d->h_lam = ks_lam_step_scale(d->tune.h_lam, &d->opt, 0.0);
   set_tolerances(d);
   if (IDAWFtolerances(d->ida, error_weights_cb)) goto fail;
   IDASetUserData(d->ida, d);
@@ -134,9 +135,9 @@ int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_d
   /* no algebraic unknowns: the error test's mask would be all ones, the same
    * norm at the cost of a masked sweep */
   IDASetSuppressAlg(d->ida, ny > eng->off_alg ? SUNTRUE : SUNFALSE);
-  if (getenv("KS_NLCONV")) IDASetNonlinConvCoef(d->ida, atof(getenv("KS_NLCONV"))); /* experiments */
-  if (getenv("KS_DCJ")) IDASetDeltaCjLSetup(d->ida, atof(getenv("KS_DCJ")));
-  if (getenv("KS_NOSCALE")) IDASetLinearSolutionScaling(d->ida, SUNFALSE);
+  if (!isnan(d->tune.nlconv)) IDASetNonlinConvCoef(d->ida, d->tune.nlconv); /* experiments */
+  if (!isnan(d->tune.dcj)) IDASetDeltaCjLSetup(d->ida, d->tune.dcj);
+  if (d->tune.noscale) IDASetLinearSolutionScaling(d->ida, SUNFALSE);
   if (d->opt.t_stop > 0) IDASetStopTime(d->ida, d->opt.t_stop);
   IDASetMaxNumSteps(d->ida, d->opt.max_steps > 0 ? d->opt.max_steps : 100000000L);
   ks_csc *A = ops->pattern ? ops->pattern(eng->data) : NULL;
@@ -150,8 +151,9 @@ int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_d
   d->LS = ops->linsol(eng->data, d->ctx, d->ida);
   if (!d->LS || IDASetLinearSolver(d->ida, d->LS, d->J)) goto fail;
   if (d->J) IDASetJacFn(d->ida, jacobian_cb);
-  /* KS_IDA_TEST=1: IDA's own Newton convergence test (experiments; newton_test.h) */
-  if (eng->newton_test && !getenv("KS_IDA_TEST") && ks_newton_test_attach(&d->newton, d->ida, d->yy, d->ctx))
+  /* tune.ida_test: IDA's own Newton convergence test (experiments; newton_test.h) */
+  d->newton.ss_floor = d->tune.ss_floor;
+  if (eng->newton_test && !d->tune.ida_test && ks_newton_test_attach(&d->newton, d->ida, d->yy, d->ctx))
     goto fail;
   *out = d;
   return 0;
@@ -329,7 +331,7 @@ int ks_ida_driver_advance(ks_ida_driver *d, double tout, ks_error *err) {
     }
     IDASetMinStep(d->ida, ks_min_step(d->t_ida, tout));
     if (d->opt.t_stop <= 0) /* no end time given: λ's step scale follows the output time */
-      d->h_lam = ks_lam_step_scale(&d->opt, fmax(fabs(tout), fabs(d->t_ida)));
+      d->h_lam = ks_lam_step_scale(d->tune.h_lam, &d->opt, fmax(fabs(tout), fabs(d->t_ida)));
     if (d->rank_pending) { /* the step that passed the last output time: checked after its output */
       d->rank_pending = 0;
       if ((rc = rank_check(d, err))) break;

@@ -17,10 +17,12 @@
 #include "engine.h"
 #include "kanesim/sim.h"
 #include "newton_test.h"
+#include "tuning.h"
 
 typedef struct {
   ks_engine eng;
   ks_sim_options opt;
+  ks_tuning tune;        /* experiment knobs (tuning.h), read at create */
   SUNContext ctx;
   void *ida;
   N_Vector yy, yp, yout, work; /* IDA's state, its derivative, the state at the output time, scratch */

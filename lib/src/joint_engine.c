@@ -64,6 +64,7 @@ struct ks_joint_engine {
   double *qmax, *vmax, *vdot; /* (nq), (nv), (nv) maximal state for the closure joints' columns */
   double *qprev;         /* (njoint x 7) last coordinates of each closure joint (angle branch) */
   double max_pos, max_vel; /* largest closure violation seen at the output rows */
+  ks_tuning tune;        /* experiment knobs (tuning.h), read at create */
   double noise_k;        /* factor of the noise floor near singular configurations (error_weights_cb) */
   double x_scale;        /* largest |mass-centre coordinate| at the start over the length scale */
   long naccel;           /* forward-dynamics solves for output */
@@ -227,7 +228,7 @@ static void alg_tolerances(void *data, const double *y, double rtol, double lam_
     if (l > F) F = l;
   }
   if (!(F > 0)) F = 1;
-  if (getenv("KS_JOINT_ATOL_LAM")) F *= atof(getenv("KS_JOINT_ATOL_LAM")); /* experiments */
+  F *= je->tune.joint_atol_lam; /* experiments: 1 */
   F *= lam_relax;
   a -= je->off_mu; /* a holds the algebraic unknowns from off_mu on */
   for (long i = je->off_mu; i < je->ny; i++) a[i] = 1.0;
@@ -311,7 +312,7 @@ static SUNLinearSolver linsol(void *data, SUNContext ctx, void *ida) {
    * (axial inertia 1e-4 m L², so M in child-axes rates turns with the spin) a
    * 3-step-old M took 8x the steps of a fresh one (660 against 81, N = 10).
    * KS_JOINT_REFRESH=K (at most K steps old): experiments. */
-  je->ls.every = getenv("KS_JOINT_REFRESH") ? atoi(getenv("KS_JOINT_REFRESH")) : 1;
+  je->ls.every = je->tune.joint_refresh;
   if (ks_jlinsol_init_springs(&je->ls)) return NULL;
   if (ks_jlinsol_init_loops(&je->ls, &je->L, je->off_lam, je->off_muc)) return NULL;
   return ks_jlinsol_new(ctx, &je->ls);
@@ -373,6 +374,7 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   if (!je) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   je->m = m;
   if (o) je->opt = *o; else ks_sim_options_default(&je->opt);
+  je->tune = ks_tuning_from_env();
   if (ks_jtree_init(&je->T, m)) goto nomem;
   ks_jtree *T = &je->T;
   je->off_u = T->nq;
@@ -402,7 +404,7 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   for (int b = 0; b < m->nbody; b++)
     if (!m->body_particle[b]) memcpy(je->qbody + 4 * b, m->q0 + m->body_qadr[b] + 3, 4 * sizeof(double));
 
-  je->noise_k = getenv("KS_JOINT_NOISE_K") ? atof(getenv("KS_JOINT_NOISE_K")) : 100.0; /* experiments */
+  je->noise_k = je->tune.joint_noise_k; /* experiments: 100 */
   for (int b = 0; b < m->nbody; b++)
     for (int c = 0; c < 3; c++)
       je->x_scale = fmax(je->x_scale, fabs(m->q0[m->body_qadr[b] + c]) / m->length_scale);
@@ -413,10 +415,9 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
     ks_joint_engine_free(&je);
     return rc;
   }
-  const char *mode = getenv("KS_JOINT_NEWTON"); /* experiments: recursive | every | dense */
-  if (mode && ks_joint_engine_set_newton(je, !strcmp(mode, "dense")   ? KS_JNEWTON_DENSE_FD
-                                             : !strcmp(mode, "every") ? KS_JNEWTON_RECURSIVE_EVERY
-                                                                      : KS_JNEWTON_RECURSIVE))
+  _Static_assert(KS_JNEWTON_RECURSIVE == 0 && KS_JNEWTON_RECURSIVE_EVERY == 1 && KS_JNEWTON_DENSE_FD == 2,
+                 "tuning.h's joint_newton values");
+  if (je->tune.joint_newton >= 0 && ks_joint_engine_set_newton(je, je->tune.joint_newton)) /* experiments */
     goto nomem;
   *out = je;
   return 0;

@@ -12,6 +12,7 @@
 #include <nvector/nvector_serial.h>
 
 #include "spatial.h"
+#include "tuning.h"
 
 /* LAPACK LU. */
 void dgesv_(const int *n, const int *nrhs, double *a, const int *lda, int *ipiv, double *b, const int *ldb,
@@ -169,8 +170,7 @@ static int dense_refresh(ks_jlinsol *d, double cj) {
     if (rc) return SUNLS_PACKAGE_FAIL_REC;
     double *col = d->J + (size_t)k * n;
     for (int i = 0; i < n; i++) col[i] = (d->F1[i] - d->F0[i]) / inc;
-    const char *drop = getenv("KS_JOINT_DENSE_DROP");
-    if (drop && strstr(drop, "u_u") && k >= d->off_u && k < d->off_mu) { /* keep c_j M only */
+    if (strstr(d->dense_drop, "u_u") && k >= d->off_u && k < d->off_mu) { /* keep c_j M only */
       d->ytmp[k] = y[k] + inc;
       d->res(d->res_data, t, d->ytmp, d->yptmp, d->F1);
       d->ytmp[k] = y[k];
@@ -178,8 +178,8 @@ static int dense_refresh(ks_jlinsol *d, double cj) {
     }
   }
   int info = 0;
-  const char *drop = getenv("KS_JOINT_DENSE_DROP");
-  if (drop) { /* experiments: zero blocks of the exact matrix (see joint_linsol.h) */
+  const char *drop = d->dense_drop;
+  if (drop[0]) { /* experiments: zero blocks of the exact matrix (see joint_linsol.h) */
     int nq = d->off_u, nu = d->off_mu - d->off_u;
     const char *nm[3] = {"lam_q", "u_q", "q_q"};
     int rr[3][2] = {{d->off_lam, d->off_lam + d->nc}, {nq, nq + nu}, {0, nq}};
@@ -601,6 +601,7 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
 SUNLinearSolver ks_jlinsol_new(SUNContext ctx, ks_jlinsol *d) {
   SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
   if (!S) return NULL;
+  snprintf(d->dense_drop, sizeof d->dense_drop, "%s", ks_tuning_from_env().joint_dense_drop);
   S->ops->gettype = ls_gettype;
   S->ops->getid = ls_getid;
   S->ops->setup = ls_setup;
@@ -644,7 +645,7 @@ int ks_jlinsol_init_springs(ks_jlinsol *d) {
       ns++;
   d->ns_model = ns;
   if (ns == 0 || ns > KS_JLINSOL_MAX_SPRINGS) return 0;
-  if (getenv("KS_JOINT_SPRINGS") && !atoi(getenv("KS_JOINT_SPRINGS"))) return 0; /* experiments: drop them */
+  if (!ks_tuning_from_env().joint_springs) return 0; /* experiments: drop them */
   size_t n3 = 3 * (size_t)ns, nu = (size_t)d->T->nu + 1;
   d->sp_force = malloc(sizeof(int) * (size_t)ns);
   d->sp_x = malloc(sizeof(double) * 6 * (size_t)ns);
@@ -697,7 +698,7 @@ int ks_jlinsol_init_loops(ks_jlinsol *d, ks_jloops *L, int off_lam, int off_muc)
   d->uref = malloc(sizeof(double) * nu);
   d->vref = malloc(sizeof(double) * nc);
   d->cj_S = d->cj_S2 = 0;
-  d->hfull = getenv("KS_JOINT_HFULL") && atoi(getenv("KS_JOINT_HFULL")); /* experiments */
+  d->hfull = ks_tuning_from_env().joint_hfull; /* experiments */
   if (!d->Y || !d->Sc || !d->Gc || !d->s0 || !d->Sc_piv || !d->Gc_piv || !d->lt || !d->lw || !d->lr || !d->HJ || !d->HY ||
       !d->S2 || !d->GB || !d->S2_piv || !d->qref || !d->qtmp || !d->uref || !d->vref)
     return KS_ERR_MEMORY;

@@ -85,6 +85,7 @@ typedef struct {
   double cj_S;          /* c_j of Y, Sc, HY (1 without springs: then they are c_j-free), 0: stale */
   double cj_S2;         /* c_j of S2, GB; 0: stale */
   int hfull;            /* 1: Ĥ Y and Ĥ J_cᵀ in S2 too (2 nc more sweeps per refresh; KS_JOINT_HFULL=1) */
+  char dense_drop[64];  /* blocks zeroed in the dense matrix (KS_JOINT_DENSE_DROP, tuning.h; experiments) */
   double *qref, *uref, *vref, *qtmp; /* refresh state (nq, nu), its J_c u (nc), scratch (nq) */
   double *lt, *lw, *lr; /* scratch: nu, nu, 4 nc */
   long nrefresh, nsolve, nres_fd; /* counters */

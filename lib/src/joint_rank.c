@@ -6,12 +6,13 @@
 #include <string.h>
 
 #include "kanesim/status.h"
+#include "tuning.h"
 
 /* Workspaces; ρ = 1 (well conditioned) until the first update. */
 int ks_jrank_init(ks_jrank *R, int nc) {
   memset(R, 0, sizeof *R);
   R->nc = nc;
-  R->rho_lam = getenv("KS_JOINT_RHO_LAM") ? atof(getenv("KS_JOINT_RHO_LAM")) : 2.5e-3; /* experiments */
+  R->rho_lam = ks_tuning_from_env().joint_rho_lam; /* experiments: 2.5e-3 */
   R->rho_min = 1;
   if (nc == 0) return 0;
   R->rho = malloc(sizeof(double) * (size_t)nc);

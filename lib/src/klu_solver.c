@@ -2,6 +2,7 @@
 #include "klu_solver.h"
 #include "ordering.h"
 #include "split_solver.h"
+#include "tuning.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -69,8 +70,7 @@ static int initialize(SUNLinearSolver S) { return SUNLS_SUCCESS; }
 
 /* The largest n, nnz(A) or L + U estimate the 32-bit path takes. */
 int64_t ks_klu_int32_limit(void) {
-  const char *v = getenv("KS_KLU_INT32_LIMIT");
-  return v && *v ? atoll(v) : (int64_t)INT32_MAX - 1;
+  return ks_tuning_from_env().klu_int32_limit;
 }
 
 /* Drop the 32-bit analysis, factors and pattern copy. */
@@ -270,7 +270,7 @@ SUNLinearSolver ks_klu_solver_new(SUNContext ctx, int64_t n, void (*configure)(k
    * default 10 asked for 22 GB for gen fourbars --n 100000 in 3-D (nnz(A) 1.4e8,
    * L + U needs 1.8 nnz(A): 1212 per body at 10^4) and the factorisation failed
    * at t = 0 out of memory; KLU grows the block by 1.2 x when 3 is short. */
-  c->common.initmem = getenv("KS_KLU_INITMEM") ? atof(getenv("KS_KLU_INITMEM")) : 3.0;
+  c->common.initmem = ks_tuning_from_env().klu_initmem; /* 3 */
   if (configure) configure(&c->common, configure_data);
   S->content = c;
   S->ops->gettype = gettype;

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "error_weights.h"
 #include "klu_solver.h"
 #include "kinematics.h"
 #include "newton_analytic.h"
@@ -67,12 +68,13 @@ static void newton(void *data, double t, double cj, const double *y, const doubl
 static ks_csc *pattern(void *data) { return &((ks_maximal_engine *)data)->nm.A; }
 
 /* KLU in the chosen ordering, or the split solver on two cores (parallel.h). */
-static SUNLinearSolver linsol(void *data, SUNContext ctx) {
+static SUNLinearSolver linsol(void *data, SUNContext ctx, void *ida) {
   ks_maximal_engine *me = data;
   SUNLinearSolver LS = NULL;
   if (ks_parallel_split_wanted(me->eng->ny, me->opt.threads))
     LS = ks_parallel_split_maximal(ctx, me->eng, &me->nm.A, me->opt.threads);
   if (LS) return LS;
+  (void)ida;
   int ord = ks_ordering_resolve_model(me->opt.ordering, me->m);
   if (ks_newton_order_init(&me->order, me->eng, ord)) return NULL;
   me->choice.ordering = ord;
@@ -97,16 +99,20 @@ static double force_scale(const ks_maximal_engine *me, const double *y) {
   return F > 0 ? F : 1.0;
 }
 
-/* λ's tolerances: fl x the force scale, times the length scale for moment rows. */
-static void lam_tolerances(void *data, const double *y, double fl, double *a) {
+/* Tolerances of λ (rtol x lam_relax x the force scale, times the length
+ * scale for moment rows) and μ (ks_mu_atol_factor x the length scale). */
+static void alg_tolerances(void *data, const double *y, double rtol, double lam_relax, double *a) {
   ks_maximal_engine *me = data;
   const ks_model *m = me->m;
-  double F = force_scale(me, y);
+  const ks_tuning *tu = &me->tune;
+  double F = force_scale(me, y), fl = ks_lam_atol_factor(tu, rtol, lam_relax), fm = ks_mu_atol_factor(tu);
   for (int k = 0; k < m->nrow_active; k++) {
     int r = m->active_row[k];
     double scale = m->row_kind[r] == KS_ROW_ANGULAR ? F * m->length_scale : F;
     a[k] = fl * scale;
   }
+  for (int64_t i = me->eng->off_mu - me->eng->off_lam; i < me->eng->ny - me->eng->off_lam; i++)
+    a[i] = fm * m->length_scale;
 }
 
 /* The floor: coordinates by the length scale (quaternions by 1), speeds by a
@@ -197,6 +203,7 @@ static void stats(const void *data, ks_sim_stats *st) {
   st->accel_solves = me->eng->nkkt;
   st->rank_checks = me->rm.checks;
   st->rank_switches = me->rm.switches;
+  st->formulation = KS_FORMULATION_MAXIMAL;
 }
 
 static const ks_engine_ops maximal_ops = {
@@ -207,7 +214,7 @@ static const ks_engine_ops maximal_ops = {
     .newton = newton,
     .pattern = pattern,
     .linsol = linsol,
-    .lam_tolerances = lam_tolerances,
+    .alg_tolerances = alg_tolerances,
     .floor = floor_scales,
     .project = project,
     .rank_update = rank_update,
@@ -226,14 +233,15 @@ int ks_maximal_engine_create(const ks_model *m, ks_maximal *eng, const ks_sim_op
   me->opt = *o;
   me->eng = eng;
   me->qprev = qprev;
+  me->tune = ks_tuning_from_env();
   int rc = ks_newton_matrix_init(&me->nm, eng);
-  if (!rc) rc = ks_rank_monitor_init(&me->rm, m);
+  if (!rc) rc = ks_rank_monitor_init(&me->rm, m, &me->tune);
   if (rc) {
     ks_maximal_engine_free(&me);
     return ks_error_set(err, rc, "out of memory setting up the simulation");
   }
-  ks_engine e = {.ops = &maximal_ops, .data = me, .m = m, .ny = eng->ny, .off_v = eng->off_v,
-                 .off_lam = eng->off_lam, .off_mu = eng->off_mu, .monitored = me->rm.nblock > 0};
+  ks_engine e = {.ops = &maximal_ops, .data = me, .m = m, .ny = eng->ny, .off_alg = eng->off_lam,
+                 .nlam = eng->off_mu - eng->off_lam, .monitored = me->rm.nblock > 0, .newton_test = 1};
   rc = ks_ida_driver_create(&e, o, &me->drv, err);
   if (rc) {
     ks_maximal_engine_free(&me);

@@ -23,6 +23,7 @@ typedef struct {
   ks_matrix_order order;      /* the Newton matrix's order for KLU (outlives the first setup) */
   ks_ordering_choice choice;
   double *qprev;              /* (njoint x 7) last joint coordinates, followed at every step (caller's) */
+  ks_tuning tune;         /* experiment knobs (tuning.h), read at create */
   ks_ida_driver *drv;         /* the integrator */
 } ks_maximal_engine;
 

@@ -43,7 +43,7 @@ static int convergence_test(SUNNonlinearSolver nls, N_Vector ycor, N_Vector del,
 int ks_newton_test_attach(ks_newton_test *t, void *ida, N_Vector y, SUNContext ctx) {
   t->ss = SS_FRESH;
   t->oldnrm = 0;
-  if (t->ss_floor <= 0) t->ss_floor = getenv("KS_SS_FLOOR") ? atof(getenv("KS_SS_FLOOR")) : 0.1;
+  if (t->ss_floor <= 0) t->ss_floor = 0.1; /* the caller's (ks_tuning.ss_floor) where set */
   t->nls = SUNNonlinSol_Newton(y, ctx);
   if (!t->nls) return -1;
   if (IDASetNonlinearSolver(ida, t->nls)) return -1;

@@ -10,11 +10,12 @@
 #include <nvector/nvector_serial.h>
 
 #include "split_solver.h"
+#include "tuning.h"
 
 /* 1 when the split solver should take a matrix of ny unknowns. */
 int ks_parallel_split_wanted(int64_t ny, int threads) {
-  const char *force = getenv("KS_SPLIT");
-  if (force && *force) return atoi(force) != 0;
+  int force = ks_tuning_from_env().split;
+  if (force >= 0) return force;
   return threads >= 2 && ny >= KS_PARALLEL_MIN_UNKNOWNS;
 }
 
@@ -92,8 +93,8 @@ SUNLinearSolver ks_parallel_split_planar(SUNContext ctx, const ks_pmodel *p, con
 
 /* A state vector. */
 N_Vector ks_parallel_vector(sunindextype n, int threads, SUNContext ctx) {
-  const char *force = getenv("KS_OMP_VECTORS");
-  int openmp = force && *force ? atoi(force) != 0 : n >= KS_PARALLEL_MIN_UNKNOWNS;
+  int force = ks_tuning_from_env().omp_vectors;
+  int openmp = force >= 0 ? force : n >= KS_PARALLEL_MIN_UNKNOWNS;
   if (threads > 1 && openmp) return N_VNew_OpenMP(n, threads, ctx);
   return N_VNew_Serial(n, ctx);
 }

@@ -11,6 +11,7 @@
 
 #include "kanesim/putd.h"
 #include "block_rank.h"
+#include "error_weights.h"
 #include "ida_driver.h"
 #include "klu_solver.h"
 #include "parallel.h"
@@ -41,6 +42,7 @@ struct ks_planar_engine {
   ks_planar_fill fill; /* residual and Newton fill on threads (planar_fill.h) */
   ks_planar_kkt kkt;   /* acceleration-level / projection system [W Jᵀ; J 0] */
   double *f;           /* (np) forces */
+  ks_tuning tune;      /* experiment knobs (tuning.h), read at create */
   ks_ida_driver *drv;  /* the integrator (ida_driver.h) */
 };
 
@@ -198,7 +200,7 @@ static int rank_decide(ks_planar_engine *pe, const double *q) {
   if (!rc) {
     for (int i = 0; i < p->nrow; i++) all[i] = i, on[i] = 1;
     for (int i = 0; i < p->np; i++) col[i] = -1;
-    rc = ks_planar_rank_init(&pr, p, all, p->nrow);
+    rc = ks_planar_rank_init(&pr, p, all, p->nrow, pe->tune.planar_hold);
   }
   for (int k = 0; k < pr.nblock && !rc; k++) {
     int r0 = pr.adr[k], nr = pr.adr[k + 1] - r0, n = 0;
@@ -380,19 +382,22 @@ static void op_newton(void *data, double t, double cj, const double *y, const do
 static ks_csc *op_pattern(void *data) { return &((ks_planar_engine *)data)->A; }
 
 /* KLU, or the split solver on two cores (parallel.h). */
-static SUNLinearSolver op_linsol(void *data, SUNContext ctx) {
+static SUNLinearSolver op_linsol(void *data, SUNContext ctx, void *ida) {
   ks_planar_engine *pe = data;
+  (void)ida;
   SUNLinearSolver LS = NULL;
   if (ks_parallel_split_wanted(pe->ny, pe->opt.threads))
     LS = ks_parallel_split_planar(ctx, &pe->p, pe->act, pe->na, &pe->A, pe->opt.threads);
   return LS ? LS : ks_klu_solver_new(ctx, pe->ny, NULL, NULL);
 }
 
-/* λ's tolerances: fl x the force scale (weight, or the largest load at y),
- * times the length scale for angle rows (moments). */
-static void op_lam_tolerances(void *data, const double *y, double fl, double *a) {
+/* Tolerances of λ: rtol x lam_relax x the force scale (weight, or the
+ * largest load at y), times the length scale for angle rows (moments); of μ:
+ * ks_mu_atol_factor x the length scale. */
+static void op_alg_tolerances(void *data, const double *y, double rtol, double lam_relax, double *a) {
   ks_planar_engine *pe = data;
   const ks_model *m = pe->m;
+  double fl = ks_lam_atol_factor(&pe->tune, rtol, lam_relax), fm = ks_mu_atol_factor(&pe->tune);
   double F = 0;
   for (int b = 0; b < m->nbody; b++) F += m->body_mass[b];
   F *= sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
@@ -404,6 +409,7 @@ static void op_lam_tolerances(void *data, const double *y, double fl, double *a)
   if (F <= 0) F = 1.0;
   for (int k = 0; k < pe->na; k++)
     a[k] = fl * F * (pe->p.rows[pe->act[k]].kind == KS_PROW_ANGLE ? m->length_scale : 1.0);
+  for (int64_t i = pe->off_mu - pe->off_lam; i < pe->ny - pe->off_lam; i++) a[i] = fm * m->length_scale;
 }
 
 /* The floor: x, y by the length scale, θ by 1, their rates by a speed scale V
@@ -484,6 +490,7 @@ static void op_stats(const void *data, ks_sim_stats *st) {
   st->rank_checks = pe->rank.checks;
   st->rank_switches = pe->rank.switches;
   st->accel_solves = pe->naccel;
+  st->formulation = KS_FORMULATION_MAXIMAL;
 }
 
 static const ks_engine_ops planar_ops = {
@@ -494,7 +501,7 @@ static const ks_engine_ops planar_ops = {
     .newton = op_newton,
     .pattern = op_pattern,
     .linsol = op_linsol,
-    .lam_tolerances = op_lam_tolerances,
+    .alg_tolerances = op_alg_tolerances,
     .floor = op_floor,
     .project = op_project,
     .rank_update = op_rank_update,
@@ -510,6 +517,7 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   if (!pe) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   pe->m = m;
   if (o) pe->opt = *o; else ks_sim_options_default(&pe->opt);
+  pe->tune = ks_tuning_from_env();
   int rc = ks_pmodel_init(&pe->p, m, pl);
   if (rc) goto fail_rc;
   int np = pe->p.np;
@@ -538,9 +546,9 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
     if ((rc = ks_planar_fill_init(&pe->fill, &pe->p, pe->act, pe->na, &pe->A, threads))) goto fail_rc;
   }
   if ((rc = ks_planar_kkt_init(&pe->kkt, &pe->p, pe->act, pe->na))) goto fail_rc;
-  if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na))) goto fail_rc;
-  ks_engine e = {.ops = &planar_ops, .data = pe, .m = m, .ny = pe->ny, .off_v = pe->off_v,
-                 .off_lam = pe->off_lam, .off_mu = pe->off_mu, .monitored = pe->rank.nblock > 0};
+  if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na, pe->tune.planar_hold))) goto fail_rc;
+  ks_engine e = {.ops = &planar_ops, .data = pe, .m = m, .ny = pe->ny, .off_alg = pe->off_lam,
+                 .nlam = pe->na, .monitored = pe->rank.nblock > 0, .newton_test = 1};
   if ((rc = ks_ida_driver_create(&e, &pe->opt, &pe->drv, err))) {
     ks_planar_engine_free(&pe);
     return rc;

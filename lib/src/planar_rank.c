@@ -6,7 +6,7 @@
 #include <string.h>
 
 /* Blocks of the listed rows. */
-int ks_planar_rank_init(ks_planar_rank *pr, const ks_pmodel *p, const int *list, int n) {
+int ks_planar_rank_init(ks_planar_rank *pr, const ks_pmodel *p, const int *list, int n, int hold_steps) {
   const ks_model *m = p->m;
   memset(pr, 0, sizeof *pr);
   /* the thresholds of the 3-D monitor (rank_monitor.c, measured on the rhombic linkage) */
@@ -55,11 +55,11 @@ int ks_planar_rank_init(ks_planar_rank *pr, const ks_pmodel *p, const int *list,
   /* a switched row keeps its state for 30 checks: without it a row of gen
    * fourbars --n 10 near the all-horizontal configuration chattered off / on at
    * every step (the projection on switching on moves its remaining norm across
-   * the band), 2e5 switches in 1.25 s; measured with KS_PLANAR_HOLD: 8 checks
+   * the band), 2e5 switches in 1.25 s; measured with KS_PLANAR_HOLD (tuning.h): 8 checks
    * leave 1496 switches (fourbars 40 does not finish in 30 s), 30 give 60, 126,
    * 468 switches on fourbars 10, 20, 40 (the 3-D path: 60, 120, -) */
   pr->hold = calloc((size_t)n + 1, sizeof(int));
-  pr->hold_steps = getenv("KS_PLANAR_HOLD") ? atoi(getenv("KS_PLANAR_HOLD")) : 30;
+  pr->hold_steps = hold_steps;
   if (!pr->hold) return KS_ERR_MEMORY;
   pr->rowvec = malloc(sizeof(double) * 6 * ((size_t)maxr + 1));
   pr->dep = malloc(sizeof(int) * 2 * ((size_t)maxr + 1));

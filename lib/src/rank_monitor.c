@@ -19,15 +19,13 @@
 #define KS_MONITOR_DENSE_LIMIT 400.0
 
 /* Workspaces for the model's loop blocks. */
-int ks_rank_monitor_init(ks_rank_monitor *rm, const ks_model *m) {
+int ks_rank_monitor_init(ks_rank_monitor *rm, const ks_model *m, const ks_tuning *tu) {
   memset(rm, 0, sizeof *rm);
   /* Thresholds measured on the rhombic linkage falling through its horizontal
    * configuration (issue #3 note): narrower bands fail in the Newton iteration
    * before the switch, wider ones let the loop drift while the row is off. */
-  rm->tau_off = 5e-2;
-  rm->tau_on = 6e-2;
-  if (getenv("KS_TAU_OFF")) rm->tau_off = atof(getenv("KS_TAU_OFF"));
-  if (getenv("KS_TAU_ON")) rm->tau_on = atof(getenv("KS_TAU_ON"));
+  rm->tau_off = tu->tau_off; /* 5e-2 */
+  rm->tau_on = tu->tau_on;   /* 6e-2 */
   rm->nblock = m->nblock;
   if (m->nblock == 0) return 0;
   rm->blk_adr = calloc((size_t)m->nblock + 1, sizeof(int));

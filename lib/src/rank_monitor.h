@@ -13,6 +13,7 @@
 
 #include "maximal.h"
 #include "rank_gram.h"
+#include "tuning.h"
 
 typedef struct {
   int nblock;
@@ -33,7 +34,7 @@ typedef struct {
 } ks_rank_monitor;
 
 /* Workspaces for the model's loop blocks (nothing when there are none). */
-int ks_rank_monitor_init(ks_rank_monitor *rm, const ks_model *m);
+int ks_rank_monitor_init(ks_rank_monitor *rm, const ks_model *m, const ks_tuning *tu);
 /* Re-decide e->row_on at q; returns the number of rows switched. */
 int ks_rank_monitor_update(ks_rank_monitor *rm, ks_maximal *e, const double *q);
 /* Free. */

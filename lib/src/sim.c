@@ -9,6 +9,7 @@
 #include <nvector/nvector_serial.h>
 
 #include "planar.h"
+#include "tuning.h"
 
 /* Default options. */
 void ks_sim_options_default(ks_sim_options *o) {
@@ -16,7 +17,7 @@ void ks_sim_options_default(ks_sim_options *o) {
   o->rtol = 1e-6;
   o->atol = 1e-8;
   o->threads = 1;
-  o->fd_jacobian = getenv("KS_FD_JACOBIAN") ? atoi(getenv("KS_FD_JACOBIAN")) : 0;
+  o->fd_jacobian = ks_tuning_from_env().fd_jacobian;
 }
 
 /* The ordering option's value of a name; -1 if unknown. */
