@@ -35,6 +35,7 @@
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include "klu_solver.h"
+#include "maximal_engine.h"
 #include "ordering.h"
 #include "parallel.h"
 #include "split_solver.h"
@@ -71,7 +72,7 @@ static void check_scene(const char *label, const char *json, int max_separator_b
   SUNContext ctx = t.ctx;
   SUNMatrix A = t.A;
   int64_t ny = t.ny;
-  SUNLinearSolver split[2] = {ks_parallel_split_maximal(ctx, &t.e, &t.nm.A, 1), ks_parallel_split_maximal(ctx, &t.e, &t.nm.A, 2)};
+  SUNLinearSolver split[2] = {ks_maximal_split_solver(ctx, &t.e, &t.nm.A, 1), ks_maximal_split_solver(ctx, &t.e, &t.nm.A, 2)};
   SUNLinearSolver klu = ks_klu_solver_new(ctx, ny, NULL, NULL);
   CHECK(split[0] && split[1] && klu, "%s: solvers", label);
   N_Vector b = N_VNew_Serial(ny, ctx), x[3] = {N_VNew_Serial(ny, ctx), N_VNew_Serial(ny, ctx), N_VNew_Serial(ny, ctx)};

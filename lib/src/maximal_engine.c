@@ -67,12 +67,40 @@ static void newton(void *data, double t, double cj, const double *y, const doubl
 /* The Newton-matrix pattern. */
 static ks_csc *pattern(void *data) { return &((ks_maximal_engine *)data)->nm.A; }
 
+/* The split solver of the 3-D Newton matrix (parallel.h): each body owns its
+ * coordinates, speeds and quaternion-norm row, each joint row its two bodies. */
+SUNLinearSolver ks_maximal_split_solver(SUNContext ctx, const ks_maximal *e, const ks_csc *A, int threads) {
+  const ks_model *m = e->m;
+  int64_t n = e->ny;
+  int *owner = malloc(sizeof(int) * (size_t)(2 * n + 1));
+  if (!owner) return NULL;
+  for (int64_t i = 0; i < 2 * n; i++) owner[i] = -2;
+  for (int b = 0; b < m->nbody; b++) {
+    int nq = m->body_particle[b] ? 3 : 7, nv = m->body_particle[b] ? 3 : 6;
+    for (int k = 0; k < nq; k++) owner[2 * (m->body_qadr[b] + k)] = owner[2 * (m->body_qadr[b] + k) + 1] = b;
+    for (int k = 0; k < nv; k++) {
+      int64_t i = e->off_v + m->body_vadr[b] + k;
+      owner[2 * i] = owner[2 * i + 1] = b;
+    }
+    if (!m->body_particle[b]) {
+      int64_t i = e->off_mu + m->nrow_active + m->body_quatrow[b];
+      owner[2 * i] = owner[2 * i + 1] = b;
+    }
+  }
+  for (int a = 0; a < m->nrow_active; a++) {
+    int j = m->row_joint[m->active_row[a]];
+    ks_parallel_joint_owners(m, j, owner + 2 * (e->off_lam + a));
+    ks_parallel_joint_owners(m, j, owner + 2 * (e->off_mu + a));
+  }
+  return ks_parallel_split_owners(ctx, m, n, owner, A, threads);
+}
+
 /* KLU in the chosen ordering, or the split solver on two cores (parallel.h). */
 static SUNLinearSolver linsol(void *data, SUNContext ctx, void *ida) {
   ks_maximal_engine *me = data;
   SUNLinearSolver LS = NULL;
   if (ks_parallel_split_wanted(me->eng->ny, me->opt.threads))
-    LS = ks_parallel_split_maximal(ctx, me->eng, &me->nm.A, me->opt.threads);
+    LS = ks_maximal_split_solver(ctx, me->eng, &me->nm.A, me->opt.threads);
   if (LS) return LS;
   (void)ida;
   int ord = ks_ordering_resolve_model(me->opt.ordering, me->m);

@@ -33,6 +33,10 @@ typedef struct {
 int ks_maximal_engine_create(const ks_model *m, ks_maximal *eng, const ks_sim_options *o, double *qprev,
                              ks_maximal_engine **out, ks_error *err);
 
+/* The split solver (two threads, parallel.h) of the 3-D Newton matrix of e
+ * with pattern A; NULL when there is no plan or memory runs out. */
+SUNLinearSolver ks_maximal_split_solver(SUNContext ctx, const ks_maximal *e, const ks_csc *A, int threads);
+
 /* Free and set to NULL (eng is the caller's). */
 void ks_maximal_engine_free(ks_maximal_engine **me);
 

@@ -14,8 +14,7 @@
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_nvector.h>
 
-#include "maximal.h"
-#include "planar_rows.h"
+#include "kanesim/model.h"
 #include "sparse.h"
 
 /* Below this many unknowns two threads do not pay (measured: bench_scaling --threads). */
@@ -24,16 +23,16 @@
 /* 1 when a matrix of ny unknowns goes to the split solver with threads threads. */
 int ks_parallel_split_wanted(int64_t ny, int threads);
 
-/* The split solver for the 3-D Newton matrix of e (layout of maximal.h,
- * pattern A), or NULL when there is no plan (fewer than 4 bodies, METIS
- * fails, an entry of A joins the halves) or memory runs out: the caller then
- * uses KLU. */
-SUNLinearSolver ks_parallel_split_maximal(SUNContext ctx, const ks_maximal *e, const ks_csc *A, int threads);
+/* The two bodies of joint j (-1: the ground) into owner[0..1]. */
+void ks_parallel_joint_owners(const ks_model *m, int j, int *owner);
 
-/* The same for the planar engine's Newton matrix [p (np) | v (np) | λ (na) | μ (na)],
- * active rows act (na) into p->rows. */
-SUNLinearSolver ks_parallel_split_planar(SUNContext ctx, const ks_pmodel *p, const int *act, int na,
-                                         const ks_csc *A, int threads);
+/* The split solver for a Newton matrix of n unknowns with pattern A, each
+ * unknown i owned by the bodies owner[2i], owner[2i + 1] (the engine's layout
+ * decides them; -1 the ground), or NULL when there is no plan (an owner
+ * missing, fewer than 4 bodies, METIS fails, an entry of A joins the halves)
+ * or memory runs out: the caller then uses KLU. Frees owner (malloc'd, 2n). */
+SUNLinearSolver ks_parallel_split_owners(SUNContext ctx, const ks_model *m, int64_t n, int *owner, const ks_csc *A,
+                                         int threads);
 
 /* A state vector of length n: OpenMP with threads threads when threads > 1
  * and n >= KS_PARALLEL_MIN_UNKNOWNS (or KS_OMP_VECTORS=1), else serial. */

@@ -381,13 +381,38 @@ static void op_newton(void *data, double t, double cj, const double *y, const do
 /* The Newton-matrix pattern. */
 static ks_csc *op_pattern(void *data) { return &((ks_planar_engine *)data)->A; }
 
+/* The split solver of the planar Newton matrix [p (np) | v (np) | λ (na) | μ (na)]
+ * (parallel.h): bodies own their coordinates and speeds, rows their two bodies. */
+static SUNLinearSolver planar_split_solver(SUNContext ctx, const ks_pmodel *p, const int *act, int na,
+                                         const ks_csc *A, int threads) {
+  const ks_model *m = p->m;
+  int64_t np = p->np, n = 2 * np + 2 * (int64_t)na;
+  int *owner = malloc(sizeof(int) * (size_t)(2 * n + 1));
+  if (!owner) return NULL;
+  for (int64_t i = 0; i < 2 * n; i++) owner[i] = -2;
+  for (int b = 0; b < m->nbody; b++) {
+    int nc = m->body_particle[b] ? 2 : 3;
+    for (int k = 0; k < nc; k++)
+      for (int half = 0; half < 2; half++) { /* coordinates, then speeds */
+        int64_t i = p->padr[b] + k + half * np;
+        owner[2 * i] = owner[2 * i + 1] = b;
+      }
+  }
+  for (int a = 0; a < na; a++) {
+    int j = p->rows[act[a]].joint;
+    ks_parallel_joint_owners(m, j, owner + 2 * (2 * np + a));
+    ks_parallel_joint_owners(m, j, owner + 2 * (2 * np + na + a));
+  }
+  return ks_parallel_split_owners(ctx, m, n, owner, A, threads);
+}
+
 /* KLU, or the split solver on two cores (parallel.h). */
 static SUNLinearSolver op_linsol(void *data, SUNContext ctx, void *ida) {
   ks_planar_engine *pe = data;
   (void)ida;
   SUNLinearSolver LS = NULL;
   if (ks_parallel_split_wanted(pe->ny, pe->opt.threads))
-    LS = ks_parallel_split_planar(ctx, &pe->p, pe->act, pe->na, &pe->A, pe->opt.threads);
+    LS = planar_split_solver(ctx, &pe->p, pe->act, pe->na, &pe->A, pe->opt.threads);
   return LS ? LS : ks_klu_solver_new(ctx, pe->ny, NULL, NULL);
 }
 
