@@ -6,7 +6,8 @@
  * FUZZ_MAX_STEPS integrator steps per run, FUZZ_NOUT advances of FUZZ_DT.
  *
  * Nothing is rejected silently: every failure must come back as a negative
- * status, the out pointer NULL and a one-line error text; anything else
+ * status, the out pointer NULL and a one-line error text (CONTRACT.md: one
+ * `error:` line), every scene warning must be one line; anything else
  * aborts with the reason, which libFuzzer (or the replay driver,
  * fuzz_replay.c) reports as a crash. Every path frees what it made, so
  * LeakSanitizer sees a leak as a leak.
@@ -130,6 +131,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     return 0;
   }
   if (!scene) broken("ks_scene_load_string", "success without a scene", &err);
+  for (int i = 0; i < scene->nwarning; i++) /* scene.h: one line each */
+    if (!scene->warnings[i] || strchr(scene->warnings[i], '\n'))
+      broken("ks_scene_load_string", "a warning that is not one line", NULL);
   ks_model *m = NULL;
   rc = ks_model_compile(scene, &m, &err);
   if (rc) {
