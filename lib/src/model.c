@@ -8,6 +8,7 @@
 
 #include "assembly.h"
 #include "joint_rows.h"
+#include "scene_check.h"
 #include "spatial.h"
 #include "topology.h"
 
@@ -162,23 +163,6 @@ static int copy_scene(ks_model *m, const ks_scene *s) {
   return 0;
 }
 
-/* A length of the mechanism: RMS of the nonzero joint-frame offsets on bodies, else 1. */
-static double length_scale(const ks_model *m) {
-  double sum = 0;
-  int n = 0;
-  for (int j = 0; j < m->njoint; j++) {
-    if (m->joint_parent[j] >= 0) {
-      double l = ks_vec3_norm(m->joint_ppos + 3 * j);
-      if (l > 0) { sum += l * l; n++; }
-    }
-    if (m->joint_child[j] >= 0) {
-      double l = ks_vec3_norm(m->joint_cpos + 3 * j);
-      if (l > 0) { sum += l * l; n++; }
-    }
-  }
-  return n ? sqrt(sum / n) : 1.0;
-}
-
 /* Rows of every loop block, tree joints first (CSR into block_rows). */
 static int collect_block_rows(ks_model *m) {
   int fail = 0;
@@ -205,6 +189,9 @@ static int collect_block_rows(ks_model *m) {
 /* Compile a validated scene into a model. */
 int ks_model_compile(const ks_scene *s, ks_model **out, ks_error *err) {
   *out = NULL;
+  /* the loader ran this already; scenes built in memory (ks_gen_chain_scene) get it here */
+  int rc = ks_scene_check_numbers(s, NULL, NULL, err);
+  if (rc) return rc;
   ks_model *m = calloc(1, sizeof *m);
   if (!m) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   m->scene = s;
@@ -212,12 +199,12 @@ int ks_model_compile(const ks_scene *s, ks_model **out, ks_error *err) {
   m->njoint = s->njoint;
   m->nforce = s->nforce;
   memcpy(m->gravity, s->gravity, sizeof m->gravity);
-  int rc = copy_scene(m, s);
+  rc = copy_scene(m, s);
   if (rc) {
     ks_model_free(&m);
     return ks_error_set(err, rc, "out of memory compiling the model");
   }
-  m->length_scale = length_scale(m);
+  m->length_scale = ks_scene_length_scale(s);
   rc = ks_topology_build(m, err);
   if (!rc && collect_block_rows(m)) rc = ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   if (!rc) rc = ks_assemble_initial_state(m, err);

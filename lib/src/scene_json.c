@@ -1,7 +1,8 @@
 /* Scene files: parse the JSON (jansson) into a ks_scene, validate every
  * field of the contract, and report the first problem as one line
  * "FILE: JSON.PATH: what is wrong". Unknown keys and unconnected bodies are
- * accepted with a warning in scene->warnings. */
+ * accepted with a warning in scene->warnings. Last, the numbers' ranges and
+ * products (scene_check.c: a 1e308 kg mass, an angle of 1e300 rad). */
 #include "kanesim/scene.h"
 
 #include <errno.h>
@@ -16,6 +17,8 @@
 #ifdef __GLIBC__
 #include <malloc.h> /* malloc_trim */
 #endif
+
+#include "scene_check.h"
 
 #if defined(__GNUC__)
 #define KS_PRINTF(f, a) __attribute__((format(printf, f, a)))
@@ -685,6 +688,11 @@ static int warn_unconnected(parse_ctx *c) {
   return rc;
 }
 
+/* A warning of the numeric checks (scene_check.c) into scene->warnings. */
+static int warn_numbers(void *ctx, const char *path, const char *text) {
+  return warn(ctx, path, "%s", text);
+}
+
 /* Fill c->s from the parsed document root. */
 static int parse_scene(parse_ctx *c, const json_t *root) {
   static const char *const known[] = {"name", "gravity", "bodies", "joints", "forces", "simulation", NULL};
@@ -737,7 +745,8 @@ static int parse_scene(parse_ctx *c, const json_t *root) {
   f = get_field(c, root, "", "simulation", 0, fp, &rc);
   if (f && (rc = parse_simulation(c, f))) return rc;
 
-  return warn_unconnected(c);
+  if ((rc = warn_unconnected(c))) return rc;
+  return ks_scene_check_numbers(s, warn_numbers, c, c->err);
 }
 
 /* ---------------------------------------------------------------------------
