@@ -1,5 +1,11 @@
-/* Numeric sanity of scenes (scene_check.c, issue 13).
+/* Numeric sanity of scenes (scene_check.c) and the assembly report of
+ * scenes without loop closures (assembly.c, issue 13).
  *
+ *   test_scene_sanity loopless   a double pendulum started at q0 or u0 = 1e6
+ *                                on a pin (legal values whose round trip
+ *                                through maximal coordinates loses ~1e-10):
+ *                                no adjustment reported (no loop closures);
+ *                                a four-bar with an inconsistent q0 still is
  *   test_scene_sanity bad        values the equations cannot carry (1e308
  *                                mass, gravity, torque, stiffness; q0, u0 =
  *                                1e300; 1e999; products beyond 1e150) are
@@ -74,6 +80,64 @@ static int load_variant2(const char *from, const char *to, const char *from2, co
 /* load_variant2 with one substitution. */
 static int load_variant(const char *from, const char *to, ks_scene **s, ks_error *err) {
   return load_variant2(from, to, NULL, NULL, s, err);
+}
+
+/* ---- loopless: no loop closures, no adjustment ---------------------------- */
+
+/* The pendulum variant compiles and reports no adjustment; returns the model's report. */
+static void check_no_adjustment(const char *label, const char *from, const char *to) {
+  ks_scene *s = NULL;
+  ks_model *m = NULL;
+  ks_error err = {0, ""};
+  int rc = load_variant(from, to, &s, &err);
+  CHECK(rc == KS_OK, "%s: does not load: %s", label, err.text);
+  if (rc) return;
+  CHECK(s->nwarning == 0, "%s: %d warnings, first '%s'", label, s->nwarning, s->nwarning ? s->warnings[0] : "");
+  rc = ks_model_compile(s, &m, &err);
+  CHECK(rc == KS_OK, "%s: does not compile: %s", label, err.text);
+  if (!rc) {
+    printf("%s: adjust_joint %d, max_adjustment %.3g\n", label, m->adjust_joint, m->max_adjustment);
+    CHECK(m->adjust_joint < 0 && m->max_adjustment == 0,
+          "%s: a scene without loop closures reports an adjustment %.3g at joint %d", label, m->max_adjustment,
+          m->adjust_joint);
+  }
+  ks_model_free(&m);
+  ks_scene_free(&s);
+}
+
+/* Scenes without loop closures get no adjustment report; one with loops still does. */
+static void test_loopless(const char *scene_dir) {
+  /* before the fix: 1.16e-10 at pin2 for both (above the CLI's 1e-10), 1.86e-09 at 1e7 */
+  check_no_adjustment("pin2 u0 = 1e6", "\"q0\": 0.5, \"u0\": 0}", "\"q0\": 0.5, \"u0\": 1e6}");
+  check_no_adjustment("pin2 q0 = 1e6", "\"q0\": 0.5, \"u0\": 0}", "\"q0\": 1e6, \"u0\": 0}");
+  check_no_adjustment("pin1 u0 = -3e7", "\"q0\": 1.0, \"u0\": 0}", "\"q0\": 1.0, \"u0\": -3e7}");
+  /* the four-bar with its crank 0.01 rad off the closed loop: still assembled and reported */
+  char path[1024];
+  snprintf(path, sizeof path, "%s/four_bar.json", scene_dir);
+  FILE *f = fopen(path, "rb");
+  CHECK(f != NULL, "cannot open %s", path);
+  if (!f) return;
+  char text[16384];
+  size_t n = fread(text, 1, sizeof text - 1, f);
+  text[n] = 0;
+  fclose(f);
+  char *off = replace(text, "\"q0\": 1.0471975511965976", "\"q0\": 1.0571975511965976");
+  CHECK(off != NULL, "four_bar.json: crank q0 1.0471975511965976 not found");
+  if (!off) return;
+  ks_scene *s = NULL;
+  ks_model *m = NULL;
+  ks_error err = {0, ""};
+  int rc = ks_scene_load_string(off, "four_bar_off.json", &s, &err);
+  free(off);
+  if (!rc) rc = ks_model_compile(s, &m, &err);
+  CHECK(rc == KS_OK, "four-bar off the loop: %s", err.text);
+  if (!rc) {
+    printf("four-bar 0.01 rad off the loop: adjustment %.3g at joint %d\n", m->max_adjustment, m->adjust_joint);
+    CHECK(m->adjust_joint >= 0 && m->max_adjustment > 1e-3, "four-bar: adjustment %.3g at %d not reported",
+          m->max_adjustment, m->adjust_joint);
+  }
+  ks_model_free(&m);
+  ks_scene_free(&s);
 }
 
 /* ---- bad: rejected with the exact message -------------------------------- */
@@ -251,10 +315,11 @@ static void test_compiled(void) {
 /* Run one case. */
 int main(int argc, char **argv) {
   if (argc < 2) {
-    fprintf(stderr, "usage: %s bad | warnings | compiled\n", argv[0]);
+    fprintf(stderr, "usage: %s loopless SCENE_DIR | bad | warnings | compiled\n", argv[0]);
     return 2;
   }
-  if (!strcmp(argv[1], "bad")) test_bad();
+  if (!strcmp(argv[1], "loopless") && argc == 3) test_loopless(argv[2]);
+  else if (!strcmp(argv[1], "bad")) test_bad();
   else if (!strcmp(argv[1], "warnings")) test_warnings();
   else if (!strcmp(argv[1], "compiled")) test_compiled();
   else {

@@ -311,11 +311,19 @@ static int assemble(ks_model *m, ks_maximal *e, ks_error *err) {
                       m->scene->source, j, m->scene->joints[j].name);
 }
 
-/* Largest change of a joint coordinate or rate against the scene's q0/u0. */
+/* Largest change of a joint coordinate or rate against the scene's q0/u0.
+ * Without loop closures (every joint in the spanning tree; distance joints
+ * never are) tree_kinematics satisfies every joint's rows by construction,
+ * and what differs is the round-off of the round trip through maximal
+ * coordinates (1.2e-10 at q0 or u0 = 1e6 on a double pendulum), not an
+ * adjustment: nothing is reported. */
 static void adjustment_report(ks_model *m) {
   const ks_scene *s = m->scene;
   m->max_adjustment = 0;
   m->adjust_joint = -1;
+  int closures = 0;
+  for (int j = 0; j < m->njoint; j++) closures += !m->joint_in_tree[j];
+  if (!closures) return;
   for (int j = 0; j < m->njoint; j++) {
     const ks_scene_joint *sj = &s->joints[j];
     if (sj->nq == 0) continue;
