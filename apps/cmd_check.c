@@ -6,7 +6,6 @@
 #include "kanesim/model.h"
 #include "kanesim/sim.h"
 #include "scene_cli.h"
-#include "../lib/src/planar.h" /* ks_planar_detect (library-internal header) */
 
 /* Print the model's structure as key=value lines. */
 static void print_structure(const ks_model *m) {
@@ -26,7 +25,7 @@ static void print_structure(const ks_model *m) {
   printf("formulation_reason=%s\n", why);
   /* planar mode: three coordinates per body on the maximal path (issue #4) */
   char pwhy[256];
-  int planar = ks_planar_detect(m, NULL, pwhy, sizeof pwhy);
+  int planar = ks_model_planar(m, pwhy, sizeof pwhy);
   printf("planar=%d\n", planar);
   if (!planar) printf("planar_reason=%s\n", pwhy);
   for (int r = 0; r < m->nrow; r++)

@@ -24,8 +24,6 @@
 #include <string.h>
 #include <time.h>
 
-#include "joint_engine.h"
-#include "joint_linsol.h"
 #include "kanesim/model.h"
 #include "kanesim/scene.h"
 #include "kanesim/sim.h"
@@ -71,36 +69,28 @@ static double cpu_now(void) {
 
 /* One run of one engine: CPU time of the integration (*cpu), its statistics
  * (wall time in st->wall_s). */
-static int run_once(const ks_model *m, int joint, const ks_sim_options *o, int newton, double t_end,
+static int run_once(const ks_model *m, int joint, const ks_sim_options *o, const char *newton, double t_end,
                     ks_sim_stats *st, double *cpu) {
   ks_error err = {0};
-  int rc;
-  double c0 = 0;
-  if (joint) {
-    ks_joint_engine *je = NULL;
-    rc = ks_joint_engine_create(m, o, &je, &err);
-    if (!rc) rc = ks_joint_engine_set_newton(je, newton);
-    c0 = cpu_now();
-    if (!rc) rc = ks_joint_engine_advance(je, t_end, &err);
-    *cpu = cpu_now() - c0;
-    if (je) ks_joint_engine_stats(je, st);
-    ks_joint_engine_free(&je);
-  } else {
-    ks_sim *s = NULL;
-    rc = ks_sim_create(m, o, &s, &err);
-    c0 = cpu_now();
-    if (!rc) rc = ks_sim_advance(s, t_end, &err);
-    *cpu = cpu_now() - c0;
-    if (s) ks_sim_get_stats(s, st);
-    ks_sim_free(&s);
-  }
+  ks_sim_options oj = *o;
+  oj.formulation = joint ? KS_FORMULATION_JOINT : KS_FORMULATION_MAXIMAL;
+  if (joint) setenv("KS_JOINT_NEWTON", newton, 1); /* the experiment knob (lib/src/base/tuning.h) */
+  ks_sim *s = NULL;
+  int rc = ks_sim_create(m, &oj, &s, &err);
+  unsetenv("KS_JOINT_NEWTON");
+  double c0 = cpu_now();
+  if (!rc) rc = ks_sim_advance(s, t_end, &err);
+  *cpu = cpu_now() - c0;
+  if (s) ks_sim_get_stats(s, st);
+  ks_sim_free(&s);
   if (rc) fprintf(stderr, "bench_joint_chain: %s\n", err.text);
   return rc;
 }
 
 int main(int argc, char **argv) {
   long ns[32];
-  int nn = 0, repeat = 3, maximal_repeat = 1, rope = 0, newton = KS_JNEWTON_RECURSIVE;
+  int nn = 0, repeat = 3, maximal_repeat = 1, rope = 0;
+  const char *newton = "recursive";
   double rtol = 1e-6, abs_tol = 1e-8, t_end = 0.2;
   long maximal_max = 1000;
   int maximal_fd = -1; /* -1: the library's default Newton matrix for the maximal path */
@@ -123,8 +113,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(a, "--maximal-repeat")) maximal_repeat = atoi(v);
     else if (!strcmp(a, "--maximal-fd")) maximal_fd = atoi(v);
     else if (!strcmp(a, "--newton"))
-      newton = !strcmp(v, "dense") ? KS_JNEWTON_DENSE_FD : !strcmp(v, "every") ? KS_JNEWTON_RECURSIVE_EVERY
-                                                                               : KS_JNEWTON_RECURSIVE;
+      newton = !strcmp(v, "dense") ? "dense" : !strcmp(v, "every") ? "every" : "recursive";
     else {
       fprintf(stderr, "bench_joint_chain: unknown option %s\n", a);
       return 2;

@@ -21,8 +21,8 @@
  * whole run and ks_sim_stats' counters; the KLU solver's own counters (its
  * analysis, full factorisations, refactorisations, refactorisations it
  * rejected for a tiny rcond, solves, each with its wall time, and nnz(L+U));
- * and, at the final state, the library's pieces timed directly (maximal path,
- * medians of K calls): the residual (ks_maximal_residual) and the analytic
+ * and, at the final state, the library's pieces timed directly
+ * (ks_sim_time_evaluations, medians of K calls): the residual and the
  * Newton-matrix fill. One machine-readable line per case:
  *
  *   bench=scaling scene=chain n=1000 bodies=1000 formulation=maximal ordering=colamd threads=1
@@ -44,10 +44,6 @@
 #include "kanesim/model.h"
 #include "kanesim/scene.h"
 #include "kanesim/sim.h"
-#include "klu_solver.h"
-#include "newton_analytic.h"
-#include "sim_internal.h"
-#include <sunmatrix/sunmatrix_sparse.h>
 
 /* Monotonic wall clock in seconds. */
 static double wall_now(void) {
@@ -78,18 +74,6 @@ static long status_kb(const char *key) {
   return kb;
 }
 
-/* Sort doubles ascending. */
-static int cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return x < y ? -1 : x > y;
-}
-
-/* Median of t[0..k-1] (sorts t). */
-static double median(double *t, int k) {
-  qsort(t, (size_t)k, sizeof *t, cmp_double);
-  return k % 2 ? t[k / 2] : 0.5 * (t[k / 2 - 1] + t[k / 2]);
-}
-
 /* The generator's scene for name and n: 0, or nonzero with a message on stderr. */
 static int build_scene(const char *name, long n, ks_scene **out) {
   ks_error err = {0};
@@ -116,30 +100,6 @@ static int build_scene(const char *name, long n, ks_scene **out) {
   }
   free(buf);
   return rc;
-}
-
-/* Median wall seconds of k residual evaluations and of k analytic Newton-matrix
- * fills at the simulation's current IDA state (maximal path only), written
- * into the integrator's own work vector and Newton-matrix values (the run is
- * over), so that timing them adds nothing to the peak memory. */
-static void time_pieces(ks_sim *s, int k, double *res_s, double *jac_s) {
-  double t[64];
-  if (k > 64) k = 64;
-  ks_ida_driver *d = s->me->drv;
-  double *F = N_VGetArrayPointer(d->work), *val = SUNSparseMatrix_Data(d->J);
-  const double *y = N_VGetArrayPointer(d->yy), *yp = N_VGetArrayPointer(d->yp);
-  for (int i = 0; i < k; i++) {
-    double t0 = wall_now();
-    ks_maximal_residual(&s->eng, d->t_ida, y, yp, F);
-    t[i] = wall_now() - t0;
-  }
-  *res_s = median(t, k);
-  for (int i = 0; i < k; i++) {
-    double t0 = wall_now();
-    ks_newton_matrix_fill_analytic(&s->me->nm, &s->eng, d->t_ida, 100.0, y, yp, val);
-    t[i] = wall_now() - t0;
-  }
-  *jac_s = median(t, k);
 }
 
 int main(int argc, char **argv) {
@@ -227,11 +187,8 @@ int main(int argc, char **argv) {
   /* advance in small slices: `warmup` steps first (IDA growing its first
    * step), then the measured window of `steps_max` steps, or up to t_end */
   ks_sim_stats st0, st;
-  ks_klu_counts kc0, kc;
   memset(&st0, 0, sizeof st0);
-  memset(&kc0, 0, sizeof kc0);
-  memset(&kc, 0, sizeof kc);
-  int rc = 0, maximal = s->je == NULL && s->pe == NULL, in_window = warmup == 0;
+  int rc = 0, in_window = warmup == 0;
   double wall = 0, cpu = 0, dt = t_end / 2000.0;
   ks_sim_get_stats(s, &st);
   for (int k = 1; k <= 2000; k++) {
@@ -246,11 +203,10 @@ int main(int argc, char **argv) {
     if (!in_window && st.steps >= warmup) {
       in_window = 1;
       st0 = st;
-      if (maximal) ks_klu_solver_counts(s->me->drv->LS, &kc0);
     } else if (in_window && st.steps - st0.steps >= steps_max) break;
   }
   if (rc) fprintf(stderr, "bench_scaling: %s\n", err.text);
-  if (maximal) ks_klu_solver_counts(s->me->drv->LS, &kc);
+  ks_linsol_stats kc = st.linsol, kc0 = st0.linsol;
   /* the window's counts */
   st.steps -= st0.steps;
   st.res_evals -= st0.res_evals;
@@ -270,14 +226,9 @@ int main(int argc, char **argv) {
 
   int form = st.formulation;
   double res_s = -1, jac_s = -1;
-  int64_t ny = 0, nnz = 0;
-  int ord = -1;
-  if (maximal) {
-    time_pieces(s, pieces, &res_s, &jac_s);
-    ny = s->eng.ny;
-    nnz = s->me->nm.A.nnz;
-    ord = s->me->choice.ordering;
-  }
+  long long ny = st.unknowns, nnz = st.newton_nnz;
+  int ord = st.ordering;
+  ks_sim_time_evaluations(s, pieces, &res_s, &jac_s);
   long nb = m->nbody;
   double per_step = st.steps ? wall / (double)st.steps : -1;
   printf("bench=scaling scene=%s n=%ld bodies=%ld formulation=%s asked=%s ordering=%s threads=%d ok=%d "
@@ -287,7 +238,7 @@ int main(int argc, char **argv) {
          "refactor_s=%.6g window_factors=%ld rejected=%ld solves=%ld solve_s=%.6g lu_nnz=%lld res_s=%.6g jac_s=%.6g "
          "warmup=%ld scene_s=%.4g compile_s=%.4g create_s=%.4g rss_scene_kb=%ld rss_model_kb=%ld "
          "rss_create_kb=%ld hwm_scene_kb=%ld hwm_model_kb=%ld hwm_create_kb=%ld hwm_kb=%ld\n",
-         scene_name, n, nb, st.planar ? "planar" : ks_formulation_name(form), ordering_name, ord < 0 ? "-" : ks_ordering_name(ord), threads,
+         scene_name, n, nb, st.planar ? "planar" : ks_formulation_name(form), ordering_name, ks_ordering_option_name(ord), threads,
          rc == 0, (long long)ny, (long long)nnz, st.t, st.steps, wall, cpu, per_step,
          per_step > 0 ? 1e6 * per_step / (double)nb : -1, st.res_evals, st.jac_evals, st.lin_setups,
          st.newton_iters, st.newton_fails, st.error_test_fails, kc.analyse_s, factors_run,

@@ -386,7 +386,51 @@ void ks_ida_driver_stats(const ks_ida_driver *d, ks_sim_stats *st) {
   st->newton_fails = c[5];
   st->error_test_fails = c[6];
   st->t = d->t;
+  st->unknowns = d->eng.ny;
+  st->newton_nnz = d->J ? d->nnz : 0;
+  st->ordering = -1;
+  if (d->J && d->LS) { /* KLU or the split solver */
+    ks_klu_counts kc;
+    ks_klu_solver_counts(d->LS, &kc);
+    st->linsol = (ks_linsol_stats){kc.analyses, kc.factors, kc.refactors, kc.rejected, kc.solves,
+                                   kc.analyse_s,  kc.factor_s, kc.refactor_s, kc.solve_s, (long long)kc.lu_nnz};
+  }
   d->eng.ops->stats(d->eng.data, st);
+}
+
+/* Median of n doubles (sorted in place). */
+static double median(double *x, int n) {
+  for (int i = 1; i < n; i++)
+    for (int k = i; k > 0 && x[k] < x[k - 1]; k--) {
+      double t = x[k];
+      x[k] = x[k - 1];
+      x[k - 1] = t;
+    }
+  return x[n / 2];
+}
+
+/* Evaluation timings. */
+void ks_ida_driver_time_evaluations(ks_ida_driver *d, int reps, double *residual_s, double *newton_s) {
+  double t[64];
+  reps = reps < 1 ? 1 : reps > 64 ? 64 : reps;
+  *residual_s = *newton_s = -1;
+  if (!d->ida) return;
+  double *F = N_VGetArrayPointer(d->work);
+  const double *y = N_VGetArrayPointer(d->yy), *yp = N_VGetArrayPointer(d->yp);
+  for (int i = 0; i < reps; i++) {
+    double t0 = wall_now();
+    d->eng.ops->residual(d->eng.data, d->t_ida, y, yp, F);
+    t[i] = wall_now() - t0;
+  }
+  *residual_s = median(t, reps);
+  if (!d->J || !d->eng.ops->newton) return;
+  double *val = SUNSparseMatrix_Data(d->J);
+  for (int i = 0; i < reps; i++) {
+    double t0 = wall_now();
+    d->eng.ops->newton(d->eng.data, d->t_ida, 100.0, y, yp, F, val);
+    t[i] = wall_now() - t0;
+  }
+  *newton_s = median(t, reps);
 }
 
 /* Free and set to NULL. */

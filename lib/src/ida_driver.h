@@ -19,7 +19,7 @@
 #include "newton_test.h"
 #include "tuning.h"
 
-typedef struct {
+typedef struct ks_ida_driver {
   ks_engine eng;
   ks_sim_options opt;
   ks_tuning tune;        /* experiment knobs (tuning.h), read at create */
@@ -52,6 +52,11 @@ int ks_ida_driver_advance(ks_ida_driver *d, double tout, ks_error *err);
 
 /* Statistics so far: IDA's counters across restarts, the driver's and the engine's. */
 void ks_ida_driver_stats(const ks_ida_driver *d, ks_sim_stats *st);
+
+/* Median wall seconds of reps (1..64) residual and Newton-matrix evaluations
+ * at IDA's current state, into the driver's work vector and matrix (-1 for an
+ * engine without a Newton matrix). */
+void ks_ida_driver_time_evaluations(ks_ida_driver *d, int reps, double *residual_s, double *newton_s);
 
 /* Free and set to NULL. */
 void ks_ida_driver_free(ks_ida_driver **d);

@@ -555,6 +555,9 @@ void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v) {
 /* Statistics so far. */
 void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st) { ks_ida_driver_stats(je->drv, st); }
 
+/* The integrator. */
+struct ks_ida_driver *ks_joint_engine_driver(ks_joint_engine *je) { return je->drv; }
+
 /* Free and set to NULL. */
 void ks_joint_engine_free(ks_joint_engine **pje) {
   if (!pje || !*pje) return;

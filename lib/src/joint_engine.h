@@ -48,6 +48,9 @@ double ks_joint_engine_time(const ks_joint_engine *je);
  * (experiments). Returns 0, KS_ERR_ARGUMENT or KS_ERR_MEMORY. */
 int ks_joint_engine_set_newton(ks_joint_engine *je, int mode);
 
+/* The engine's integrator (ida_driver.h). */
+struct ks_ida_driver *ks_joint_engine_driver(ks_joint_engine *je);
+
 /* Free and set to NULL. */
 void ks_joint_engine_free(ks_joint_engine **je);
 

@@ -232,6 +232,7 @@ static void stats(const void *data, ks_sim_stats *st) {
   st->rank_checks = me->rm.checks;
   st->rank_switches = me->rm.switches;
   st->formulation = KS_FORMULATION_MAXIMAL;
+  st->ordering = me->choice.order ? me->choice.ordering : -1; /* -1: the split solver's own orders */
 }
 
 static const ks_engine_ops maximal_ops = {

@@ -630,6 +630,9 @@ const int *ks_planar_engine_active(const ks_planar_engine *pe) { return pe->act;
 /* Whether the 3-D joint loads follow from the in-plane multipliers alone. */
 int ks_planar_engine_loads_in_plane(const ks_planar_engine *pe) { return pe->loads_in_plane; }
 
+/* The integrator. */
+struct ks_ida_driver *ks_planar_engine_driver(ks_planar_engine *pe) { return pe->drv; }
+
 /* Free and set to NULL. */
 void ks_planar_engine_free(ks_planar_engine **ppe) {
   if (!ppe || !*ppe) return;

@@ -81,6 +81,9 @@ const ks_pmodel *ks_planar_engine_pmodel(const ks_planar_engine *pe);
 const int *ks_planar_engine_active(const ks_planar_engine *pe);
 int ks_planar_engine_loads_in_plane(const ks_planar_engine *pe);
 
+/* The engine's integrator (ida_driver.h). */
+struct ks_ida_driver *ks_planar_engine_driver(ks_planar_engine *pe);
+
 /* Free and set to NULL. */
 void ks_planar_engine_free(ks_planar_engine **pe);
 

@@ -144,6 +144,16 @@ void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st) {
   st->t = s->t;
 }
 
+/* Evaluation timings of the engine in use. */
+int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s, double *newton_s) {
+  ks_ida_driver *d = s->me ? s->me->drv : s->pe ? ks_planar_engine_driver(s->pe) : ks_joint_engine_driver(s->je);
+  ks_ida_driver_time_evaluations(d, reps, residual_s, newton_s);
+  return 0;
+}
+
+/* The ordering option's name. */
+const char *ks_ordering_option_name(int ordering) { return ordering < 0 ? "-" : ks_ordering_name(ordering); }
+
 /* Free and set to NULL. */
 void ks_sim_free(ks_sim **ps) {
   if (!ps || !*ps) return;

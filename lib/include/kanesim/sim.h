@@ -29,6 +29,14 @@ typedef struct {
   int no_planar;    /* 1: never use planar mode (3 coordinates per body) on the maximal path */
 } ks_sim_options;
 
+/* The Newton matrix's direct solver (KLU, or the split solver on two
+ * threads) on the maximal path; zero on the joint path. */
+typedef struct {
+  long analyses, factors, refactors, rejected, solves; /* rejected: refactorisations redone in full */
+  double analyse_s, factor_s, refactor_s, solve_s;     /* wall seconds in each */
+  long long lu_nnz;                                    /* entries of L + U of the last factorisation */
+} ks_linsol_stats;
+
 /* Integrator statistics. */
 typedef struct {
   long steps, res_evals, jac_evals, lin_setups, newton_iters, newton_fails, error_test_fails;
@@ -40,6 +48,9 @@ typedef struct {
   double t;
   int formulation;  /* the one in use: KS_FORMULATION_MAXIMAL or KS_FORMULATION_JOINT */
   int planar;       /* 1: the maximal path ran in planar mode (issue #4) */
+  long long unknowns, newton_nnz; /* the integrated DAE's unknowns; entries of its Newton matrix (0: matrix-free) */
+  int ordering;     /* the Newton matrix's KLU ordering (the option's values; -1: none or KLU's own) */
+  ks_linsol_stats linsol;
 } ks_sim_stats;
 
 /* The formulation `auto` picks for model m, and why (one line) into why. */
@@ -80,6 +91,16 @@ void ks_sim_energy(ks_sim *s, double *kinetic, double *potential);
 
 /* Statistics so far. */
 void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st);
+
+/* Profiling: the median wall seconds of reps (at most 64) evaluations of the
+ * integrated equations' residual and of their Newton matrix at the current
+ * integrator state (-1 where the engine has no such evaluation: the joint
+ * path's matrix-free Newton). Uses the integrator's own work vectors, so it
+ * allocates nothing; call it between advances. Returns 0. */
+int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s, double *newton_s);
+
+/* The name of an ordering option value ("auto", "metis", ...; "-" for -1). */
+const char *ks_ordering_option_name(int ordering);
 
 /* Free and set to NULL. */
 void ks_sim_free(ks_sim **s);
