@@ -54,26 +54,18 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   }
   s->st.formulation = form;
   int rc = ks_maximal_init(&s->eng, m); /* also for energies and the maximal state of the joint path */
-  if (!rc && form == KS_FORMULATION_JOINT) {
-    rc = ks_joint_engine_create(m, &s->opt, &s->je, err);
-    if (!rc) rc = engine_state_init(s, err);
-    if (rc) {
-      ks_sim_free(&s);
-      return rc;
-    }
-    ks_joint_engine_maximal_state(s->je, s->jq, s->jv);
-    *out = s;
-    return 0;
-  }
   ks_plane plane; /* planar scenes: three coordinates per body (planar_engine.h) */
-  if (!rc && form == KS_FORMULATION_MAXIMAL && !s->opt.no_planar && ks_planar_detect(m, &plane, NULL, 0)) {
-    rc = ks_planar_engine_create(m, &plane, &s->opt, &s->pe, err);
+  int planar = !rc && form == KS_FORMULATION_MAXIMAL && !s->opt.no_planar && ks_planar_detect(m, &plane, NULL, 0);
+  if (!rc && (form == KS_FORMULATION_JOINT || planar)) { /* an engine with its own coordinates */
+    rc = planar ? ks_planar_engine_create(m, &plane, &s->opt, &s->pe, err)
+                : ks_joint_engine_create(m, &s->opt, &s->je, err);
     if (!rc) rc = engine_state_init(s, err);
     if (rc) {
       ks_sim_free(&s);
       return rc;
     }
-    ks_planar_engine_maximal_state(s->pe, s->jq, s->jv);
+    if (planar) ks_planar_engine_maximal_state(s->pe, s->jq, s->jv);
+    else ks_joint_engine_maximal_state(s->je, s->jq, s->jv);
     *out = s;
     return 0;
   }
