@@ -17,6 +17,7 @@
 #include "commands.h"
 #include "kanesim/exact.h"
 #include "kanesim/sim.h"
+#include "kanesim/sink.h"
 #include "scene_cli.h"
 
 /* Options of the run command. */
@@ -109,91 +110,6 @@ static int count_rows(double t_end, double dt, long *nrows) {
 /* Time of output row k. */
 static double row_time(long k, long nrows, double t_end, double dt) {
   return k == nrows - 1 ? t_end : k * dt;
-}
-
-/* The CSV output: each line (header, row) goes to the file in one write(2)
- * as soon as it is made, so that the file holds whole lines; after a write
- * error a regular file is cut back to its last whole line. */
-typedef struct {
-  int fd;           /* -1: none */
-  int own;          /* opened here (closed at the end); 0 for stdout */
-  int can_cut;      /* a regular file not in append mode: a partial line can be cut off */
-  off_t whole;      /* end of the last whole line in the file */
-  const char *name; /* for messages: the file name, or "stdout" */
-  char *line;       /* one line's text (cap bytes) */
-  size_t cap;
-} csv_out;
-
-/* Open path ("-": stdout) for a CSV of ncol columns named by s. Returns 0, or
- * 1 after an error line. */
-static int csv_open(csv_out *c, const char *path, const ks_sim *s, int ncol) {
-  memset(c, 0, sizeof *c);
-  c->fd = -1;
-  size_t names = 0;
-  for (int i = 0; i < ncol; i++) names += strlen(ks_sim_column_name(s, i)) + 1;
-  /* a row: ncol numbers of at most 24 characters ("-2.2250738585072014e-308") and their separators */
-  c->cap = 25 * (size_t)ncol + 2;
-  if (names + 2 > c->cap) c->cap = names + 2;
-  c->line = malloc(c->cap);
-  if (!c->line) return ks_cli_error("run: out of memory");
-  c->own = strcmp(path, "-") != 0;
-  c->name = c->own ? path : "stdout";
-  c->fd = c->own ? open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666) : STDOUT_FILENO;
-  if (c->fd < 0) return ks_cli_error("run: cannot open '%s' for writing: %s", path, strerror(errno));
-  struct stat st;
-  int flags = fcntl(c->fd, F_GETFL);
-  c->whole = lseek(c->fd, 0, SEEK_CUR);
-  c->can_cut = fstat(c->fd, &st) == 0 && S_ISREG(st.st_mode) && flags != -1 && !(flags & O_APPEND) && c->whole >= 0;
-  return 0;
-}
-
-/* Write the len bytes of c->line. Returns 0, or the errno of the failure
- * after cutting a regular file back to its last whole line. */
-static int csv_put(csv_out *c, size_t len) {
-  for (size_t done = 0; done < len;) {
-    ssize_t w = write(c->fd, c->line + done, len - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) {
-      int e = w < 0 ? errno : EIO;
-      if (c->can_cut && ftruncate(c->fd, c->whole) != 0) c->can_cut = 0;
-      return e;
-    }
-    done += (size_t)w;
-  }
-  c->whole += (off_t)len;
-  return 0;
-}
-
-/* Write the header line. Returns 0 or the errno of the failure. */
-static int csv_header(csv_out *c, const ks_sim *s, int ncol) {
-  size_t len = 0;
-  for (int i = 0; i < ncol; i++) {
-    const char *name = ks_sim_column_name(s, i);
-    size_t n = strlen(name);
-    if (i) c->line[len++] = ',';
-    memcpy(c->line + len, name, n);
-    len += n;
-  }
-  c->line[len++] = '\n';
-  return csv_put(c, len);
-}
-
-/* Write one row of n numbers with full precision. Returns 0 or the errno of the failure. */
-static int csv_row(csv_out *c, const double *row, int n) {
-  size_t len = 0;
-  for (int i = 0; i < n; i++) len += (size_t)snprintf(c->line + len, c->cap - len, i ? ",%.17g" : "%.17g", row[i]);
-  c->line[len++] = '\n';
-  return csv_put(c, len);
-}
-
-/* Close a file opened by csv_open and free its line. A failure to close is
- * the run's error unless it has one already; returns the run's exit status. */
-static int csv_close(csv_out *c, int status) {
-  if (c->own && c->fd >= 0 && close(c->fd) != 0 && status == 0) status = ks_cli_write_failed(c->name, errno);
-  free(c->line);
-  memset(c, 0, sizeof *c);
-  c->fd = -1;
-  return status;
 }
 
 /* First non-finite entry of a row, -1 if none. */
@@ -320,7 +236,7 @@ int ks_cmd_run(int argc, char **argv) {
   ks_sim *sim = NULL;
   ks_error err = {0};
   int status = 0;
-  csv_out out = {.fd = -1};
+  ks_sink *out = NULL;
   double *rows = NULL, *row = NULL;
   if (ks_sim_create(model, &o, &sim, &err)) {
     status = ks_cli_error("%s", err.text);
@@ -333,13 +249,12 @@ int ks_cmd_run(int argc, char **argv) {
     goto done;
   }
   if (a.output) {
-    if (csv_open(&out, a.output, sim, ncol)) {
-      status = 1;
+    if (ks_sink_open_csv(a.output, ncol, &out, &err)) {
+      status = ks_cli_error(err.code == KS_ERR_IO ? "run: %s" : "%s", err.text);
       goto done;
     }
-    int e = csv_header(&out, sim, ncol);
-    if (e) {
-      status = ks_cli_write_failed(out.name, e);
+    if (ks_sink_header(out, sim, &err)) {
+      status = ks_cli_error("%s", err.text);
       goto done;
     }
     row = malloc(sizeof(double) * (size_t)ncol);
@@ -381,10 +296,8 @@ int ks_cmd_run(int argc, char **argv) {
                             scene->source, ks_sim_column_name(sim, bad), t);
       break;
     }
-    int e = out.fd >= 0 ? csv_row(&out, r, ncol) : 0;
-    if (e) {
-      status = ks_cli_error("%s: write failed: %s; stopped at t = %.9g, %ld rows written", out.name, strerror(e), t,
-                            written);
+    if (out && ks_sink_row(out, r, &err)) {
+      status = ks_cli_error("%s; stopped at t = %.9g, %ld rows written", err.text, t, written);
       break;
     }
     written++;
@@ -394,7 +307,7 @@ int ks_cmd_run(int argc, char **argv) {
       break;
     }
   }
-  if (out.fd < 0 && status == 0) { /* the table; main() reports a failed write to stdout */
+  if (!out && status == 0) { /* the table; main() reports a failed write to stdout */
     if (table1)
       print_table1(rows, ncol, written, sim);
     else
@@ -402,7 +315,7 @@ int ks_cmd_run(int argc, char **argv) {
   }
   if (a.stats) print_stats(sim);
 done:
-  status = csv_close(&out, status);
+  if (ks_sink_close(&out, &err) && status == 0) status = ks_cli_error("%s", err.text);
   free(row);
   free(rows);
   ks_sim_free(&sim);
