@@ -1549,23 +1549,23 @@ static int pendulum_variant(const char *name, const char *from, const char *to) 
   return 0;
 }
 
-/* Inputs that pass the scene checks but overflow in the first evaluations (values up to
- * 1e308 are valid JSON numbers and positive masses): gravity 1e308, a 1e308 kg rod, a
- * 1e308 inertia, u0 = 1e200 rad/s, each on both formulations. The contract: the run
- * either completes with every row finite (a 1e308 inertia simply does not turn), or
- * ends at once with one error line naming the time and a joint, body or output column,
- * a non-zero exit, and only complete finite rows before the failure in the CSV; never
- * NaN output, a hang or a crash. (The 1e308 inertia on the maximal path runs in its
- * planar mode, whose error line names no joint or body: fail_planar_error_names.) */
+/* Inputs that overflow in the first evaluations (values up to 1e308 are valid JSON
+ * numbers and positive masses): gravity 1e308, a 1e308 kg rod, a 1e308 inertia, u0 =
+ * 1e200 rad/s, each on both formulations. Since issue 13 the scene checks
+ * (lib/src/scene_check.c) reject them at load: exit 1, one error line naming the JSON
+ * path (path here), no CSV rows. The contract otherwise: the run either completes with
+ * every row finite, or ends at once with one error line naming the time and a joint,
+ * body or output column, a non-zero exit, and only complete finite rows before the
+ * failure in the CSV; never NaN output, a hang or a crash. */
 typedef struct {
-  const char *name, *from, *to;
+  const char *name, *from, *to, *path;
 } variant;
 static const variant g_overflow[] = {
-    {"gravity_1e308", "\"gravity\": [0, -9.81, 0]", "\"gravity\": [0, -1e308, 0]"},
-    {"mass_1e308", "\"mass\": 1.0", "\"mass\": 1e308"},
+    {"gravity_1e308", "\"gravity\": [0, -9.81, 0]", "\"gravity\": [0, -1e308, 0]", ": gravity[1]: "},
+    {"mass_1e308", "\"mass\": 1.0", "\"mass\": 1e308", ": bodies[0].mass: "},
     {"inertia_1e308", "\"inertia\": [0.0001, 0.08333333333333333, 0.08333333333333333]",
-     "\"inertia\": [1e308, 1e308, 1e308]"},
-    {"u0_1e200", "\"q0\": 1.0, \"u0\": 0", "\"q0\": 1.0, \"u0\": 1e200"},
+     "\"inertia\": [1e308, 1e308, 1e308]", ": bodies[0].inertia[0]: "},
+    {"u0_1e200", "\"q0\": 1.0, \"u0\": 0", "\"q0\": 1.0, \"u0\": 1e200", ": joints[0].u0: "},
 };
 static void case_fail_nonfinite(void) {
   static const char *forms[2] = {"maximal", "joint"};
@@ -1575,7 +1575,6 @@ static void case_fail_nonfinite(void) {
       continue;
     }
     for (int f = 0; f < 2; f++) {
-      if (v == 2 && f == 0) continue; /* planar mode's unnamed error: case fail_planar_error_names */
       char args[4096], tag[128], label[160], csv[160], errf[160];
       snprintf(tag, sizeof tag, "%s_%s", g_overflow[v].name, forms[f]);
       snprintf(csv, sizeof csv, "%s.csv", tag);
@@ -1586,6 +1585,14 @@ static void case_fail_nonfinite(void) {
       int complete;
       double tl, tf = -1;
       int rows = csv_rows(csv, &complete, &tl);
+      char *e = work_file(errf);
+      int at_load = rc == 1 && count_prefix(e, "error:") == 1 && strstr(e, g_overflow[v].path) != NULL;
+      if (at_load) printf("%s: rejected at load: %.*s\n", label, (int)strcspn(e, "\n"), e);
+      free(e);
+      if (at_load) {
+        CHECK(rows == 0, "%s: %d rows after a rejection at load", label, rows);
+        continue;
+      }
       CHECK(rc != 124 && rc >= 0 && rc < 128, "%s: exit %d (124: hang, >= 128: a signal)", label, rc);
       CHECK(complete, "%s: a partial or non-finite row in the CSV (%d rows)", label, rows);
       if (rc == 0) {
@@ -1644,9 +1651,10 @@ static void case_fail_rows_kept(void) {
 
 /* The maximal path's planar mode (planar scenes: three coordinates per body) must end
  * its integration failures naming the time and the joint or body most involved, as the
- * contract asks (it named neither until planar_engine.c f4aa956). Three planar
- * failures: the exploding spring in the plane, the double pendulum with 1e308
- * inertias, the double pendulum at rtol 1e-17, below the machine precision (IDA_TOO_MUCH_ACC;
+ * contract asks (it named neither until planar_engine.c f4aa956). Two planar failures
+ * (the double pendulum with 1e308 inertias, a third, is rejected at load since issue 13):
+ * the exploding spring in the plane, the double pendulum at rtol 1e-17, below the
+ * machine precision (IDA_TOO_MUCH_ACC;
  * at rtol 1e-14 it failed with IDA_CONV_FAIL until the attainable-accuracy floor of
  * planar_engine.c, and runs since). */
 static void case_fail_planar_error_names(void) {
@@ -1663,9 +1671,6 @@ static void case_fail_planar_error_names(void) {
   double tf;
   run_cli("run explode_planar.json --formulation maximal -o p1.csv", "p1");
   clear_error("exploding spring in the plane (maximal)", "p1.err", &tf);
-  pendulum_variant(g_overflow[2].name, g_overflow[2].from, g_overflow[2].to);
-  run_cli("run inertia_1e308.json --formulation maximal -o p2.csv", "p2");
-  clear_error("inertia 1e308 (maximal, planar)", "p2.err", &tf);
   snprintf(path, sizeof path, "run '%s/double_pendulum.json' --formulation maximal --rtol 1e-17 --atol 1e-19 -o p3.csv",
            g_scenes);
   run_cli(path, "p3");
