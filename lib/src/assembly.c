@@ -13,6 +13,7 @@
 #include "maximal.h"
 #include "projection.h"
 #include "spatial.h"
+#include "tuning.h"
 
 /* Relative rank tolerance of the loop-block decisions: rows whose remaining
  * norm falls below this fraction of their own norm are dependent. */
@@ -20,13 +21,13 @@
 
 /* Blocks with more than this many entries (speed columns x rows) are decided
  * by sparse QR (block_rank.c) instead of the dense PUTD; KS_RANK_DENSE_LIMIT
- * in the environment overrides it (tests force either path). */
+ * (tuning.h) overrides it (tests force either path). */
 #define KS_RANK_DENSE_LIMIT 40000.0
 
-/* The dense/sparse threshold in effect. */
+/* The dense/sparse threshold in effect (ks_tuning.rank_dense_limit where set). */
 static double dense_limit(void) {
-  const char *e = getenv("KS_RANK_DENSE_LIMIT");
-  return e ? atof(e) : KS_RANK_DENSE_LIMIT;
+  double e = ks_tuning_from_env().rank_dense_limit;
+  return isnan(e) ? KS_RANK_DENSE_LIMIT : e;
 }
 
 /* Dependent rows of block k by sparse QR: A = Bᵀ of the block (n x nr, columns
