@@ -29,7 +29,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "joint_loops.h"
+#include "engine/joint/joint_loops.h"
 #include "kanesim/exact.h"
 #include "kanesim/model.h"
 #include "kanesim/scene.h"

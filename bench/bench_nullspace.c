@@ -42,14 +42,14 @@
 #include <string.h>
 #include <time.h>
 
-#include "block_columns.h"
-#include "joint_rows.h"
+#include "linalg/block_columns.h"
+#include "model/joint_rows.h"
 #include "kanesim/exact.h"
 #include "kanesim/model.h"
 #include "kanesim/putd.h"
-#include "kinematics.h"
-#include "maximal.h"
-#include "spatial.h"
+#include "model/kinematics.h"
+#include "model/maximal.h"
+#include "base/spatial.h"
 
 /* LAPACK and BLAS (Fortran interface; hidden string lengths at the end). */
 void dsyrk_(const char *uplo, const char *trans, const int *n, const int *k, const double *alpha,

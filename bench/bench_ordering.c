@@ -36,9 +36,9 @@
 
 #include "kanesim/model.h"
 #include "kanesim/scene.h"
-#include "maximal.h"
-#include "newton_matrix.h"
-#include "ordering.h"
+#include "model/maximal.h"
+#include "engine/maximal/newton_matrix.h"
+#include "solver/ordering.h"
 
 #ifndef KS_CLI_PATH
 #define KS_CLI_PATH "kanesim"

@@ -17,7 +17,7 @@
 #include "kanesim/exact.h"
 #include "kanesim/model.h"
 #include "kanesim/sim.h"
-#include "spatial.h"
+#include "base/spatial.h"
 
 #define NOUT 101
 

@@ -1,5 +1,7 @@
-# libkanesim: one file per concern in src/, public headers in include/kanesim/.
-file(GLOB KANESIM_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
+# libkanesim: one file per concern in src/, in folders by layer (src/README.md:
+# a folder includes only from the folders below it; internal includes name the
+# folder, e.g. "model/maximal.h"), public headers in include/kanesim/.
+file(GLOB_RECURSE KANESIM_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
 add_library(kanesim STATIC ${KANESIM_LIB_SOURCES})
 target_include_directories(kanesim
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -4,12 +4,20 @@
 set(KANESIM_CLI $<TARGET_FILE:kanesim_cli>)
 set(KANESIM_TEST_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 set(KANESIM_SCENE_DIR ${PROJECT_SOURCE_DIR}/apps/scenes)
+file(GLOB_RECURSE KANESIM_SRC_HEADERS ${PROJECT_SOURCE_DIR}/lib/src/*.h)
+set(KANESIM_SRC_FOLDERS "")
+foreach(h IN LISTS KANESIM_SRC_HEADERS)
+  get_filename_component(d ${h} DIRECTORY)
+  list(APPEND KANESIM_SRC_FOLDERS ${d})
+endforeach()
+list(REMOVE_DUPLICATES KANESIM_SRC_FOLDERS)
 
 # ks_test_program(NAME SOURCES... ): a test executable linked with the library.
 function(ks_test_program name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE kanesim)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/lib/src ${CMAKE_CURRENT_SOURCE_DIR})
+  # lib/src for "folder/header.h"; each layer folder too, so that a test may name a module's header alone
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/lib/src ${KANESIM_SRC_FOLDERS} ${CMAKE_CURRENT_SOURCE_DIR})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   kanesim_warnings(${name})
 endfunction()

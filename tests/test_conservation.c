@@ -13,9 +13,9 @@
 #define _POSIX_C_SOURCE 200809L
 #include "testutil.h"
 
-#include "kinematics.h"
-#include "sim_internal.h"
-#include "spatial.h"
+#include "model/kinematics.h"
+#include "sim/sim_internal.h"
+#include "base/spatial.h"
 
 /* The chain scene of n rods as a string (caller frees). */
 static char *chain_json(long n) {

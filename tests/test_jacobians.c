@@ -7,11 +7,11 @@
  *   test_jacobians rows|newton SCENE_DIR */
 #include "testutil.h"
 
-#include "joint_rows.h"
-#include "kinematics.h"
-#include "maximal.h"
-#include "newton_matrix.h"
-#include "spatial.h"
+#include "model/joint_rows.h"
+#include "model/kinematics.h"
+#include "model/maximal.h"
+#include "engine/maximal/newton_matrix.h"
+#include "base/spatial.h"
 #include "testrand.h"
 
 /* State at ε along the curve r + ε v, p ⊗ exp(ε ω / 2) (constant v world, ω body). */

@@ -68,12 +68,12 @@
 #include <dirent.h>
 #include <stdarg.h>
 
-#include "joint_engine.h"
-#include "joint_linsol.h"
-#include "joint_rows.h"
-#include "kinematics.h"
-#include "maximal.h"
-#include "spatial.h"
+#include "engine/joint/joint_engine.h"
+#include "engine/joint/joint_linsol.h"
+#include "model/joint_rows.h"
+#include "model/kinematics.h"
+#include "model/maximal.h"
+#include "base/spatial.h"
 
 #define DT 0.01
 #define STATE_TOL 1e-9

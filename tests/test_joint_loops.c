@@ -73,15 +73,15 @@
 
 #include <dirent.h>
 
-#include "joint_engine.h"
-#include "joint_linsol.h"
-#include "joint_loops.h"
-#include "joint_rows.h"
-#include "joint_tree.h"
+#include "engine/joint/joint_engine.h"
+#include "engine/joint/joint_linsol.h"
+#include "engine/joint/joint_loops.h"
+#include "model/joint_rows.h"
+#include "engine/joint/joint_tree.h"
 #include "kanesim/exact.h"
-#include "kinematics.h"
-#include "maximal.h"
-#include "spatial.h"
+#include "model/kinematics.h"
+#include "model/maximal.h"
+#include "base/spatial.h"
 
 #define DT 0.01
 

@@ -38,7 +38,7 @@
 #include <string.h>
 
 #include "kanesim/exact.h"
-#include "spatial.h"
+#include "base/spatial.h"
 #include "testutil.h"
 
 #define RTOL 1e-10

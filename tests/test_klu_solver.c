@@ -17,8 +17,8 @@
 #include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
-#include "klu_solver.h"
-#include "ordering.h"
+#include "solver/klu_solver.h"
+#include "solver/ordering.h"
 #include "testnewton.h"
 
 /* Two setups and solves (factor, then refactor at other values) of one

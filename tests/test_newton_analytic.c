@@ -14,10 +14,10 @@
 #include <stdarg.h>
 #include <time.h>
 
-#include "maximal.h"
-#include "newton_analytic.h"
-#include "newton_matrix.h"
-#include "spatial.h"
+#include "model/maximal.h"
+#include "engine/maximal/newton_analytic.h"
+#include "engine/maximal/newton_matrix.h"
+#include "base/spatial.h"
 #include "testrand.h"
 
 /* Append printf-style text to buf (size n) at *k. */

@@ -19,10 +19,10 @@
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
-#include "klu_solver.h"
-#include "maximal.h"
-#include "newton_matrix.h"
-#include "ordering.h"
+#include "solver/klu_solver.h"
+#include "model/maximal.h"
+#include "engine/maximal/newton_matrix.h"
+#include "solver/ordering.h"
 #include "testrand.h"
 
 /* 1 when p (n) holds each of 0..n-1 once. */

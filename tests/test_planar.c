@@ -8,10 +8,10 @@
 #define _POSIX_C_SOURCE 200809L /* open_memstream */
 #include "testutil.h"
 #include "kanesim/exact.h"
-#include "parallel.h"
-#include "planar.h"
-#include "planar_engine.h"
-#include "sim_internal.h"
+#include "solver/parallel.h"
+#include "model/planar.h"
+#include "engine/planar/planar_engine.h"
+#include "sim/sim_internal.h"
 
 /* Scene text of a generator (malloc'd). */
 static char *gen_text(const char *kind, long a, long b) {

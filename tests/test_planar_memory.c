@@ -15,9 +15,9 @@
  *   test_planar_memory rows|fallback SCENE_DIR */
 #define _POSIX_C_SOURCE 200809L /* open_memstream */
 #include "testutil.h"
-#include "planar_engine.h"
-#include "projection.h"
-#include "sim_internal.h"
+#include "engine/planar/planar_engine.h"
+#include "model/projection.h"
+#include "sim/sim_internal.h"
 
 /* Agreement of the two paths' rows on the constraints (see the top). */
 #define TOL 1e-12

@@ -12,9 +12,9 @@
  *   test_planar_rank layout|run */
 #define _POSIX_C_SOURCE 200809L /* open_memstream */
 #include "testutil.h"
-#include "planar.h"
-#include "planar_rank.h"
-#include "planar_rows.h"
+#include "model/planar.h"
+#include "engine/planar/planar_rank.h"
+#include "engine/planar/planar_rows.h"
 
 /* The parts of a scene, in joint order: 'F' a four-bar, 'P' a pendulum. */
 typedef struct {

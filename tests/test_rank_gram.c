@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "kanesim/putd.h"
-#include "rank_gram.h"
+#include "linalg/rank_gram.h"
 #include "testutil.h"
 
 /* Uniform in [-1, 1) from a fixed LCG (reproducible across platforms). */

@@ -25,7 +25,7 @@
 
 #include "kanesim/model.h"
 #include "kanesim/scene.h"
-#include "scene_check.h"
+#include "scene/scene_check.h"
 #include "testutil.h"
 
 /* apps/scenes/double_pendulum.json as of issue 13, kept here so that the

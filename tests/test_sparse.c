@@ -7,7 +7,7 @@
 #include <stdlib.h>
 
 #include "kanesim/status.h"
-#include "sparse.h"
+#include "linalg/sparse.h"
 #include "testutil.h"
 
 /* Deterministic pseudo-random numbers (xorshift64*). */

@@ -34,11 +34,11 @@
 #include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
-#include "klu_solver.h"
-#include "maximal_engine.h"
-#include "ordering.h"
-#include "parallel.h"
-#include "split_solver.h"
+#include "solver/klu_solver.h"
+#include "engine/maximal/maximal_engine.h"
+#include "solver/ordering.h"
+#include "solver/parallel.h"
+#include "solver/split_solver.h"
 #include "testnewton.h"
 
 /* Backward error of x for A x = b (CSC A), infinity norms. */

@@ -6,7 +6,7 @@
  *
  *   test_step_floor SCENE_DIR */
 #include "testutil.h"
-#include "error_weights.h"
+#include "integrate/error_weights.h"
 
 /* The floor's values: 1e-14 of the time reached, of the output time up to 1 s. */
 static void test_floor(void) {

@@ -16,13 +16,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "block_columns.h"
-#include "joint_rows.h"
+#include "linalg/block_columns.h"
+#include "model/joint_rows.h"
 #include "kanesim/exact.h"
 #include "kanesim/putd.h"
-#include "kinematics.h"
-#include "sim_internal.h"
-#include "spatial.h"
+#include "model/kinematics.h"
+#include "sim/sim_internal.h"
+#include "base/spatial.h"
 
 static const char *g_scenes = ".", *g_stress = ".", *g_cli = NULL, *g_work = ".";
 static const double G = 9.81;

@@ -13,9 +13,9 @@
 #include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
-#include "maximal.h"
-#include "newton_analytic.h"
-#include "newton_matrix.h"
+#include "model/maximal.h"
+#include "engine/maximal/newton_analytic.h"
+#include "engine/maximal/newton_matrix.h"
 #include "testrand.h"
 #include "testutil.h"
 

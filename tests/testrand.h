@@ -3,7 +3,7 @@
 #ifndef KANESIM_TESTRAND_H
 #define KANESIM_TESTRAND_H
 
-#include "spatial.h"
+#include "base/spatial.h"
 
 static unsigned long long tu_rng = 88172645463325252ULL;
 

@@ -6,7 +6,7 @@
 
 #include <string.h>
 
-#include "sim_internal.h"
+#include "sim/sim_internal.h"
 #include "testutil.h"
 
 /* Column group of an output column name: 0 q, 1 u, 2 a, 3 x, 4 F, 5 M. */

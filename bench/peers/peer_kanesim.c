@@ -24,7 +24,7 @@
 #include "kanesim/scene.h"
 #include "kanesim/sim.h"
 #include "peer_util.h"
-#include "spatial.h"
+#include "base/spatial.h"
 
 /* What one run measured. */
 typedef struct {

@@ -1,0 +1,575 @@
+/* The joint-coordinate engine on IDA (DESIGN.md §2b): the spanning-tree
+ * recursions of joint_tree.c as the residual, the O(N) Newton solver of
+ * joint_linsol.c, output rows and loads in the columns of ks_sim.
+ *
+ * IDA unknowns y = [q (nq) | u (nu) | μ (nquat)] (layout in joint_tree.h and
+ * joint_linsol.h). Quaternions (spherical, free, floating roots) keep their
+ * norm through an algebraic row |p|² − 1 = 0 with its own multiplier μ in the
+ * kinematic rows (q̇ − K u − 2 p μ = 0), the GGL treatment of the maximal path
+ * applied to the norm alone; μ is algebraic and out of the error test.
+ *
+ * Loop closures (joint_loops.h): the active rows of the cut joints add
+ * unknowns λ (nc, their loads) and μ_c (nc), y = [q | u | μ | λ | μ_c], and the
+ * GGL rows, in the K-weighted variant (the correction acts on the speeds, so
+ * quaternions need no ∂φ/∂p):
+ *   q̇ − K(q) (u + J_cᵀ μ_c) − 2 p μ = 0,   M u̇ + C − f − J_cᵀ λ = 0,
+ *   J_c u = 0,   φ_c(q) = 0;
+ * λ and μ_c algebraic, out of the error test, with their own absolute
+ * tolerances (set_tolerances).
+ *
+ * Singular configurations of the loops (issue #5; gen fourbars passing through
+ * every bar horizontal, where the cut joints' x-rows become dependent): the
+ * rows' conditioning ρ from the Newton refresh's Schur complement
+ * (joint_rank.h) scales λ's weights and sets a noise floor on all of them
+ * (error_weights_cb), and a stall there raises the floor and restarts. Before,
+ * gen fourbars --n 40 failed at rtol 1e-10 (t = 1.24 s) and 1e-11 (0.71 s). */
+#include "engine/joint/joint_engine.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <nvector/nvector_serial.h>
+
+#include "integrate/ida_driver.h"
+#include "engine/joint/joint_linsol.h"
+#include "engine/joint/joint_loops.h"
+#include "engine/joint/joint_tree.h"
+#include "model/kinematics.h"
+#include "solver/parallel.h"
+#include "base/spatial.h"
+
+/* LAPACK LU solve. */
+void dgesv_(const int *n, const int *nrhs, double *a, const int *lda, int *ipiv, double *b, const int *ldb,
+            int *info);
+
+struct ks_joint_engine {
+  const ks_model *m;
+  ks_sim_options opt;
+  ks_jtree T;
+  ks_jlinsol ls;
+  ks_jloops L;
+  long ny;
+  int off_u, off_mu, off_lam, off_muc, nc;
+  ks_ida_driver *drv;    /* the integrator (ida_driver.h) */
+  double *ud;            /* (nu) accelerations at the output state */
+  double *qbody;         /* (nbody x 4) last quaternions of ks_joint_engine_maximal_state */
+  double *lam;           /* (nc) closure loads at the output state */
+  double *Z, *S;         /* (nu x nc), (nc x nc): M⁻¹ J_cᵀ and J_c M⁻¹ J_cᵀ of the output solve */
+  int *piv;              /* (nc) */
+  double *acc;           /* (nc) row accelerations */
+  double *wu;            /* (nu) residual scratch */
+  double *qmax, *vmax, *vdot; /* (nq), (nv), (nv) maximal state for the closure joints' columns */
+  double *qprev;         /* (njoint x 7) last coordinates of each closure joint (angle branch) */
+  double max_pos, max_vel; /* largest closure violation seen at the output rows */
+  ks_tuning tune;        /* experiment knobs (tuning.h), read at create */
+  double noise_k;        /* factor of the noise floor near singular configurations (error_weights_cb) */
+  double x_scale;        /* largest |mass-centre coordinate| at the start over the length scale */
+  long naccel;           /* forward-dynamics solves for output */
+};
+
+/* ρ_min (joint_rank.h) below which the loops count as at a singular configuration:
+ * 1e-3, a flat four-bar within θ ~ 0.02 rad; Bricard's linkage stays above 2.7e-3,
+ * Andrews' squeezer above 1.7e-2. */
+#define KS_JOINT_RHO_SINGULAR 1e-3
+
+/* Most entries of the dense closure Jacobian (nc x nu, bounded by nc x nv) the
+ * engine accepts: 80 MB. */
+#define KS_JOINT_MAX_DENSE 1e7
+
+
+/* Whether the engine can simulate m; why not into why. */
+int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy) {
+  const ks_scene *sc = m->scene;
+  if (why && nwhy > 0) why[0] = 0;
+  if (m->nbody < 1) {
+    if (why) snprintf(why, (size_t)nwhy, "scene has no bodies");
+    return 0;
+  }
+  for (int b = 0; b < m->nbody; b++)
+    if (m->body_particle[b] && m->body_tree_joint[b] >= 0) {
+      if (why)
+        snprintf(why, (size_t)nwhy,
+                 "body '%s' is a particle placed by tree joint '%s' (its rotations would carry no inertia)",
+                 sc->bodies[b].name, sc->joints[m->body_tree_joint[b]].name);
+      return 0;
+    }
+  int nc = ks_jloops_count(m);
+  if ((double)nc * m->nv > KS_JOINT_MAX_DENSE) {
+    if (why)
+      snprintf(why, (size_t)nwhy,
+               "%d loop-closure rows: the dense %d x %d closure Jacobian is too large (cap %.0e entries)", nc, nc,
+               m->nv, KS_JOINT_MAX_DENSE);
+    return 0;
+  }
+  return 1;
+}
+
+/* The residual [q̇ − K (u + J_cᵀ μ_c) − 2 p μ ; M u̇ + C − f − J_cᵀ λ ; |p|² − 1 ; J_c u ; φ_c]. */
+static int residual(void *data, double t, const double *y, const double *yp, double *F) {
+  ks_joint_engine *je = data;
+  ks_jtree *T = &je->T;
+  const double *q = y, *u = y + je->off_u, *mu = y + je->off_mu;
+  ks_jtree_positions(T, q);
+  if (je->nc) ks_jloops_rows(&je->L);
+  ks_jtree_velocities(T, q, u);
+  ks_jtree_applied(T, t);
+  if (je->nc) ks_jloops_add_forces(&je->L, y + je->off_lam);
+  ks_jtree_inverse_dynamics(T, q, u, yp + je->off_u, F + je->off_u);
+  if (je->nc) {
+    double *w = je->wu; /* u + J_cᵀ μ_c */
+    memcpy(w, u, sizeof(double) * (size_t)T->nu);
+    ks_jloops_gen_force(&je->L, y + je->off_muc, w);
+    ks_jtree_qdot(T, q, w, F);
+    ks_jloops_velocity(&je->L, F + je->off_lam);
+    memcpy(F + je->off_muc, je->L.phi, sizeof(double) * (size_t)je->nc);
+  } else {
+    ks_jtree_qdot(T, q, u, F);
+  }
+  for (int k = 0; k < T->nq; k++) F[k] = yp[k] - F[k];
+  for (int k = 0; k < T->nquat; k++) {
+    int i = T->quat_node[k];
+    const double *p = q + T->node_qadr[i] + T->node_nlin[i];
+    double *Fp = F + T->node_qadr[i] + T->node_nlin[i];
+    for (int a = 0; a < 4; a++) Fp[a] -= 2 * p[a] * mu[k];
+    F[je->off_mu + k] = p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3] - 1;
+  }
+  for (long k = 0; k < je->ny; k++)
+    if (!isfinite(F[k])) return 1; /* recoverable: IDA retries with a smaller step */
+  return 0;
+}
+
+/* Joint coordinates and rates of the model's consistent initial state. */
+static void initial_state(void *data, double *y) {
+  ks_joint_engine *je = data;
+  const ks_model *m = je->m;
+  ks_jtree *T = &je->T;
+  for (int i = 0; i < T->n; i++) {
+    int j = T->node_joint[i], b = T->node_body[i];
+    double *qi = y + T->node_qadr[i], *ui = y + je->off_u + T->node_uadr[i];
+    if (j < 0) { /* floating root (rigid: 7 and 6, particle: 3 and 3) */
+      memcpy(qi, m->q0 + m->body_qadr[b], sizeof(double) * (size_t)T->node_nq[i]);
+      memcpy(ui, m->v0 + m->body_vadr[b], sizeof(double) * (size_t)T->node_nu[i]);
+    } else if (T->node_nq[i] > 0) {
+      ks_joint_state(m, j, m->q0, m->v0, m->scene->joints[j].q0, qi, ui);
+    }
+  }
+}
+
+/* The acceleration-level system at (t, q, u): u̇ (nu) and the closure loads
+ * lam (nc) from [M, −J_cᵀ; J_c, 0] [u̇; λ] = [f − C; −J̇_c u], by the tree's
+ * forward dynamics and the Schur complement J_c M⁻¹ J_cᵀ (nc O(N) solves);
+ * leaves the tree's accelerations and loads (wsub) of that motion, and the
+ * closure rows at q. Returns 0 or KS_ERR_SINGULAR. */
+static int accelerations(ks_joint_engine *je, double t, const double *q, const double *u, double *ud,
+                         double *lam) {
+  ks_jtree *T = &je->T;
+  if (ks_jtree_forward_dynamics(T, t, q, u, ud)) return KS_ERR_SINGULAR;
+  int nc = je->nc, one = 1, info = 0;
+  if (!nc) return 0;
+  size_t nu = (size_t)T->nu;
+  ks_jloops_accel(&je->L, je->acc);
+  ks_jloops_jacobian(&je->L);
+  for (int k = 0; k < nc; k++) {
+    double *z = je->Z + nu * (size_t)k;
+    memcpy(z, je->L.Jc + nu * (size_t)k, sizeof(double) * nu);
+    ks_jtree_solve(T, z, z);
+    for (int c = 0; c < nc; c++) {
+      const double *Jr = je->L.Jc + nu * (size_t)c;
+      double s = 0;
+      for (size_t i = 0; i < nu; i++) s += Jr[i] * z[i];
+      je->S[(size_t)k * nc + c] = s;
+    }
+    lam[k] = -je->acc[k];
+  }
+  dgesv_(&nc, &one, je->S, &nc, je->piv, lam, &nc, &info);
+  if (info) return KS_ERR_SINGULAR;
+  for (int k = 0; k < nc; k++) {
+    const double *z = je->Z + nu * (size_t)k;
+    for (size_t i = 0; i < nu; i++) ud[i] += z[i] * lam[k];
+  }
+  ks_jtree_applied(T, t); /* the loads of the constrained motion */
+  ks_jloops_add_forces(&je->L, lam);
+  ks_jtree_inverse_dynamics(T, q, u, ud, T->tmpu);
+  return 0;
+}
+
+/* Consistent ẏ and multipliers at (t, y): q̇ = K u, u̇ and λ from the
+ * acceleration-level system; μ = μ_c = 0. */
+static int consistent_yp(void *data, double t, double *y, double *yp) {
+  ks_joint_engine *je = data;
+  ks_jtree *T = &je->T;
+  if (je->ny == 0) return 0; /* nothing moves (bodies welded to ground): nothing to make consistent */
+  memset(y + je->off_mu, 0, sizeof(double) * (size_t)(je->ny - je->off_mu));
+  memset(yp, 0, sizeof(double) * (size_t)je->ny);
+  if (accelerations(je, t, y, y + je->off_u, yp + je->off_u, y + je->off_lam)) return KS_ERR_SINGULAR;
+  ks_jtree_qdot(T, y, y + je->off_u, yp);
+  return 0;
+}
+
+/* Absolute tolerances: atol for q and u; μ (zero on the exact solution, out of
+ * the error test) 1 for the quaternions' (a rate-sized value keeps it from
+ * deciding Newton convergence) and 1e6 x the length scale for μ_c (as the
+ * maximal path's μ, sim.c); λ rtol x the force scale (the weight, or the
+ * largest closure load at the start), times the length scale on moment rows,
+ * times lam_relax: the maximal path's measured choice (sim.c set_tolerances),
+ * with its retry (retry_looser). */
+static void alg_tolerances(void *data, const double *y, double rtol, double lam_relax, double *a) {
+  ks_joint_engine *je = data;
+  const ks_model *m = je->m;
+  const double *lam = y + je->off_lam;
+  double F = 0;
+  for (int b = 0; b < m->nbody; b++) F += m->body_mass[b];
+  F *= sqrt(m->gravity[0] * m->gravity[0] + m->gravity[1] * m->gravity[1] + m->gravity[2] * m->gravity[2]);
+  for (int k = 0; k < je->nc; k++) {
+    double l = fabs(lam[k]) / (m->row_kind[je->L.row[k]] == KS_ROW_ANGULAR ? m->length_scale : 1.0);
+    if (l > F) F = l;
+  }
+  if (!(F > 0)) F = 1;
+  F *= je->tune.joint_atol_lam; /* experiments: 1 */
+  F *= lam_relax;
+  a -= je->off_mu; /* a holds the algebraic unknowns from off_mu on */
+  for (long i = je->off_mu; i < je->ny; i++) a[i] = 1.0;
+  for (int k = 0; k < je->nc; k++) {
+    int r = je->L.row[k];
+    a[je->off_lam + k] = rtol * F * (m->row_kind[r] == KS_ROW_ANGULAR ? m->length_scale : 1.0);
+    a[je->off_muc + k] = 1e6 * m->length_scale;
+  }
+}
+
+/* The noise floor's factor: Newton's corrections near a singular configuration
+ * cannot fall below ~δ / ρ_min (joint_rank.h; δ = eps (max |q| + x_scale), the
+ * round-off of the angles and positions in radians), so where noise_k δ / ρ_min
+ * exceeds rtol every weight is divided by noise_k δ / (rtol ρ_min): the state is
+ * held to the noise floor instead of to rtol for the few steps of the passage.
+ * Returns that divisor, 1 away from singular configurations. */
+static double noise_floor(const ks_joint_engine *je, const double *y) {
+  if (!je->nc || !(je->noise_k > 0)) return 1;
+  double qmax = 0;
+  for (int i = 0; i < je->off_u; i++) qmax = fmax(qmax, fabs(y[i]));
+  double f = je->noise_k * DBL_EPSILON * (qmax + je->x_scale) / (je->opt.rtol * fmax(je->ls.rk.rho_min, 1e-300));
+  return f > 1 ? f : 1;
+}
+
+/* IDA's error weights: 1 / (rtol |y| + atol) (IDASVtolerances'), λ_k's times
+ * the conditioning factor of its row, all of them over the noise floor near a
+ * singular configuration (joint_rank.h). */
+static void weights(void *data, const double *yy, double h, double *w) {
+  ks_joint_engine *je = data;
+  const double *atol = je->drv->atol;
+  for (long i = 0; i < je->ny; i++) w[i] = 1.0 / (je->opt.rtol * fabs(yy[i]) + atol[i]);
+  for (int k = 0; k < je->nc; k++) w[je->off_lam + k] *= ks_jrank_lam_weight(&je->ls.rk, k);
+  double f = noise_floor(je, yy);
+  if (f > 1)
+    for (long i = 0; i < je->ny; i++) w[i] /= f;
+  (void)h;
+}
+
+/* The joint (or floating-root body) an unknown belongs to, as text. */
+static void describe_unknown(const void *data, int64_t k, char *buf, size_t n) {
+  const ks_joint_engine *je = data;
+  const ks_jtree *T = &je->T;
+  const ks_scene *sc = je->m->scene;
+  int i = 0;
+  const char *what;
+  if (k < je->off_u) {
+    while (i + 1 < T->n && T->node_qadr[i + 1] <= k) i++;
+    what = "coordinates";
+  } else if (k < je->off_mu) {
+    while (i + 1 < T->n && T->node_uadr[i + 1] <= k - je->off_u) i++;
+    what = "rates";
+  } else if (k < je->off_lam) {
+    i = T->quat_node[k - je->off_mu];
+    what = "quaternion norm";
+  } else {
+    int c = (int)(k < je->off_muc ? k - je->off_lam : k - je->off_muc), r = je->L.row[c];
+    snprintf(buf, n, "loop closure '%s' (%s of row %s)", sc->joints[je->m->row_joint[r]].name,
+             k < je->off_muc ? "load" : "position multiplier", ks_comp_name(je->m->row_comp[r]));
+    return;
+  }
+  int j = T->node_joint[i];
+  if (j >= 0)
+    snprintf(buf, n, "joint '%s' (%s)", sc->joints[j].name, what);
+  else
+    snprintf(buf, n, "floating body '%s' (%s)", sc->bodies[T->node_body[i]].name, what);
+}
+
+/* The O(N) Newton solver of joint_linsol.h. */
+static SUNLinearSolver linsol(void *data, SUNContext ctx, void *ida) {
+  ks_joint_engine *je = data;
+  je->ls.T = &je->T;
+  je->ls.ida = ida;
+  je->ls.ny = je->ny;
+  je->ls.off_u = je->off_u;
+  je->ls.off_mu = je->off_mu;
+  je->ls.res = residual;
+  je->ls.res_data = je;
+  /* M(q) refreshed at every step attempt. Reusing it for 3 steps saves 16-19 % of
+   * the instructions on gen chain N = 1000 (callgrind, rtol 1e-6 and 1e-9, same
+   * steps), but on a 3-D chain of spherical joints whose rods spin about their axes
+   * (axial inertia 1e-4 m L², so M in child-axes rates turns with the spin) a
+   * 3-step-old M took 8x the steps of a fresh one (660 against 81, N = 10).
+   * KS_JOINT_REFRESH=K (at most K steps old): experiments. */
+  je->ls.every = je->tune.joint_refresh;
+  if (ks_jlinsol_init_springs(&je->ls)) return NULL;
+  if (ks_jlinsol_init_loops(&je->ls, &je->L, je->off_lam, je->off_muc)) return NULL;
+  return ks_jlinsol_new(ctx, &je->ls);
+}
+
+/* A stall (Newton or the error test) at a singular configuration of the loops:
+ * the noise floor there is higher than modelled, noise_k 10-fold and a restart
+ * (gen fourbars --n 40 at rtol 1e-11 passes its first flat configuration with 100). */
+static int stall(void *data, int flag) {
+  ks_joint_engine *je = data;
+  int singular = je->nc > 0 && je->ls.rk.rho_min < KS_JOINT_RHO_SINGULAR && je->noise_k > 0 && je->noise_k < 1e3;
+  if (!singular) return 0;
+  je->noise_k *= 10;
+  (void)flag;
+  return 1;
+}
+
+/* A restart: the factorisation workspace belongs to the old state. */
+static void restart(void *data) { ks_jlinsol_invalidate(&((ks_joint_engine *)data)->ls); }
+
+/* Statistics: Newton-matrix refreshes, output solves, the closure rows'
+ * largest violations at the output rows and conditioning checks. */
+static void stats(const void *data, ks_sim_stats *st) {
+  const ks_joint_engine *je = data;
+  st->res_evals += je->ls.nres_fd;
+  st->jac_evals = je->ls.nrefresh; /* Newton-matrix refreshes: M factorisations (or dense FD matrices) */
+  st->lin_setups = je->ls.nrefresh;
+  st->accel_solves = je->naccel;
+  /* tree joints hold by construction; the closure rows' largest |φ| and |J u| at the
+   * output rows (lengths; angular rows times the length scale) */
+  st->max_position_violation = je->max_pos;
+  st->max_velocity_violation = je->max_vel;
+  st->rank_checks = je->ls.rk.checks; /* conditioning checks of the closure rows (joint_rank.h) */
+  st->formulation = KS_FORMULATION_JOINT;
+}
+
+static const ks_engine_ops joint_ops = {
+    .mode_note = "",
+    .initial = initial_state,
+    .consistent = consistent_yp,
+    .residual = residual,
+    .linsol = linsol,
+    .alg_tolerances = alg_tolerances,
+    .weights = weights,
+    .stall = stall,
+    .restart = restart,
+    .describe = describe_unknown,
+    .stats = stats,
+};
+
+/* Create at the model's initial state. */
+int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_engine **out,
+                           ks_error *err) {
+  *out = NULL;
+  char why[KS_ERROR_TEXT];
+  if (!ks_joint_engine_supports(m, why, sizeof why))
+    return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: joint-coordinate formulation: %s", m->scene->source, why);
+  ks_joint_engine *je = calloc(1, sizeof *je);
+  if (!je) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+  je->m = m;
+  if (o) je->opt = *o; else ks_sim_options_default(&je->opt);
+  je->tune = ks_tuning_from_env();
+  if (ks_jtree_init(&je->T, m)) goto nomem;
+  ks_jtree *T = &je->T;
+  je->off_u = T->nq;
+  je->off_mu = T->nq + T->nu;
+  if (ks_jloops_init(&je->L, T)) goto nomem;
+  je->nc = je->L.nc;
+  je->off_lam = je->off_mu + T->nquat;
+  je->off_muc = je->off_lam + je->nc;
+  je->ny = (long)T->nq + T->nu + T->nquat + 2L * je->nc;
+  size_t nc1 = (size_t)je->nc + 1;
+  je->ud = calloc((size_t)T->nu + 1, sizeof(double));
+  je->qbody = calloc(4 * (size_t)m->nbody + 1, sizeof(double));
+  je->lam = calloc(nc1, sizeof(double));
+  je->Z = calloc(nc1 * ((size_t)T->nu + 1), sizeof(double));
+  je->S = calloc(nc1 * nc1, sizeof(double));
+  je->piv = calloc(nc1, sizeof(int));
+  je->acc = calloc(nc1, sizeof(double));
+  je->wu = calloc((size_t)T->nu + 1, sizeof(double));
+  je->qmax = calloc((size_t)m->nq + 1, sizeof(double));
+  je->vmax = calloc((size_t)m->nv + 1, sizeof(double));
+  je->vdot = calloc((size_t)m->nv + 1, sizeof(double));
+  je->qprev = calloc(7 * (size_t)m->njoint + 1, sizeof(double));
+  if (!je->ud || !je->qbody || !je->lam || !je->Z || !je->S || !je->piv || !je->acc || !je->wu || !je->qmax || !je->vmax ||
+      !je->vdot || !je->qprev)
+    goto nomem;
+  for (int j = 0; j < m->njoint; j++) memcpy(je->qprev + 7 * j, m->scene->joints[j].q0, 7 * sizeof(double));
+  for (int b = 0; b < m->nbody; b++)
+    if (!m->body_particle[b]) memcpy(je->qbody + 4 * b, m->q0 + m->body_qadr[b] + 3, 4 * sizeof(double));
+
+  je->noise_k = je->tune.joint_noise_k; /* experiments: 100 */
+  for (int b = 0; b < m->nbody; b++)
+    for (int c = 0; c < 3; c++)
+      je->x_scale = fmax(je->x_scale, fabs(m->q0[m->body_qadr[b] + c]) / m->length_scale);
+  ks_engine e = {.ops = &joint_ops, .data = je, .m = m, .ny = je->ny, .off_alg = je->off_mu, .nlam = je->nc,
+                 .restart_last_step = 1};
+  int rc = ks_ida_driver_create(&e, &je->opt, &je->drv, err);
+  if (rc) {
+    ks_joint_engine_free(&je);
+    return rc;
+  }
+  _Static_assert(KS_JNEWTON_RECURSIVE == 0 && KS_JNEWTON_RECURSIVE_EVERY == 1 && KS_JNEWTON_DENSE_FD == 2,
+                 "tuning.h's joint_newton values");
+  if (je->tune.joint_newton >= 0 && ks_joint_engine_set_newton(je, je->tune.joint_newton)) /* experiments */
+    goto nomem;
+  *out = je;
+  return 0;
+nomem:
+  ks_joint_engine_free(&je);
+  return ks_error_set(err, KS_ERR_MEMORY, "out of memory setting up the joint-coordinate engine");
+}
+
+/* Choose the Newton matrix (ks_jnewton_mode). */
+int ks_joint_engine_set_newton(ks_joint_engine *je, int mode) {
+  if (mode < KS_JNEWTON_RECURSIVE || mode > KS_JNEWTON_DENSE_FD) return KS_ERR_ARGUMENT;
+  return ks_jlinsol_set_mode(&je->ls, mode);
+}
+
+/* Integrate to tout. */
+int ks_joint_engine_advance(ks_joint_engine *je, double tout, ks_error *err) {
+  return ks_ida_driver_advance(je->drv, tout, err);
+}
+
+/* Current time. */
+double ks_joint_engine_time(const ks_joint_engine *je) { return je->drv->t; }
+
+/* Forward dynamics at the output state into je->ud (and the loads into T->wsub). */
+static int output_dynamics(ks_joint_engine *je, ks_error *err) {
+  const double *y = N_VGetArrayPointer(je->drv->yout);
+  int rc = accelerations(je, je->drv->t, y, y + je->off_u, je->ud, je->lam);
+  if (!rc && je->nc) { /* closure violations at this output state */
+    double *vel = je->acc;
+    ks_jloops_velocity(&je->L, vel);
+    for (int k = 0; k < je->nc; k++) {
+      double w = je->m->row_kind[je->L.row[k]] == KS_ROW_ANGULAR ? je->m->length_scale : 1.0;
+      if (fabs(je->L.phi[k]) * w > je->max_pos) je->max_pos = fabs(je->L.phi[k]) * w;
+      if (fabs(vel[k]) * w > je->max_vel) je->max_vel = fabs(vel[k]) * w;
+    }
+  }
+  ks_jlinsol_invalidate(&je->ls); /* the factorisation workspace now holds the output state */
+  je->naccel++;
+  if (rc)
+    return ks_error_set(err, KS_ERR_SINGULAR,
+                        "%s: singular joint-space inertia or loop-closure rows at t = %.9g",
+                        je->m->scene->source, je->drv->t);
+  return 0;
+}
+
+/* The output row at the current time. */
+int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) {
+  const ks_model *m = je->m;
+  const ks_jtree *T = &je->T;
+  int rc = output_dynamics(je, err);
+  if (rc) return rc;
+  const double *y = N_VGetArrayPointer(je->drv->yout), *u = y + je->off_u;
+  int closure_coords = 0;
+  for (int j = 0; j < m->njoint; j++) closure_coords |= !m->joint_in_tree[j] && m->joint_nq[j] > 0;
+  if (closure_coords) { /* closure joints' coordinates from the bodies' maximal state */
+    ks_joint_engine_maximal_state(je, je->qmax, je->vmax);
+    for (int b = 0; b < m->nbody; b++) {
+      int i = T->body_node[b];
+      double *vd = je->vdot + m->body_vadr[b];
+      memcpy(vd, T->xa + 3 * i, 3 * sizeof(double));
+      if (!m->body_particle[b]) ks_mat3_tmulvec(vd + 3, T->xR + 9 * i, T->xal + 3 * i);
+    }
+  }
+  int c = 0;
+  row[c++] = je->drv->t;
+  for (int j = 0; j < m->njoint; j++) {
+    int i = T->joint_node[j], nq = m->joint_nq[j], nu = m->joint_nu[j];
+    if (nq == 0) continue;
+    if (i < 0) {
+      double qj[7], uj[6], aj[6];
+      ks_joint_state(m, j, je->qmax, je->vmax, je->qprev + 7 * j, qj, NULL);
+      ks_joint_rates_accels(m, j, je->qmax, je->vmax, je->vdot, uj, aj);
+      memcpy(je->qprev + 7 * j, qj, sizeof(double) * (size_t)nq);
+      for (int k = 0; k < nq; k++) row[c++] = qj[k];
+      for (int k = 0; k < nu; k++) row[c++] = uj[k];
+      for (int k = 0; k < nu; k++) row[c++] = aj[k];
+      continue;
+    }
+    const double *qi = y + T->node_qadr[i];
+    int nl = T->node_nlin[i];
+    double scale = 1;
+    if (T->node_quat[i] >= 0) {
+      const double *p = qi + nl;
+      scale = 1.0 / sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
+    }
+    for (int k = 0; k < nq; k++) row[c++] = k < nl ? qi[k] : qi[k] * scale;
+    for (int k = 0; k < nu; k++) row[c++] = u[T->node_uadr[i] + k];
+    for (int k = 0; k < nu; k++) row[c++] = je->ud[T->node_uadr[i] + k];
+  }
+  for (int b = 0; b < m->nbody; b++)
+    for (int k = 0; k < 3; k++) row[c++] = T->xr[3 * T->body_node[b] + k];
+  if (je->opt.reactions)
+    for (int j = 0; j < m->njoint; j++) {
+      double F[3], M[3];
+      if (T->joint_node[j] >= 0)
+        ks_jtree_joint_load(T, T->joint_node[j], F, M);
+      else
+        ks_jloops_joint_load(&je->L, j, je->lam, F, M);
+      for (int k = 0; k < 3; k++) row[c++] = F[k];
+      for (int k = 0; k < 3; k++) row[c++] = M[k];
+    }
+  return 0;
+}
+
+/* The current state in maximal coordinates. */
+void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v) {
+  const ks_model *m = je->m;
+  ks_jtree *T = &je->T;
+  const double *y = N_VGetArrayPointer(je->drv->yout);
+  /* the Newton factorisation keeps its own copies: still valid. The output's forward dynamics
+   * has usually just left the tree at this very state: then nothing to redo */
+  int same_q = ks_jtree_at(T, y, NULL);
+  if (!same_q) ks_jtree_positions(T, y);
+  if (!same_q || !ks_jtree_at(T, y, y + je->off_u)) ks_jtree_velocities(T, y, y + je->off_u);
+  /* body by body, nothing shared: the same bits on any number of threads (from 1000
+   * bodies on: ~0.1 µs of work a body against a few µs to start the threads) */
+#pragma omp parallel for num_threads(je->opt.threads) if (je->opt.threads > 1 && m->nbody >= 1000) \
+    schedule(static)
+  for (int b = 0; b < m->nbody; b++) {
+    int i = T->body_node[b];
+    double *qb = q + m->body_qadr[b], *vb = v + m->body_vadr[b], *prev = je->qbody + 4 * b;
+    memcpy(qb, T->xr + 3 * i, 3 * sizeof(double));
+    if (m->body_particle[b]) {
+      memcpy(vb, T->xv + 3 * i, 3 * sizeof(double));
+      continue;
+    }
+    ks_mat_to_quat(qb + 3, T->xR + 9 * i);
+    if (qb[3] * prev[0] + qb[4] * prev[1] + qb[5] * prev[2] + qb[6] * prev[3] < 0)
+      for (int a = 0; a < 4; a++) qb[3 + a] = -qb[3 + a];
+    memcpy(prev, qb + 3, 4 * sizeof(double));
+    memcpy(vb, T->xv + 3 * i, 3 * sizeof(double));
+    ks_mat3_tmulvec(vb + 3, T->xR + 9 * i, T->xw + 3 * i);
+  }
+}
+
+/* Statistics so far. */
+void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st) { ks_ida_driver_stats(je->drv, st); }
+
+/* The integrator. */
+struct ks_ida_driver *ks_joint_engine_driver(ks_joint_engine *je) { return je->drv; }
+
+/* Free and set to NULL. */
+void ks_joint_engine_free(ks_joint_engine **pje) {
+  if (!pje || !*pje) return;
+  ks_joint_engine *je = *pje;
+  ks_ida_driver_free(&je->drv);
+  ks_jlinsol_free(&je->ls);
+  ks_jtree_free(&je->T);
+  free(je->ud);
+  free(je->qbody);
+  free(je->lam); free(je->Z); free(je->S); free(je->piv); free(je->acc); free(je->wu);
+  free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev);
+  ks_jloops_free(&je->L);
+  free(je);
+  *pje = NULL;
+}

@@ -1,0 +1,376 @@
+/* Consistent initial state: tree kinematics, loop-block ranks, assembly, projection. */
+#include "model/assembly.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "linalg/block_columns.h"
+#include "linalg/block_rank.h"
+#include "model/joint_rows.h"
+#include "kanesim/putd.h"
+#include "model/kinematics.h"
+#include "model/maximal.h"
+#include "model/projection.h"
+#include "base/spatial.h"
+#include "base/tuning.h"
+
+/* Relative rank tolerance of the loop-block decisions: rows whose remaining
+ * norm falls below this fraction of their own norm are dependent. */
+#define KS_RANK_TOL 1e-8
+
+/* Blocks with more than this many entries (speed columns x rows) are decided
+ * by sparse QR (block_rank.c) instead of the dense PUTD; KS_RANK_DENSE_LIMIT
+ * (tuning.h) overrides it (tests force either path). */
+#define KS_RANK_DENSE_LIMIT 40000.0
+
+/* The dense/sparse threshold in effect (ks_tuning.rank_dense_limit where set). */
+static double dense_limit(void) {
+  double e = ks_tuning_from_env().rank_dense_limit;
+  return isnan(e) ? KS_RANK_DENSE_LIMIT : e;
+}
+
+/* Dependent rows of block k by sparse QR: A = Bᵀ of the block (n x nr, columns
+ * in block order, ω columns divided by the length scale), SPQR with the fixed
+ * order and an absolute threshold KS_RANK_TOL x the largest column norm. */
+static int sparse_block_rank(ks_model *m, int k, int n, const int *col, const double *xpos,
+                             const double *xmat, ks_error *err) {
+  int r0 = m->block_rowadr[k], nr = m->block_rowadr[k + 1] - r0;
+  int64_t *cp = malloc(sizeof(int64_t) * ((size_t)nr + 1));
+  int64_t *ri = malloc(sizeof(int64_t) * (12 * (size_t)nr + 1));
+  double *val = malloc(sizeof(double) * (12 * (size_t)nr + 1));
+  int *dep = malloc(sizeof(int) * ((size_t)nr + 1));
+  if (!cp || !ri || !val || !dep) {
+    free(cp); free(ri); free(val); free(dep);
+    return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+  }
+  int64_t nnz = 0;
+  double maxnorm = 0;
+  for (int i = 0; i < nr; i++) {
+    int r = m->block_rows[r0 + i], j = m->row_joint[r];
+    double phi, J[12], norm2 = 0;
+    ks_row_eval(m, r, xpos, xmat, &phi, J, J + 6);
+    cp[i] = nnz;
+    /* the parent's and the child's entries, in increasing local column order */
+    int bs[2] = {m->joint_parent[j], m->joint_child[j]};
+    int order[2] = {0, 1};
+    if (bs[0] >= 0 && bs[1] >= 0 && col[bs[1]] < col[bs[0]]) { order[0] = 1; order[1] = 0; }
+    for (int t2 = 0; t2 < 2; t2++) {
+      int t = order[t2], b = bs[t];
+      if (b < 0) continue;
+      int nb = m->body_particle[b] ? 3 : 6;
+      for (int c = 0; c < nb; c++) {
+        double x = J[6 * t + c] / (c >= 3 ? m->length_scale : 1.0);
+        if (x == 0) continue;
+        ri[nnz] = col[b] + c;
+        val[nnz++] = x;
+        norm2 += x * x;
+      }
+    }
+    if (norm2 > maxnorm) maxnorm = norm2;
+  }
+  cp[nr] = nnz;
+  /* COLAMD order first; a spanning tree never has dependent rows, so if that
+   * order calls a tree row dependent, decide again in the given order (tree rows
+   * first), where only closure rows can be */
+  long rank = ks_block_rank_sparse(n, nr, cp, ri, val, KS_RANK_TOL * sqrt(maxnorm), 1, dep);
+  int tree_dropped = 0;
+  for (int i = 0; i < nr && rank >= 0; i++)
+    if (dep[i] && m->joint_in_tree[m->row_joint[m->block_rows[r0 + i]]]) tree_dropped = 1;
+  if (tree_dropped) rank = ks_block_rank_sparse(n, nr, cp, ri, val, KS_RANK_TOL * sqrt(maxnorm), 0, dep);
+  int rc = 0;
+  if (rank < 0) {
+    rc = ks_error_set(err, KS_ERR_MEMORY, "sparse QR of loop block %d failed (out of memory?)", k);
+  } else {
+    m->block_rank[k] = (int)rank;
+    for (int i = 0; i < nr; i++)
+      if (dep[i]) m->row_active[m->block_rows[r0 + i]] = 0;
+  }
+  free(cp); free(ri); free(val); free(dep);
+  return rc;
+}
+
+/* Set body b's state from the world pose and twist of one of its joint frames. */
+static void body_from_frame(ks_model *m, int b, const double s[3], const double Rs[9],
+                            const double p[3], const double F[9], const double vf[3],
+                            const double w[3]) {
+  double R[9], off[3], t[3];
+  double *q = m->q0 + m->body_qadr[b], *v = m->v0 + m->body_vadr[b];
+  /* R = F Rsᵀ */
+  for (int i = 0; i < 3; i++)
+    for (int k = 0; k < 3; k++)
+      R[3 * i + k] = F[3 * i] * Rs[3 * k] + F[3 * i + 1] * Rs[3 * k + 1] + F[3 * i + 2] * Rs[3 * k + 2];
+  if (m->body_particle[b]) memcpy(R, (double[9]){1, 0, 0, 0, 1, 0, 0, 0, 1}, sizeof R);
+  ks_mat3_mulvec(off, R, s);
+  ks_vec3_sub(q, p, off);
+  ks_vec3_cross(t, w, off);
+  ks_vec3_sub(v, vf, t);
+  if (!m->body_particle[b]) {
+    ks_mat_to_quat(q + 3, R);
+    ks_mat3_tmulvec(v + 3, R, w);
+  }
+}
+
+/* Place body b from its tree joint and the already placed body on the other side. */
+static void place_by_joint(ks_model *m, const ks_scene *s, int b) {
+  int j = m->body_tree_joint[b];
+  const ks_scene_joint *sj = &s->joints[j];
+  int type = m->joint_type[j];
+  double prel[3], Rrel[9], vrel[3], wrel[3];
+  ks_joint_relative_pose(type, sj->q0, prel, Rrel);
+  ks_joint_relative_twist(type, sj->q0, sj->u0, vrel, wrel);
+  int known_side = m->joint_reversed[j] ? 1 : 0; /* the side already placed */
+  int other = known_side ? m->joint_child[j] : m->joint_parent[j];
+  const double *sk = known_side ? m->joint_cpos + 3 * j : m->joint_ppos + 3 * j;
+  const double *Rk = known_side ? m->joint_crot + 9 * j : m->joint_prot + 9 * j;
+  double ro[3], Ro[9], pk[3], Fk[9], vk[3], wk[3], tmp[3];
+  ks_body_pose(m, m->q0, other, ro, Ro);
+  ks_mat3_mulvec(tmp, Ro, sk);
+  ks_vec3_add(pk, ro, tmp);
+  ks_mat3_mul(Fk, Ro, Rk);
+  ks_point_velocity(m, m->q0, m->v0, other, sk, vk);
+  ks_body_twist(m, m->q0, m->v0, other, tmp, wk);
+  double p[3], F[9], vf[3], w[3], off[3], t[3], Fprel[3], Fvrel[3], Fwrel[3];
+  if (!known_side) { /* parent known: child frame */
+    ks_mat3_mulvec(Fprel, Fk, prel);
+    ks_vec3_add(p, pk, Fprel);
+    ks_mat3_mul(F, Fk, Rrel);
+    ks_mat3_mulvec(Fwrel, Fk, wrel);
+    ks_vec3_add(w, wk, Fwrel);
+    ks_mat3_mulvec(Fvrel, Fk, vrel);
+    ks_vec3_cross(t, wk, Fprel);
+    for (int i = 0; i < 3; i++) vf[i] = vk[i] + t[i] + Fvrel[i];
+    body_from_frame(m, b, m->joint_cpos + 3 * j, m->joint_crot + 9 * j, p, F, vf, w);
+  } else { /* child known: parent frame */
+    /* F = Fk Rrelᵀ */
+    for (int i = 0; i < 3; i++)
+      for (int k = 0; k < 3; k++)
+        F[3 * i + k] = Fk[3 * i] * Rrel[3 * k] + Fk[3 * i + 1] * Rrel[3 * k + 1] + Fk[3 * i + 2] * Rrel[3 * k + 2];
+    ks_mat3_mulvec(Fprel, F, prel);
+    ks_vec3_sub(p, pk, Fprel);
+    ks_mat3_mulvec(Fwrel, F, wrel);
+    ks_vec3_sub(w, wk, Fwrel);
+    ks_mat3_mulvec(Fvrel, F, vrel);
+    ks_vec3_cross(t, w, Fprel);
+    for (int i = 0; i < 3; i++) vf[i] = vk[i] - t[i] - Fvrel[i];
+    (void)off;
+    body_from_frame(m, b, m->joint_ppos + 3 * j, m->joint_prot + 9 * j, p, F, vf, w);
+  }
+}
+
+/* The given states of the bodies, then the tree placement from q0/u0. */
+static void tree_kinematics(ks_model *m) {
+  const ks_scene *s = m->scene;
+  for (int b = 0; b < m->nbody; b++) {
+    const ks_scene_body *sb = &s->bodies[b];
+    double *q = m->q0 + m->body_qadr[b], *v = m->v0 + m->body_vadr[b];
+    memcpy(q, sb->position, 3 * sizeof(double));
+    memcpy(v, sb->velocity, 3 * sizeof(double));
+    if (!m->body_particle[b]) {
+      double R[9];
+      memcpy(q + 3, sb->rotation, 4 * sizeof(double));
+      ks_quat_normalize(q + 3);
+      ks_quat_to_mat(R, q + 3);
+      ks_mat3_tmulvec(v + 3, R, sb->angular_velocity);
+    }
+  }
+  for (int k = 0; k < m->nbody; k++) {
+    int b = m->tree_order[k];
+    if (m->body_tree_joint[b] >= 0) place_by_joint(m, s, b);
+  }
+}
+
+/* Default lengths of distance joints and springs from the initial state. */
+static void default_lengths(ks_model *m) {
+  double *xpos = malloc(sizeof(double) * 3 * ((size_t)m->nbody + 1));
+  double *xmat = malloc(sizeof(double) * 9 * ((size_t)m->nbody + 1));
+  if (!xpos || !xmat) { free(xpos); free(xmat); return; }
+  ks_body_poses(m, m->q0, xpos, xmat);
+  for (int j = 0; j < m->njoint; j++) {
+    if (m->joint_type[j] != KS_JOINT_DISTANCE || m->joint_length[j] > 0) continue;
+    double pP[3], FP[9], pC[3], FC[9], d[3];
+    ks_joint_frame(m, j, 0, xpos, xmat, pP, FP);
+    ks_joint_frame(m, j, 1, xpos, xmat, pC, FC);
+    ks_vec3_sub(d, pC, pP);
+    m->joint_length[j] = ks_vec3_norm(d);
+  }
+  for (int k = 0; k < m->nforce; k++) {
+    if (m->force_type[k] != KS_FORCE_SPRING || m->force_spring[3 * k + 2] >= 0) continue;
+    double x[2][3];
+    for (int side = 0; side < 2; side++) {
+      int b = m->force_body[2 * k + side];
+      const double *s = m->force_point + 6 * k + 3 * side;
+      if (b < 0) {
+        memcpy(x[side], s, 3 * sizeof(double));
+      } else {
+        ks_mat3_mulvec(x[side], xmat + 9 * b, s);
+        ks_vec3_add(x[side], x[side], xpos + 3 * b);
+      }
+    }
+    double d[3];
+    ks_vec3_sub(d, x[1], x[0]);
+    m->force_spring[3 * k + 2] = ks_vec3_norm(d);
+  }
+  free(xpos);
+  free(xmat);
+}
+
+/* Decide the active rows from the loop-block ranks at configuration q. */
+int ks_rank_decide(ks_model *m, const double *q, ks_error *err) {
+  double *xpos = malloc(sizeof(double) * 3 * ((size_t)m->nbody + 1));
+  double *xmat = malloc(sizeof(double) * 9 * ((size_t)m->nbody + 1));
+  int *col = malloc(sizeof(int) * ((size_t)m->nbody + 1));
+  if (!xpos || !xmat || !col) {
+    free(xpos); free(xmat); free(col);
+    return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+  }
+  ks_body_poses(m, q, xpos, xmat);
+  for (int r = 0; r < m->nrow; r++) m->row_active[r] = 1;
+  for (int b = 0; b < m->nbody; b++) col[b] = -1;
+  int rc = 0;
+  for (int k = 0; k < m->nblock && !rc; k++) {
+    int r0 = m->block_rowadr[k], nr = m->block_rowadr[k + 1] - r0;
+    const int *rows = m->block_rows + r0;
+    int n = ks_block_columns(m, rows, nr, col);
+    if ((double)n * nr > dense_limit()) {
+      rc = sparse_block_rank(m, k, n, col, xpos, xmat, err);
+      ks_block_columns_clear(m, rows, nr, col);
+      continue;
+    }
+    double *A = calloc((size_t)n * (size_t)nr + 1, sizeof(double));
+    size_t nw = ks_putd_workspace(n, nr), niw = ks_putd_iworkspace(n, nr);
+    double *work = malloc(sizeof(double) * (nw + 1));
+    int *iwork = malloc(sizeof(int) * (niw + 1));
+    if (!A || !work || !iwork) {
+      rc = ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+    } else {
+      for (int i = 0; i < nr; i++) {
+        int r = m->block_rows[r0 + i], j = m->row_joint[r];
+        double phi, J[12];
+        ks_row_eval(m, r, xpos, xmat, &phi, J, J + 6);
+        for (int t = 0; t < 2; t++) {
+          int b = t ? m->joint_child[j] : m->joint_parent[j];
+          if (b < 0) continue;
+          int nb = m->body_particle[b] ? 3 : 6;
+          for (int c = 0; c < nb; c++)
+            A[(size_t)i * n + col[b] + c] += J[6 * t + c] / (c >= 3 ? m->length_scale : 1.0);
+        }
+      }
+      ks_putd f;
+      ks_putd_options opt = {KS_PUTD_STABLE, KS_PUTD_PIVOT_ORDERED, KS_RANK_TOL};
+      if (ks_putd_factor(&f, n, nr, A, n, &opt, work, iwork) < 0) {
+        rc = ks_error_set(err, KS_ERR_ARGUMENT, "PUTD of loop block %d failed", k);
+      } else {
+        m->block_rank[k] = f.rank;
+        for (int i = f.rank; i < nr; i++) m->row_active[m->block_rows[r0 + f.perm[i]]] = 0;
+      }
+    }
+    free(A); free(work); free(iwork);
+    ks_block_columns_clear(m, rows, nr, col);
+  }
+  m->nrow_active = 0;
+  for (int r = 0; r < m->nrow; r++) {
+    if (m->row_active[r]) {
+      m->active_row[m->nrow_active] = r;
+      m->row_active[r] = m->nrow_active++;
+    } else {
+      m->row_active[r] = -1;
+    }
+  }
+  m->ndof = m->nv - m->nrow_active;
+  free(xpos); free(xmat); free(col);
+  return rc;
+}
+
+/* The active row with the largest |φ| (angular rows times the length scale). */
+static int worst_row(const ks_model *m, ks_maximal *e) {
+  ks_maximal_kinematics(e, m->q0, NULL);
+  ks_maximal_rows(e);
+  double worst = -1;
+  int where = 0;
+  for (int a = 0; a < m->nrow_active; a++) {
+    int r = m->active_row[a];
+    double s = m->row_kind[r] == KS_ROW_ANGULAR ? m->length_scale : 1.0;
+    if (fabs(e->phi[a]) * s > worst) {
+      worst = fabs(e->phi[a]) * s;
+      where = r;
+    }
+  }
+  return where;
+}
+
+/* Gauss-Newton assembly of the loop closures with minimum-norm steps, then the
+ * minimum-change velocity projection (projection.c, shared with the restarts
+ * after rank changes); on failure the error names the worst joint. */
+static int assemble(ks_model *m, ks_maximal *e, ks_error *err) {
+  if (m->nrow_active == 0) return 0;
+  if (ks_project_state(e, m->q0, m->v0) == 0) return 0;
+  int j = m->row_joint[worst_row(m, e)];
+  return ks_error_set(err, KS_ERR_ASSEMBLY,
+                      "%s: joints[%d] (%s): cannot assemble the loop closures from the given q0 "
+                      "(Gauss-Newton with minimum-norm steps did not converge)",
+                      m->scene->source, j, m->scene->joints[j].name);
+}
+
+/* Largest change of a joint coordinate or rate against the scene's q0/u0.
+ * Without loop closures (every joint in the spanning tree; distance joints
+ * never are) tree_kinematics satisfies every joint's rows by construction,
+ * and what differs is the round-off of the round trip through maximal
+ * coordinates (1.2e-10 at q0 or u0 = 1e6 on a double pendulum), not an
+ * adjustment: nothing is reported. */
+static void adjustment_report(ks_model *m) {
+  const ks_scene *s = m->scene;
+  m->max_adjustment = 0;
+  m->adjust_joint = -1;
+  int closures = 0;
+  for (int j = 0; j < m->njoint; j++) closures += !m->joint_in_tree[j];
+  if (!closures) return;
+  for (int j = 0; j < m->njoint; j++) {
+    const ks_scene_joint *sj = &s->joints[j];
+    if (sj->nq == 0) continue;
+    double qj[7], uj[6];
+    ks_joint_state(m, j, m->q0, m->v0, sj->q0, qj, uj);
+    for (int i = 0; i < sj->nq; i++)
+      if (fabs(qj[i] - sj->q0[i]) > m->max_adjustment) {
+        m->max_adjustment = fabs(qj[i] - sj->q0[i]);
+        m->adjust_joint = j;
+      }
+    for (int i = 0; i < sj->nu; i++)
+      if (fabs(uj[i] - sj->u0[i]) > m->max_adjustment) {
+        m->max_adjustment = fabs(uj[i] - sj->u0[i]);
+        m->adjust_joint = j;
+      }
+  }
+}
+
+/* Consistent initial state. */
+int ks_assemble_initial_state(ks_model *m, ks_error *err) {
+  m->q0 = calloc((size_t)m->nq + 1, sizeof(double));
+  m->v0 = calloc((size_t)m->nv + 1, sizeof(double));
+  if (!m->q0 || !m->v0) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+  tree_kinematics(m);
+  default_lengths(m);
+  int rc = ks_rank_decide(m, m->q0, err);
+  if (rc) return rc;
+  for (int pass = 0; pass < 3; pass++) {
+    ks_maximal e;
+    rc = ks_maximal_init(&e, m);
+    if (rc) {
+      ks_maximal_free(&e);
+      return ks_error_set(err, rc, "%s: cannot analyse the constraint matrix", m->scene->source);
+    }
+    rc = assemble(m, &e, err);
+    ks_maximal_free(&e);
+    if (rc) {
+      if (rc == KS_ERR_SINGULAR)
+        rc = ks_error_set(err, KS_ERR_ASSEMBLY, "%s: singular velocity constraints at the start", m->scene->source);
+      return rc;
+    }
+    int before = m->nrow_active;
+    rc = ks_rank_decide(m, m->q0, err);
+    if (rc) return rc;
+    if (m->nrow_active == before) break;
+  }
+  adjustment_report(m);
+  return 0;
+}
