@@ -43,7 +43,7 @@ endforeach()
 #     mode; the joint path takes 337) and misses the stiff limit by 1.7e-6 rad (3-D:
 #     1.6e-5; bound 1e-6). Remeasured at 6f3f883: 344478 steps, 1.27e-6 rad (the
 #     multiplier weights and restarts of issue 5 do not touch it; IDASetMaxOrd 2 or
-#     3 takes more steps, 566k / 5.5M). With newton_test.c's convergence test:
+#     3 takes more steps, 566k / 5.5M). With newton_convergence.c's convergence test:
 #     314541 steps, 7.1e-8 rad (accuracy met; the step bound of 3000 is not). The
 #     first 0.5 s take 908 steps; near the bottom (t = 0.5-0.7 s) the 10 kHz mode is
 #     excited at the atol level (output slide.a noise 1e-3 -> 0.5 m/s^2 = 1e-10 m of

@@ -4,7 +4,7 @@
  *              energy of the run; position violations < 1e-9 m and velocity
  *              violations < 1e-9 m/s at every step, in planar mode and on the 3-D
  *              path (speeds up to 13 m/s: IDA's own Newton test left the velocity
- *              rows at ~rtol |v|, 1.3-4.7e-9 m/s; newton_test.c's 0.8-2.1e-10);
+ *              rows at ~rtol |v|, 1.3-4.7e-9 m/s; newton_convergence.c's 0.8-2.1e-10);
  *   balance    the reported joint loads satisfy Newton-Euler on every body (sum of
  *              loads + applied = m a, moments about the mass centre = I ω̇ + ω × I ω)
  *              to 1e-8 of the body's weight scale, on the shipped scenes at several times.

@@ -13,7 +13,7 @@
  *   KS_NLCONV             nlconv              IDA's     IDASetNonlinConvCoef
  *   KS_DCJ                dcj                 IDA's     IDASetDeltaCjLSetup
  *   KS_NOSCALE            noscale             0         1: IDASetLinearSolutionScaling off
- *   KS_IDA_TEST           ida_test            0         1: IDA's own Newton convergence test (newton_test.h)
+ *   KS_IDA_TEST           ida_test            0         1: IDA's own Newton convergence test (newton_convergence.h)
  *   KS_SS_FLOOR           ss_floor            0.1       the convergence test's floor on its rate estimate
  *   KS_TAU_OFF, KS_TAU_ON tau_off, tau_on     5e-2, 6e-2  the 3-D rank monitor's hysteresis band
  *   KS_PLANAR_HOLD        planar_hold         30        checks a switched planar row keeps its state

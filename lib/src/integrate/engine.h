@@ -72,7 +72,7 @@ typedef struct {
   int64_t ny, off_alg; /* unknowns; the first algebraic one */
   int64_t nlam;        /* constraint loads among the algebraic unknowns (their tolerance relaxes) */
   int monitored;       /* 1: rank_update runs after every step (the model has loop blocks to watch) */
-  int newton_test;     /* 1: Newton converges by our test (newton_test.h), 0: by IDA's own */
+  int newton_test;     /* 1: Newton converges by our test (newton_convergence.h), 0: by IDA's own */
   int restart_last_step; /* 1: a restart starts at the last step size (IDA's own first step would be ~1e-16) */
 } ks_engine;
 

@@ -35,7 +35,7 @@ static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *da
 static int jacobian_cb(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J, void *data,
                        N_Vector t1, N_Vector t2, N_Vector t3) {
   ks_ida_driver *d = data;
-  ks_newton_test_matrix_updated(&d->newton);
+  ks_newton_convergence_matrix_updated(&d->newton);
   d->eng.ops->newton(d->eng.data, t, cj, N_VGetArrayPointer(y), N_VGetArrayPointer(yp), N_VGetArrayPointer(r),
                      SUNSparseMatrix_Data(J));
   (void)t1; (void)t2; (void)t3;
@@ -151,9 +151,9 @@ int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_d
   d->LS = ops->linsol(eng->data, d->ctx, d->ida);
   if (!d->LS || IDASetLinearSolver(d->ida, d->LS, d->J)) goto fail;
   if (d->J) IDASetJacFn(d->ida, jacobian_cb);
-  /* tune.ida_test: IDA's own Newton convergence test (experiments; newton_test.h) */
+  /* tune.ida_test: IDA's own Newton convergence test (experiments; newton_convergence.h) */
   d->newton.ss_floor = d->tune.ss_floor;
-  if (eng->newton_test && !d->tune.ida_test && ks_newton_test_attach(&d->newton, d->ida, d->yy, d->ctx))
+  if (eng->newton_test && !d->tune.ida_test && ks_newton_convergence_attach(&d->newton, d->ida, d->yy, d->ctx))
     goto fail;
   *out = d;
   return 0;
@@ -254,7 +254,7 @@ static int raise_floor(ks_ida_driver *d) {
   d->floor_k = ks_floor_next(d->floor_k);
   d->eng.ops->floor(d->eng.data, N_VGetArrayPointer(d->yy), d->floor_k * 2.220446049250313e-16,
                     N_VGetArrayPointer(d->floor));
-  return ks_newton_test_set_floor(&d->newton, d->floor) ? KS_ERR_MEMORY : 0;
+  return ks_newton_convergence_set_floor(&d->newton, d->floor) ? KS_ERR_MEMORY : 0;
 }
 
 /* Newton stalled: loosen the multipliers' tolerance 100-fold (round-off in λ at
@@ -438,7 +438,7 @@ void ks_ida_driver_free(ks_ida_driver **pd) {
   if (!pd || !*pd) return;
   ks_ida_driver *d = *pd;
   if (d->ida) IDAFree(&d->ida);
-  ks_newton_test_free(&d->newton);
+  ks_newton_convergence_free(&d->newton);
   if (d->LS) SUNLinSolFree(d->LS);
   if (d->J) SUNMatDestroy(d->J);
   if (d->yy) N_VDestroy(d->yy);

@@ -16,7 +16,7 @@
 
 #include "integrate/engine.h"
 #include "kanesim/sim.h"
-#include "integrate/newton_test.h"
+#include "integrate/newton_convergence.h"
 #include "base/tuning.h"
 
 typedef struct ks_ida_driver {
@@ -29,7 +29,7 @@ typedef struct ks_ida_driver {
   SUNMatrix J;
   int64_t nnz;           /* entries of the Newton-matrix pattern */
   SUNLinearSolver LS;
-  ks_newton_test newton; /* IDA's Newton iteration with our convergence test */
+  ks_newton_convergence newton; /* IDA's Newton iteration with our convergence test */
   double t;              /* time of the state in yout */
   double t_ida;          /* IDA's internal time */
   double *atol;          /* (ny) absolute tolerances of the error weights */

@@ -15,7 +15,7 @@
  * fewer steps, errors alike; the chain above 1.1e-10 m/s.  Floors 0.3 and 1
  * took more Newton-matrix refreshes on the flyball governor (up to 2x CPU).
  *
- * An engine may add an absolute floor per unknown (ks_newton_test_set_floor,
+ * An engine may add an absolute floor per unknown (ks_newton_convergence_set_floor,
  * sim.c's attainable-accuracy floor): near a singular configuration round-off
  * in the corrections of unknowns that are zero on the solution (the couplers'
  * rates of gen fourbars --n 40: 1e-11 rad/s, 8-16 x atol at rtol 1e-10)
@@ -33,18 +33,18 @@ typedef struct {
   double ss_floor;        /* smallest ss the first iteration uses */
   N_Vector floor;         /* absolute floor per unknown added to 1/ewt (the engine's), or NULL */
   N_Vector w;             /* the test's weights 1 / (1/ewt + floor) for the current solve */
-} ks_newton_test;
+} ks_newton_convergence;
 
 /* Attach a Newton iteration with this convergence test to ida (y: a template vector). */
-int ks_newton_test_attach(ks_newton_test *t, void *ida, N_Vector y, SUNContext ctx);
+int ks_newton_convergence_attach(ks_newton_convergence *t, void *ida, N_Vector y, SUNContext ctx);
 
 /* From now on the test's weights are 1 / (1/ewt + floor) (floor: the caller's, kept). */
-int ks_newton_test_set_floor(ks_newton_test *t, N_Vector floor);
+int ks_newton_convergence_set_floor(ks_newton_convergence *t, N_Vector floor);
 
 /* The Newton matrix was just refreshed: no rate is known for it yet. */
-void ks_newton_test_matrix_updated(ks_newton_test *t);
+void ks_newton_convergence_matrix_updated(ks_newton_convergence *t);
 
 /* Free the iteration (after IDAFree). */
-void ks_newton_test_free(ks_newton_test *t);
+void ks_newton_convergence_free(ks_newton_convergence *t);
 
 #endif

@@ -1,5 +1,5 @@
-/* IDA's Newton iteration with our own convergence test (newton_test.h). */
-#include "integrate/newton_test.h"
+/* IDA's Newton iteration with our own convergence test (newton_convergence.h). */
+#include "integrate/newton_convergence.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -13,7 +13,7 @@
 /* Converged when ss x |δ| ≤ tol, with ss floored on the first iteration. */
 static int convergence_test(SUNNonlinearSolver nls, N_Vector ycor, N_Vector del, realtype tol, N_Vector ewt,
                             void *data) {
-  ks_newton_test *t = data;
+  ks_newton_convergence *t = data;
   int m = 0;
   SUNNonlinSolGetCurIter(nls, &m);
   if (t->floor) {
@@ -40,7 +40,7 @@ static int convergence_test(SUNNonlinearSolver nls, N_Vector ycor, N_Vector del,
 }
 
 /* Attach a Newton iteration with this convergence test to ida. */
-int ks_newton_test_attach(ks_newton_test *t, void *ida, N_Vector y, SUNContext ctx) {
+int ks_newton_convergence_attach(ks_newton_convergence *t, void *ida, N_Vector y, SUNContext ctx) {
   t->ss = SS_FRESH;
   t->oldnrm = 0;
   if (t->ss_floor <= 0) t->ss_floor = 0.1; /* the caller's (ks_tuning.ss_floor) where set */
@@ -53,7 +53,7 @@ int ks_newton_test_attach(ks_newton_test *t, void *ida, N_Vector y, SUNContext c
 }
 
 /* The test's weights with an absolute floor per unknown. */
-int ks_newton_test_set_floor(ks_newton_test *t, N_Vector floor) {
+int ks_newton_convergence_set_floor(ks_newton_convergence *t, N_Vector floor) {
   if (!t->w) t->w = N_VClone(floor);
   if (!t->w) return -1;
   t->floor = floor;
@@ -61,10 +61,10 @@ int ks_newton_test_set_floor(ks_newton_test *t, N_Vector floor) {
 }
 
 /* The Newton matrix was just refreshed. */
-void ks_newton_test_matrix_updated(ks_newton_test *t) { t->ss = SS_FRESH; }
+void ks_newton_convergence_matrix_updated(ks_newton_convergence *t) { t->ss = SS_FRESH; }
 
 /* Free the iteration. */
-void ks_newton_test_free(ks_newton_test *t) {
+void ks_newton_convergence_free(ks_newton_convergence *t) {
   if (t->nls) SUNNonlinSolFree(t->nls);
   if (t->w) N_VDestroy(t->w);
   t->nls = NULL;
