@@ -18,6 +18,7 @@
 #include <malloc.h> /* malloc_trim */
 #endif
 
+#include "base/text.h"
 #include "scene/scene_check.h"
 
 #if defined(__GNUC__)
@@ -137,10 +138,11 @@ static int warn(parse_ctx *c, const char *path, const char *fmt, ...) {
     s->warnings = w;
     c->warn_cap = cap;
   }
-  size_t len = strlen(c->src) + strlen(path) + strlen(msg) + 5;
+  size_t len = 4 * (strlen(c->src) + strlen(path) + strlen(msg)) + 5; /* room for escapes */
   char *line = malloc(len);
   if (!line) return ks_error_set(c->err, KS_ERR_MEMORY, "%s: out of memory", c->src);
   snprintf(line, len, "%s: %s: %s", c->src, path, msg);
+  ks_text_escape_controls(line, len); /* scene.h: one line each */
   s->warnings[s->nwarning++] = line;
   return KS_OK;
 }
