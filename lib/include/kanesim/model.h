@@ -89,6 +89,15 @@ typedef struct ks_model {
   double *v0;            /* (nv) */
   double max_adjustment; /* largest change of a joint coordinate or rate against q0/u0 */
   int adjust_joint;      /* the joint of that change, -1: none */
+
+  /* structure, recorded once by the compile for the formulation choice, the
+   * engines and `kanesim check` (model/structure.h) */
+  int nclosure_row;      /* active rows of joints outside the spanning tree (the joint path's loop closures) */
+  int planar;            /* 1: every joint, body, force and the initial state keep all motion in planes */
+  double plane[9];       /* when planar: the unit normal n, in-plane axes e1, e2 (e1 x e2 = n), world */
+  char planar_why[192];  /* when not planar: what breaks it (one line) */
+  int joint_path;        /* 1: the joint-coordinate engine can simulate the model */
+  char joint_path_why[192]; /* when it cannot: why (one line) */
 } ks_model;
 
 /* Compile a validated scene into a model: topology, consistent initial state,

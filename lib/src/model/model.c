@@ -10,6 +10,7 @@
 #include "model/joint_rows.h"
 #include "scene/scene_check.h"
 #include "base/spatial.h"
+#include "model/structure.h"
 #include "model/topology.h"
 
 /* "fx".."mz" */
@@ -212,6 +213,7 @@ int ks_model_compile(const ks_scene *s, ks_model **out, ks_error *err) {
     ks_model_free(&m);
     return rc;
   }
+  ks_model_record_structure(m);
   *out = m;
   return 0;
 }

@@ -123,8 +123,11 @@ static void plane_axes(ks_plane *pl, const double n[3]) {
   ks_vec3_cross(pl->e2, pl->n, pl->e1);
 }
 
-/* The public form of ks_planar_detect. */
-int ks_model_planar(const ks_model *m, char *why, int nwhy) { return ks_planar_detect(m, NULL, why, nwhy); }
+/* The compile's record of ks_planar_detect. */
+int ks_model_planar(const ks_model *m, char *why, int nwhy) {
+  if (why && nwhy > 0) snprintf(why, (size_t)nwhy, "%s", m->planar ? "" : m->planar_why);
+  return m->planar;
+}
 
 /* Whether model m is planar, the plane, or why not. */
 int ks_planar_detect(const ks_model *m, ks_plane *pl, char *why, int nwhy) {

@@ -3,9 +3,6 @@
 #include <stdio.h>
 
 #include "kanesim/sim.h"
-#include "engine/joint/joint_engine.h"
-#include "engine/joint/joint_loops.h"
-#include "model/planar.h"
 
 /* Most active loop-closure rows for which auto takes the joint path. Its cost per
  * Newton refresh grows as nc solves of O(N) plus dense nc x nu products (nc² N),
@@ -33,17 +30,16 @@ const char *ks_formulation_name(int f) {
  * faster measured on the rhombic linkage, the four-bars and ladders up to 20
  * rows), the maximal path otherwise. */
 int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
-  char reason[160];
-  if (!ks_joint_engine_supports(m, reason, sizeof reason)) {
-    snprintf(why, (size_t)nwhy, "joint-coordinate path declines: %s", reason);
+  if (!m->joint_path) {
+    snprintf(why, (size_t)nwhy, "joint-coordinate path declines: %s", m->joint_path_why);
     return KS_FORMULATION_MAXIMAL;
   }
-  int nc = ks_jloops_count(m);
+  int nc = m->nclosure_row;
   if (nc == 0) {
     snprintf(why, (size_t)nwhy, "the joint-coordinate path applies (no loop closures)");
     return KS_FORMULATION_JOINT;
   }
-  int planar = ks_planar_detect(m, NULL, NULL, 0);
+  int planar = m->planar;
   int cap = planar ? KS_AUTO_MAX_CLOSURE_ROWS_PLANAR : KS_AUTO_MAX_CLOSURE_ROWS;
   if (nc > cap) {
     snprintf(why, (size_t)nwhy,

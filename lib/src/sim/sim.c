@@ -44,18 +44,18 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   if (form == KS_FORMULATION_AUTO) {
     char why[256];
     form = ks_formulation_choose(m, why, sizeof why);
-  } else if (form == KS_FORMULATION_JOINT) {
-    char why[256];
-    if (!ks_joint_engine_supports(m, why, sizeof why)) {
-      ks_sim_free(&s);
-      return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: --formulation joint declines this scene: %s",
-                          m->scene->source, why);
-    }
+  } else if (form == KS_FORMULATION_JOINT && !m->joint_path) { /* the compile's record (model/structure.h) */
+    ks_sim_free(&s);
+    return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: --formulation joint declines this scene: %s",
+                        m->scene->source, m->joint_path_why);
   }
   s->st.formulation = form;
   int rc = ks_maximal_init(&s->eng, m); /* also for energies and the maximal state of the joint path */
-  ks_plane plane; /* planar scenes: three coordinates per body (planar_engine.h) */
-  int planar = !rc && form == KS_FORMULATION_MAXIMAL && !s->opt.no_planar && ks_planar_detect(m, &plane, NULL, 0);
+  ks_plane plane; /* planar scenes: three coordinates per body (planar_engine.h), the compile's plane */
+  memcpy(plane.n, m->plane, sizeof plane.n);
+  memcpy(plane.e1, m->plane + 3, sizeof plane.e1);
+  memcpy(plane.e2, m->plane + 6, sizeof plane.e2);
+  int planar = !rc && form == KS_FORMULATION_MAXIMAL && !s->opt.no_planar && m->planar;
   if (!rc && (form == KS_FORMULATION_JOINT || planar)) { /* an engine with its own coordinates */
     rc = planar ? ks_planar_engine_create(m, &plane, &s->opt, &s->pe, err)
                 : ks_joint_engine_create(m, &s->opt, &s->je, err);

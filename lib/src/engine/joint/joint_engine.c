@@ -75,36 +75,10 @@ struct ks_joint_engine {
  * Andrews' squeezer above 1.7e-2. */
 #define KS_JOINT_RHO_SINGULAR 1e-3
 
-/* Most entries of the dense closure Jacobian (nc x nu, bounded by nc x nv) the
- * engine accepts: 80 MB. */
-#define KS_JOINT_MAX_DENSE 1e7
-
-
-/* Whether the engine can simulate m; why not into why. */
+/* Whether the engine can simulate m (the compile's record, model/structure.h); why not into why. */
 int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy) {
-  const ks_scene *sc = m->scene;
-  if (why && nwhy > 0) why[0] = 0;
-  if (m->nbody < 1) {
-    if (why) snprintf(why, (size_t)nwhy, "scene has no bodies");
-    return 0;
-  }
-  for (int b = 0; b < m->nbody; b++)
-    if (m->body_particle[b] && m->body_tree_joint[b] >= 0) {
-      if (why)
-        snprintf(why, (size_t)nwhy,
-                 "body '%s' is a particle placed by tree joint '%s' (its rotations would carry no inertia)",
-                 sc->bodies[b].name, sc->joints[m->body_tree_joint[b]].name);
-      return 0;
-    }
-  int nc = ks_jloops_count(m);
-  if ((double)nc * m->nv > KS_JOINT_MAX_DENSE) {
-    if (why)
-      snprintf(why, (size_t)nwhy,
-               "%d loop-closure rows: the dense %d x %d closure Jacobian is too large (cap %.0e entries)", nc, nc,
-               m->nv, KS_JOINT_MAX_DENSE);
-    return 0;
-  }
-  return 1;
+  if (why && nwhy > 0) snprintf(why, (size_t)nwhy, "%s", m->joint_path ? "" : m->joint_path_why);
+  return m->joint_path;
 }
 
 /* The residual [q̇ − K (u + J_cᵀ μ_c) − 2 p μ ; M u̇ + C − f − J_cᵀ λ ; |p|² − 1 ; J_c u ; φ_c]. */

@@ -8,19 +8,11 @@
 #include "model/joint_rows.h"
 #include "model/kinematics.h"
 #include "model/maximal.h"
+#include "model/structure.h"
 #include "base/spatial.h"
 
-/* Whether row r is an active row of a closure joint. */
-static int closure_row(const ks_model *m, int r) {
-  return m->row_active[r] >= 0 && !m->joint_in_tree[m->row_joint[r]];
-}
-
-/* Number of active closure rows. */
-int ks_jloops_count(const ks_model *m) {
-  int nc = 0;
-  for (int r = 0; r < m->nrow; r++) nc += closure_row(m, r);
-  return nc;
-}
+/* Number of active closure rows (the compile's record). */
+int ks_jloops_count(const ks_model *m) { return m->nclosure_row; }
 
 /* Set up the row list, the bodies they touch and the workspaces. */
 int ks_jloops_init(ks_jloops *L, ks_jtree *T) {
@@ -49,7 +41,7 @@ int ks_jloops_init(ks_jloops *L, ks_jtree *T) {
   }
   int k = 0;
   for (int r = 0; r < m->nrow; r++)
-    if (closure_row(m, r)) L->row[k++] = r;
+    if (ks_model_closure_row(m, r)) L->row[k++] = r;
   for (int j = 0; j < m->njoint; j++) {
     if (m->joint_in_tree[j]) continue;
     int bs[2] = {m->joint_parent[j], m->joint_child[j]};

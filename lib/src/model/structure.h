@@ -1,0 +1,20 @@
+/* The structural facts a model's compile records once (ks_model's structure
+ * fields): its loop-closure rows, whether it is planar and in which plane,
+ * and whether the joint-coordinate engine can take it, each with the reason
+ * when not. The formulation choice, the engines and `check` read them. */
+#ifndef KANESIM_STRUCTURE_H
+#define KANESIM_STRUCTURE_H
+
+#include "kanesim/model.h"
+
+/* Most entries of the joint path's dense closure Jacobian (closure rows x nv)
+ * it accepts: 80 MB. */
+#define KS_JOINT_MAX_DENSE 1e7
+
+/* Whether row r is an active row of a joint outside the spanning tree. */
+int ks_model_closure_row(const ks_model *m, int r);
+
+/* Record the structure fields of m (after its topology and initial state). */
+void ks_model_record_structure(ks_model *m);
+
+#endif
