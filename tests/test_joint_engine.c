@@ -434,17 +434,17 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
       if (sim->me) tu_sim_set_state(sim, t, qm, vm);
     }
     if (mode == STATE && !sim->me) { /* ks_sim runs another engine (planar mode): the KKT row directly */
-      if (ks_joint_engine_output_row(je, r2, &err) || kkt_row(m, &kkt, t, qm, vm, r2, r1)) {
+      if (tu_joint_engine_row(je, m, o.reactions, r2, &err) || kkt_row(m, &kkt, t, qm, vm, r2, r1)) {
         CHECK(0, "%s: %s", label, err.text);
         break;
       }
-    } else if (ks_sim_output_row(sim, r1, &err) || ks_joint_engine_output_row(je, r2, &err)) {
+    } else if (ks_sim_output_row(sim, r1, &err) || tu_joint_engine_row(je, m, o.reactions, r2, &err)) {
       CHECK(0, "%s: %s", label, err.text);
       break;
     }
     CHECK(r1[0] == r2[0], "%s: times %.17g and %.17g", label, r1[0], r2[0]);
     for (int c = nc; c < nc + 8; c++) CHECK(r2[c] == -12345.0, "%s: joint engine row longer than %d", label, nc);
-    if (ref && !ks_joint_engine_output_row(ref, r3, &err))
+    if (ref && !tu_joint_engine_row(ref, m, oref.reactions, r3, &err))
       for (int c = 1; c < nc; c++) {
         eref[0][grp[c]] = fmax(eref[0][grp[c]], fabs(r1[c] - r3[c]));
         eref[1][grp[c]] = fmax(eref[1][grp[c]], fabs(r2[c] - r3[c]));
@@ -659,7 +659,7 @@ static int newton_one(const ks_model *m, int mode, double rtol, newton_run *r) {
   double *row = calloc(4096, sizeof(double));
   for (int k = 1; !rc && k <= 100; k++) {
     rc = ks_joint_engine_advance(je, k * DT, &err);
-    if (!rc) rc = ks_joint_engine_output_row(je, row, &err);
+    if (!rc) rc = tu_joint_engine_row(je, m, o.reactions, row, &err);
   }
   if (rc) CHECK(0, "newton mode %d: %s", mode, err.text);
   if (je) ks_joint_engine_stats(je, &r->st);

@@ -699,7 +699,7 @@ static int newton_run(const ks_model *m, int mode, double rtol, ks_sim_stats *st
   }
   ks_joint_engine_stats(je, st);
   double *row = calloc((size_t)ny, sizeof(double));
-  ks_joint_engine_output_row(je, row, &err);
+  tu_joint_engine_row(je, m, o.reactions, row, &err);
   memcpy(y_end, row, sizeof(double) * (size_t)ny);
   free(row);
   ks_joint_engine_free(&je);

@@ -35,4 +35,15 @@ TU_FN void tu_sim_set_state(ks_sim *s, double t, const double *q, const double *
   s->t = t;
 }
 
+/* The output row (ks_sim's columns) of a joint engine run on its own (model m,
+ * reactions as in its options): its frame, made into a row by output.c. */
+TU_FN int tu_joint_engine_row(ks_joint_engine *je, const ks_model *m, int reactions, double *row, ks_error *err) {
+  ks_output_frame f;
+  if (ks_output_frame_init(&f, m, reactions)) return KS_ERR_MEMORY;
+  int rc = ks_joint_engine_output_frame(je, &f, err);
+  if (!rc) ks_output_frame_row(m, reactions, &f, row);
+  ks_output_frame_free(&f);
+  return rc;
+}
+
 #endif

@@ -1,6 +1,9 @@
-/* Output rows: joint coordinates, rates and accelerations, body positions and
- * joint loads, computed at the current state from the acceleration-level
- * system (never from the BDF algebraic variables). */
+/* Output rows: the only place that makes them. Each engine gives the output
+ * quantities at the current state as a frame (model/output_frame.h: joint
+ * coordinates, rates and accelerations, body positions, joint loads; the
+ * maximal paths from the acceleration-level system, never from the BDF
+ * algebraic variables), and the row's columns are made from it here, in the
+ * order of the column names made here too. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,7 +13,6 @@
 #include "model/joint_rows.h"
 #include "kanesim/putd.h"
 #include "model/kinematics.h"
-#include "engine/planar/planar_loads.h"
 #include "sim/sim_internal.h"
 #include "base/spatial.h"
 
@@ -84,7 +86,7 @@ int ks_sim_columns_init(ks_sim *s) {
   s->lam_full = malloc(sizeof(double) * ((size_t)m->nrow + 1));
   if (!s->qprev || !s->vdot || !s->lambda || !s->lam_full) return KS_ERR_MEMORY;
   for (int j = 0; j < m->njoint; j++) memcpy(s->qprev + 7 * j, m->scene->joints[j].q0, 7 * sizeof(double));
-  return 0;
+  return ks_output_frame_init(&s->frame, m, s->opt.reactions);
 }
 
 /* Number of output columns. */
@@ -203,42 +205,54 @@ static int fill_loads(ks_sim *s, double *out) {
   return 0;
 }
 
-/* An output row of the joint-coordinate path. Where the scene has dependent
- * rows its loads are statically indeterminate: the engine's recursion puts
- * them all on the rows it keeps, so the load columns are recomputed here from
- * the acceleration-level system at the same state, with the minimum-norm split
- * the contract asks for (the determinate parts agree to 1e-12,
- * tests/test_joint_loops.c; stress.redundant_door_joint). */
-static int joint_path_row(ks_sim *s, double *row, ks_error *err) {
-  const ks_model *m = s->m;
-  int rc = ks_joint_engine_output_row(s->je, row, err);
-  if (rc || !s->opt.reactions || m->nrow_active == m->nrow) return rc;
-  if (ks_maximal_accelerations(&s->eng, s->t, ks_sim_q(s), ks_sim_v(s), s->vdot, s->lambda))
-    return 0; /* singular at this instant: the engine's own loads stay */
-  rc = fill_loads(s, row + s->ncol - 6 * m->njoint);
-  return rc ? ks_error_set(err, rc, "out of memory computing joint loads") : 0;
-}
-
-/* The joint and body columns of a maximal-path row at (q, v), with the
- * accelerations in s->vdot, from column 0 (t); returns the next column. */
-static int state_columns(ks_sim *s, const double *q, const double *v, double *row) {
-  const ks_model *m = s->m;
+/* The row's columns from a frame: t; each joint with coordinates its q.., u..,
+ * a..; each body's x, y, z; with reactions each joint's Fx Fy Fz Mx My Mz
+ * (the order of the column names above). */
+void ks_output_frame_row(const ks_model *m, int reactions, const ks_output_frame *f, double *row) {
   int c = 0;
-  row[c++] = s->t;
+  row[c++] = f->t;
   for (int j = 0; j < m->njoint; j++) {
     int nq = m->joint_nq[j], nu = m->joint_nu[j];
     if (nq == 0) continue;
-    double qj[7], uj[6], aj[6];
-    ks_joint_state(m, j, q, v, s->qprev + 7 * j, qj, NULL);
-    ks_joint_rates_accels(m, j, q, v, s->vdot, uj, aj);
-    memcpy(s->qprev + 7 * j, qj, sizeof(double) * (size_t)nq);
-    for (int k = 0; k < nq; k++) row[c++] = qj[k];
-    for (int k = 0; k < nu; k++) row[c++] = uj[k];
-    for (int k = 0; k < nu; k++) row[c++] = aj[k];
+    for (int k = 0; k < nq; k++) row[c++] = f->joint_q[7 * j + k];
+    for (int k = 0; k < nu; k++) row[c++] = f->joint_u[6 * j + k];
+    for (int k = 0; k < nu; k++) row[c++] = f->joint_a[6 * j + k];
   }
   for (int b = 0; b < m->nbody; b++)
-    for (int k = 0; k < 3; k++) row[c++] = q[m->body_qadr[b] + k];
-  return c;
+    for (int k = 0; k < 3; k++) row[c++] = f->body_x[3 * b + k];
+  if (reactions)
+    for (int k = 0; k < 6 * m->njoint; k++) row[c++] = f->load[k];
+}
+
+/* The joint and body quantities of a frame from the maximal state (q, v) with
+ * the accelerations in s->vdot; joint angles continue from the last row's. */
+static void frame_from_maximal(ks_sim *s, const double *q, const double *v, ks_output_frame *f) {
+  const ks_model *m = s->m;
+  f->t = s->t;
+  for (int j = 0; j < m->njoint; j++) {
+    int nq = m->joint_nq[j];
+    if (nq == 0) continue;
+    ks_joint_state(m, j, q, v, s->qprev + 7 * j, f->joint_q + 7 * j, NULL);
+    ks_joint_rates_accels(m, j, q, v, s->vdot, f->joint_u + 6 * j, f->joint_a + 6 * j);
+    memcpy(s->qprev + 7 * j, f->joint_q + 7 * j, sizeof(double) * (size_t)nq);
+  }
+  for (int b = 0; b < m->nbody; b++) memcpy(f->body_x + 3 * b, q + m->body_qadr[b], 3 * sizeof(double));
+}
+
+/* The frame of the joint-coordinate path. Where the scene has dependent rows
+ * its loads are statically indeterminate: the engine's recursion puts them all
+ * on the rows it keeps, so the loads are recomputed here from the
+ * acceleration-level system at the same state, with the minimum-norm split the
+ * contract asks for (the determinate parts agree to 1e-12,
+ * tests/test_joint_loops.c; stress.redundant_door_joint). */
+static int joint_path_frame(ks_sim *s, ks_output_frame *f, ks_error *err) {
+  const ks_model *m = s->m;
+  int rc = ks_joint_engine_output_frame(s->je, f, err);
+  if (rc || !s->opt.reactions || m->nrow_active == m->nrow) return rc;
+  if (ks_maximal_accelerations(&s->eng, s->t, ks_sim_q(s), ks_sim_v(s), s->vdot, s->lambda))
+    return 0; /* singular at this instant: the engine's own loads stay */
+  rc = fill_loads(s, f->load);
+  return rc ? ks_error_set(err, rc, "out of memory computing joint loads") : 0;
 }
 
 /* The error of a singular acceleration-level system at the current time. */
@@ -248,45 +262,37 @@ static int singular_error(ks_sim *s, ks_error *err) {
                       "constraints lose rank)", s->m->scene->source, s->t);
 }
 
-/* An output row of the maximal path from the 3-D acceleration-level system
- * (its KKT factorisation is built on the first call). */
-static int maximal_row(ks_sim *s, double *row, ks_error *err) {
+/* The frame of the maximal path from the 3-D acceleration-level system (its
+ * KKT factorisation is built on the first call). */
+static int maximal_frame(ks_sim *s, ks_output_frame *f, ks_error *err) {
   const double *q = ks_sim_q(s), *v = ks_sim_v(s);
   if (ks_maximal_accelerations(&s->eng, s->t, q, v, s->vdot, s->lambda)) return singular_error(s, err);
-  int c = state_columns(s, q, v, row);
+  frame_from_maximal(s, q, v, f);
   if (s->opt.reactions) {
-    int rc = fill_loads(s, row + c);
+    int rc = fill_loads(s, f->load);
     if (rc) return ks_error_set(err, rc, "out of memory computing joint loads");
   }
   return 0;
 }
 
-/* An output row of planar mode: accelerations from the planar engine's own
+/* The frame of planar mode: accelerations from the planar engine's own
  * acceleration-level system, and joint loads from its in-plane multipliers
  * when the scene is flat (planar_loads.h), so that the 3-D system is never
  * built; a scene that is not flat takes its loads (and with them its
  * accelerations) from the 3-D system, as before. */
-static int planar_row(ks_sim *s, double *row, ks_error *err) {
-  ks_planar_engine *pe = s->pe;
-  if (s->opt.reactions && !ks_planar_engine_loads_in_plane(pe)) return maximal_row(s, row, err);
-  const double *acc, *lam, *q = ks_sim_q(s), *v = ks_sim_v(s);
-  if (ks_planar_engine_output_accelerations(pe, &acc, &lam)) return singular_error(s, err);
-  const ks_pmodel *p = ks_planar_engine_pmodel(pe);
-  ks_pmodel_accel_to_maximal(p, acc, s->vdot);
-  int c = state_columns(s, q, v, row);
-  if (s->opt.reactions) {
-    int nrow, na;
-    ks_planar_engine_rows(pe, &nrow, &na);
-    ks_maximal_kinematics(&s->eng, q, NULL); /* poses for the joint frames */
-    ks_planar_joint_loads(p, ks_planar_engine_active(pe), na, ks_planar_engine_output_state(pe), lam,
-                          s->eng.xpos, s->eng.xmat, row + c);
-  }
+static int planar_frame(ks_sim *s, ks_output_frame *f, ks_error *err) {
+  if (s->opt.reactions && !ks_planar_engine_loads_in_plane(s->pe)) return maximal_frame(s, f, err);
+  const double *q = ks_sim_q(s), *v = ks_sim_v(s);
+  if (ks_planar_engine_output(s->pe, q, &s->eng, s->vdot, s->opt.reactions ? f->load : NULL))
+    return singular_error(s, err);
+  frame_from_maximal(s, q, v, f);
   return 0;
 }
 
 /* The output row at the current state. */
 int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
-  if (s->je) return joint_path_row(s, row, err);
-  if (s->pe) return planar_row(s, row, err);
-  return maximal_row(s, row, err);
+  ks_output_frame *f = &s->frame;
+  int rc = s->je ? joint_path_frame(s, f, err) : s->pe ? planar_frame(s, f, err) : maximal_frame(s, f, err);
+  if (!rc) ks_output_frame_row(s->m, s->opt.reactions, f, row);
+  return rc;
 }

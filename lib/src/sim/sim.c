@@ -163,6 +163,7 @@ void ks_sim_free(ks_sim **ps) {
   free(s->vdot);
   free(s->lambda);
   free(s->lam_full);
+  ks_output_frame_free(&s->frame);
   free(s);
   *ps = NULL;
 }

@@ -7,6 +7,7 @@
 #include "model/maximal.h"
 #include "engine/maximal/maximal_engine.h"
 #include "engine/planar/planar_engine.h"
+#include "model/output_frame.h"
 
 struct ks_sim {
   const ks_model *m;
@@ -24,9 +25,13 @@ struct ks_sim {
   double *qprev;        /* (njoint x 7) last coordinates, for continuous angles */
   double *vdot, *lambda;/* (nv), (nrow_active) */
   double *lam_full;     /* (nrow) */
+  ks_output_frame frame;/* the output quantities of the current row */
 };
 
 /* Build the output column names. */
 int ks_sim_columns_init(ks_sim *s);
+
+/* The output row (ks_sim's columns for model m, loads when reactions) of frame f. */
+void ks_output_frame_row(const ks_model *m, int reactions, const ks_output_frame *f, double *row);
 
 #endif

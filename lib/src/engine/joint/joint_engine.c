@@ -436,8 +436,8 @@ static int output_dynamics(ks_joint_engine *je, ks_error *err) {
   return 0;
 }
 
-/* The output row at the current time. */
-int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) {
+/* The output frame at the current time. */
+int ks_joint_engine_output_frame(ks_joint_engine *je, ks_output_frame *f, ks_error *err) {
   const ks_model *m = je->m;
   const ks_jtree *T = &je->T;
   int rc = output_dynamics(je, err);
@@ -454,19 +454,15 @@ int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) 
       if (!m->body_particle[b]) ks_mat3_tmulvec(vd + 3, T->xR + 9 * i, T->xal + 3 * i);
     }
   }
-  int c = 0;
-  row[c++] = je->drv->t;
+  f->t = je->drv->t;
   for (int j = 0; j < m->njoint; j++) {
     int i = T->joint_node[j], nq = m->joint_nq[j], nu = m->joint_nu[j];
+    double *qj = f->joint_q + 7 * j, *uj = f->joint_u + 6 * j, *aj = f->joint_a + 6 * j;
     if (nq == 0) continue;
     if (i < 0) {
-      double qj[7], uj[6], aj[6];
       ks_joint_state(m, j, je->qmax, je->vmax, je->qprev + 7 * j, qj, NULL);
       ks_joint_rates_accels(m, j, je->qmax, je->vmax, je->vdot, uj, aj);
       memcpy(je->qprev + 7 * j, qj, sizeof(double) * (size_t)nq);
-      for (int k = 0; k < nq; k++) row[c++] = qj[k];
-      for (int k = 0; k < nu; k++) row[c++] = uj[k];
-      for (int k = 0; k < nu; k++) row[c++] = aj[k];
       continue;
     }
     const double *qi = y + T->node_qadr[i];
@@ -476,21 +472,18 @@ int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err) 
       const double *p = qi + nl;
       scale = 1.0 / sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
     }
-    for (int k = 0; k < nq; k++) row[c++] = k < nl ? qi[k] : qi[k] * scale;
-    for (int k = 0; k < nu; k++) row[c++] = u[T->node_uadr[i] + k];
-    for (int k = 0; k < nu; k++) row[c++] = je->ud[T->node_uadr[i] + k];
+    for (int k = 0; k < nq; k++) qj[k] = k < nl ? qi[k] : qi[k] * scale;
+    for (int k = 0; k < nu; k++) uj[k] = u[T->node_uadr[i] + k];
+    for (int k = 0; k < nu; k++) aj[k] = je->ud[T->node_uadr[i] + k];
   }
-  for (int b = 0; b < m->nbody; b++)
-    for (int k = 0; k < 3; k++) row[c++] = T->xr[3 * T->body_node[b] + k];
-  if (je->opt.reactions)
+  for (int b = 0; b < m->nbody; b++) memcpy(f->body_x + 3 * b, T->xr + 3 * T->body_node[b], 3 * sizeof(double));
+  if (f->load)
     for (int j = 0; j < m->njoint; j++) {
-      double F[3], M[3];
+      double *F = f->load + 6 * j;
       if (T->joint_node[j] >= 0)
-        ks_jtree_joint_load(T, T->joint_node[j], F, M);
+        ks_jtree_joint_load(T, T->joint_node[j], F, F + 3);
       else
-        ks_jloops_joint_load(&je->L, j, je->lam, F, M);
-      for (int k = 0; k < 3; k++) row[c++] = F[k];
-      for (int k = 0; k < 3; k++) row[c++] = M[k];
+        ks_jloops_joint_load(&je->L, j, je->lam, F, F + 3);
     }
   return 0;
 }

@@ -10,6 +10,7 @@
 
 #include "kanesim/model.h"
 #include "kanesim/sim.h"
+#include "model/output_frame.h"
 
 typedef struct ks_joint_engine ks_joint_engine;
 
@@ -27,11 +28,12 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
 /* Integrate to tout; on failure err names the time, the IDA flag and the joint. */
 int ks_joint_engine_advance(ks_joint_engine *je, double tout, ks_error *err);
 
-/* The output row at the current time, in the columns of ks_sim (output.c):
- * t; for each joint with coordinates its q.., u.., a..; each body's mass-centre
- * x, y, z; with o->reactions each joint's Fx Fy Fz Mx My Mz (load the parent
- * exerts on the child, world axes, moment about the child joint-frame origin). */
-int ks_joint_engine_output_row(ks_joint_engine *je, double *row, ks_error *err);
+/* The output quantities at the current time into f (model/output_frame.h):
+ * each joint's coordinates, rates and accelerations (tree joints from the tree
+ * coordinates, closure joints from the bodies' maximal state), each body's
+ * mass centre and, when f->load is set, each joint's load on the child (world
+ * axes, moment about the child joint-frame origin); sim/output.c makes the row. */
+int ks_joint_engine_output_frame(ks_joint_engine *je, ks_output_frame *f, ks_error *err);
 
 /* The current state in maximal coordinates (q: nq, v: nv, as ks_model lays them out). */
 void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v);
@@ -39,7 +41,7 @@ void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v);
 /* Statistics so far (same meaning as ks_sim_stats). */
 void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st);
 
-/* Current time (of the state output_row and maximal_state report). */
+/* Current time (of the state output_frame and maximal_state report). */
 double ks_joint_engine_time(const ks_joint_engine *je);
 
 /* Newton matrix: a ks_jnewton_mode of joint_linsol.h (default KS_JNEWTON_RECURSIVE,

@@ -314,6 +314,19 @@ int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **a
   return 0;
 }
 
+/* The output quantities. */
+int ks_planar_engine_output(ks_planar_engine *pe, const double *q, ks_maximal *kin, double *vdot, double *load) {
+  const double *acc, *lam;
+  if (ks_planar_engine_output_accelerations(pe, &acc, &lam)) return KS_ERR_SINGULAR;
+  ks_pmodel_accel_to_maximal(&pe->p, acc, vdot);
+  if (load) {
+    ks_maximal_kinematics(kin, q, NULL); /* poses for the joint frames */
+    ks_planar_joint_loads(&pe->p, pe->act, pe->na, N_VGetArrayPointer(pe->drv->yout), lam, kin->xpos, kin->xmat,
+                          load);
+  }
+  return 0;
+}
+
 /* Project q, v of y onto the enforced rows (mass-weighted least change):
  * Gauss-Newton on φ = 0 to 1e-13 x the length scale, then J v = 0. */
 static int project_state(ks_planar_engine *pe, double *y) {
@@ -617,15 +630,6 @@ const double *ks_planar_engine_yp(const ks_planar_engine *pe) { return N_VGetArr
 
 /* The Newton-matrix pattern. */
 const ks_csc *ks_planar_engine_pattern(const ks_planar_engine *pe) { return &pe->A; }
-
-/* The planar state at the output time. */
-const double *ks_planar_engine_output_state(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->drv->yout); }
-
-/* The planar model. */
-const ks_pmodel *ks_planar_engine_pmodel(const ks_planar_engine *pe) { return &pe->p; }
-
-/* The active rows (index into the planar model's rows). */
-const int *ks_planar_engine_active(const ks_planar_engine *pe) { return pe->act; }
 
 /* Whether the 3-D joint loads follow from the in-plane multipliers alone. */
 int ks_planar_engine_loads_in_plane(const ks_planar_engine *pe) { return pe->loads_in_plane; }

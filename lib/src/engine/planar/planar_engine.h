@@ -20,6 +20,7 @@
 
 #include "kanesim/model.h"
 #include "kanesim/sim.h"
+#include "model/maximal.h"
 #include "model/planar.h"
 #include "engine/planar/planar_rows.h"
 #include "linalg/sparse.h"
@@ -71,14 +72,15 @@ const ks_csc *ks_planar_engine_pattern(const ks_planar_engine *pe);
  * Returns 0 or KS_ERR_SINGULAR. */
 int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **acc, const double **lam);
 
-/* The planar state at the output time: q (np), then v (np). */
-const double *ks_planar_engine_output_state(const ks_planar_engine *pe);
+/* The output quantities of planar mode at the current state: the maximal
+ * accelerations vdot (nv) from the planar acceleration-level system and, when
+ * load is set (njoint x 6), the joint loads from the in-plane multipliers (only
+ * where ks_planar_engine_loads_in_plane), with the joint frames' poses at the
+ * maximal coordinates q (kin: the model's maximal equations, for its pose
+ * arrays). Returns 0 or KS_ERR_SINGULAR. */
+int ks_planar_engine_output(ks_planar_engine *pe, const double *q, ks_maximal *kin, double *vdot, double *load);
 
-/* The planar model, the active rows (na indices into its rows) and whether the
- * 3-D joint loads follow from the in-plane multipliers alone (flat scene, no
- * dependent in-plane rows: planar_loads.h). */
-const ks_pmodel *ks_planar_engine_pmodel(const ks_planar_engine *pe);
-const int *ks_planar_engine_active(const ks_planar_engine *pe);
+/* Whether the 3-D joint loads follow from the in-plane multipliers alone (planar_loads.h). */
 int ks_planar_engine_loads_in_plane(const ks_planar_engine *pe);
 
 /* The engine's integrator (ida_driver.h). */
