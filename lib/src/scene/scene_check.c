@@ -150,17 +150,12 @@ static int coord_kind(ks_joint_type t, int i) {
   }
 }
 
-/* What rate i of a joint of type t is; RATE_ANGLE and RATE_LENGTH are the
- * rates of coordinate i, which they carry along. */
+/* What rate i of a joint of type t is: the rate of coordinate i (RATE_ANGLE,
+ * RATE_LENGTH, which carry that coordinate along), or RATE_OMEGA where the
+ * coordinates are a quaternion's (spherical, the free joint's rotation). */
 static int rate_kind(ks_joint_type t, int i) {
-  switch (t) {
-    case KS_JOINT_PRISMATIC: return RATE_LENGTH;
-    case KS_JOINT_SPHERICAL: return RATE_OMEGA;
-    case KS_JOINT_CYLINDRICAL: return i == 0 ? RATE_LENGTH : RATE_ANGLE;
-    case KS_JOINT_PLANAR: return i < 2 ? RATE_LENGTH : RATE_ANGLE;
-    case KS_JOINT_FREE: return i < 3 ? RATE_LENGTH : RATE_OMEGA;
-    default: return RATE_ANGLE;
-  }
+  int kind = coord_kind(t, i);
+  return kind == KIND_QUAT ? RATE_OMEGA : kind == KIND_LENGTH ? RATE_LENGTH : RATE_ANGLE;
 }
 
 /* ---------------------------------------------------------------------------
