@@ -6,42 +6,39 @@
 #include "model/kinematics.h"
 #include "base/spatial.h"
 
-/* Row layout of a joint type. */
+/* Row layout of a joint type: one row per load component the type carries,
+ * in component order. A component's row is the same in every type: fx, fy, fz
+ * keep the frame origins together along the parent frame's x, y, z; mx, my, mz
+ * keep the parent's z normal to the child's y, the parent's z normal to the
+ * child's x, the parent's x normal to the child's y. */
 void ks_joint_row_layout(int type, int *kind, int (*ax)[2], int *comp) {
-  static const int T = KS_ROW_TRANSLATION, A = KS_ROW_ANGULAR;
-  int n = 0;
-#define ROW(k, i, j, c) (kind[n] = (k), ax[n][0] = (i), ax[n][1] = (j), comp[n] = (c), n++)
+  enum { FX = 1 << KS_COMP_FX, FY = 1 << KS_COMP_FY, FZ = 1 << KS_COMP_FZ,
+         MX = 1 << KS_COMP_MX, MY = 1 << KS_COMP_MY, MZ = 1 << KS_COMP_MZ };
+  static const int axes[6][2] = {{0, 0}, {1, 0}, {2, 0}, {2, 1}, {2, 0}, {0, 1}}; /* by component */
+  int carried;
   switch (type) {
-    case KS_JOINT_REVOLUTE:
-      ROW(T, 0, 0, KS_COMP_FX); ROW(T, 1, 0, KS_COMP_FY); ROW(T, 2, 0, KS_COMP_FZ);
-      ROW(A, 2, 1, KS_COMP_MX); ROW(A, 2, 0, KS_COMP_MY);
-      break;
-    case KS_JOINT_PRISMATIC:
-      ROW(T, 0, 0, KS_COMP_FX); ROW(T, 1, 0, KS_COMP_FY);
-      ROW(A, 2, 1, KS_COMP_MX); ROW(A, 2, 0, KS_COMP_MY); ROW(A, 0, 1, KS_COMP_MZ);
-      break;
-    case KS_JOINT_SPHERICAL:
-      ROW(T, 0, 0, KS_COMP_FX); ROW(T, 1, 0, KS_COMP_FY); ROW(T, 2, 0, KS_COMP_FZ);
-      break;
-    case KS_JOINT_UNIVERSAL:
-      ROW(T, 0, 0, KS_COMP_FX); ROW(T, 1, 0, KS_COMP_FY); ROW(T, 2, 0, KS_COMP_FZ);
-      ROW(A, 2, 0, KS_COMP_MY);
-      break;
-    case KS_JOINT_CYLINDRICAL:
-      ROW(T, 0, 0, KS_COMP_FX); ROW(T, 1, 0, KS_COMP_FY);
-      ROW(A, 2, 1, KS_COMP_MX); ROW(A, 2, 0, KS_COMP_MY);
-      break;
-    case KS_JOINT_PLANAR:
-      ROW(T, 2, 0, KS_COMP_FZ); ROW(A, 2, 1, KS_COMP_MX); ROW(A, 2, 0, KS_COMP_MY);
-      break;
-    case KS_JOINT_FIXED:
-      ROW(T, 0, 0, KS_COMP_FX); ROW(T, 1, 0, KS_COMP_FY); ROW(T, 2, 0, KS_COMP_FZ);
-      ROW(A, 2, 1, KS_COMP_MX); ROW(A, 2, 0, KS_COMP_MY); ROW(A, 0, 1, KS_COMP_MZ);
-      break;
-    case KS_JOINT_DISTANCE: ROW(KS_ROW_DISTANCE, 0, 0, KS_COMP_FX); break;
-    default: break; /* free: no rows */
+    case KS_JOINT_REVOLUTE: carried = FX | FY | FZ | MX | MY; break;
+    case KS_JOINT_PRISMATIC: carried = FX | FY | MX | MY | MZ; break;
+    case KS_JOINT_SPHERICAL: carried = FX | FY | FZ; break;
+    case KS_JOINT_UNIVERSAL: carried = FX | FY | FZ | MY; break;
+    case KS_JOINT_CYLINDRICAL: carried = FX | FY | MX | MY; break;
+    case KS_JOINT_PLANAR: carried = FZ | MX | MY; break;
+    case KS_JOINT_FIXED: carried = FX | FY | FZ | MX | MY | MZ; break;
+    case KS_JOINT_DISTANCE: /* one row, the link's length (its load labelled fx) */
+      kind[0] = KS_ROW_DISTANCE;
+      ax[0][0] = ax[0][1] = 0;
+      comp[0] = KS_COMP_FX;
+      return;
+    default: return; /* free: no rows */
   }
-#undef ROW
+  int n = 0;
+  for (int c = KS_COMP_FX; c <= KS_COMP_MZ; c++) {
+    if (!(carried & 1 << c)) continue;
+    kind[n] = c < KS_COMP_MX ? KS_ROW_TRANSLATION : KS_ROW_ANGULAR;
+    ax[n][0] = axes[c][0];
+    ax[n][1] = axes[c][1];
+    comp[n++] = c;
+  }
 }
 
 /* Column i of a row-major 3x3 matrix. */
