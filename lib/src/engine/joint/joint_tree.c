@@ -352,6 +352,18 @@ void ks_jtree_positions(ks_jtree *T, const double *q) {
   }
 }
 
+/* Node i's motion subspace times x (its nu rates or their derivatives), in the
+ * joint's parent-frame axes: the angular part wr = Σ Sw_k x_k, the origin's pr = Σ Sv_k x_k. */
+static void subspace_times(const ks_jtree *T, int i, const double *x, double wr[3], double pr[3]) {
+  const double *Sw = T->Sw + 18 * i, *Sv = T->Sv + 18 * i;
+  for (int a = 0; a < 3; a++) wr[a] = pr[a] = 0;
+  for (int k = 0; k < T->node_nu[i]; k++)
+    for (int a = 0; a < 3; a++) {
+      wr[a] += Sw[3 * k + a] * x[k];
+      pr[a] += Sv[3 * k + a] * x[k];
+    }
+}
+
 /* Twists from the speeds. */
 void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
   if (T->nu > 0) memcpy(T->uvel, u, sizeof(double) * (size_t)T->nu); /* u may be NULL without speeds */
@@ -369,7 +381,7 @@ void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
     }
     const double *wA = pi >= 0 ? T->xw + 3 * pi : Z3, *vA = pi >= 0 ? T->xv + 3 * pi : Z3;
     const double *rA = pi >= 0 ? T->xr + 3 * pi : Z3;
-    const double *Sw = T->Sw + 18 * i, *Sv = T->Sv + 18 * i, *FP = T->FP + 9 * i, *oC = T->oC + 3 * i;
+    const double *FP = T->FP + 9 * i, *oC = T->oC + 3 * i;
     double *ww = T->ww + 3 * i, *pw = T->pw + 3 * i, rel[3], arm[3], dr[3];
     if (T->node_type[i] == KS_JOINT_REVOLUTE) { /* about the frame's z, origin fixed: the
                                                    twist adds the motion subspace S times u */
@@ -387,12 +399,8 @@ void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
       }
       continue;
     } else {
-      double wr[3] = {0, 0, 0}, pr[3] = {0, 0, 0};
-      for (int k = 0; k < nu; k++)
-        for (int a = 0; a < 3; a++) {
-          wr[a] += Sw[3 * k + a] * ui[k];
-          pr[a] += Sv[3 * k + a] * ui[k];
-        }
+      double wr[3], pr[3];
+      subspace_times(T, i, ui, wr, pr);
       m3_mulv(ww, FP, wr);
       m3_mulv(pw, FP, pr);
     }
@@ -510,7 +518,7 @@ void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, co
     } else {
       const double *wA = pi >= 0 ? T->xw + 3 * pi : Z3, *rA = pi >= 0 ? T->xr + 3 * pi : Z3;
       const double *alA = pi >= 0 ? T->xal + 3 * pi : Z3, *aA = pi >= 0 ? T->xa + 3 * pi : Z3;
-      const double *Sw = T->Sw + 18 * i, *Sv = T->Sv + 18 * i, *FP = T->FP + 9 * i;
+      const double *FP = T->FP + 9 * i;
       const double *oC = T->oC + 3 * i, *d = T->dPC + 3 * i, *ww = T->ww + 3 * i, *pw = T->pw + 3 * i;
       double wd[3], pd[3];
       if (T->node_type[i] == KS_JOINT_REVOLUTE) {
@@ -519,12 +527,8 @@ void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, co
           pd[a] = 0;
         }
       } else {
-        double wdr[3] = {0, 0, 0}, pdr[3] = {0, 0, 0};
-        for (int k = 0; k < nu; k++)
-          for (int a = 0; a < 3; a++) {
-            wdr[a] += Sw[3 * k + a] * udi[k];
-            pdr[a] += Sv[3 * k + a] * udi[k];
-          }
+        double wdr[3], pdr[3];
+        subspace_times(T, i, udi, wdr, pdr);
         if (T->node_type[i] == KS_JOINT_UNIVERSAL) { /* Ṡw u: the second axis turns with q1 */
           const double *qi = q + T->node_qadr[i], *ui = u + T->node_uadr[i];
           wdr[0] -= ui[0] * ui[1] * sin(qi[0]);
