@@ -29,7 +29,6 @@
 #include <string.h>
 #include <time.h>
 
-#include "engine/joint/joint_loops.h"
 #include "kanesim/exact.h"
 #include "kanesim/model.h"
 #include "kanesim/scene.h"
@@ -186,7 +185,7 @@ static void scale(int reps, double t_end) {
         int r = ns[i] >= 30 ? 1 : reps;
         if (median_run(m, forms[fi], 1e-6, t_end, r, &cpu, &wall, &steps)) continue;
         printf("bench=joint_loops_scale gen=%s n=%ld nc=%d nv=%d formulation=%s t_end=%g steps=%ld cpu_s=%.4g "
-               "wall_s=%.4g\n", kinds[k], ns[i], ks_jloops_count(m), m->nv, ks_formulation_name(forms[fi]), t_end,
+               "wall_s=%.4g\n", kinds[k], ns[i], m->nclosure_row, m->nv, ks_formulation_name(forms[fi]), t_end,
                steps, cpu, wall);
         fflush(stdout);
       }

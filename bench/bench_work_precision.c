@@ -17,7 +17,6 @@
 #include "kanesim/exact.h"
 #include "kanesim/model.h"
 #include "kanesim/sim.h"
-#include "base/spatial.h"
 
 #define NOUT 101
 
@@ -49,13 +48,11 @@ static int run_case(const ks_model *m, double rtol, double atol, int which, int 
       out[k][0] = row[col];
       out[k][1] = 0;
     } else { /* tip of the last rod */
-      int b = m->nbody - 1;
-      const double *q = ks_sim_q(s) + m->body_qadr[b];
-      double R[9], tip[3], half[3] = {0.5, 0, 0};
-      ks_quat_to_mat(R, q + 3);
-      ks_mat3_mulvec(tip, R, half);
-      out[k][0] = q[0] + tip[0];
-      out[k][1] = q[1] + tip[1];
+      const double half[3] = {0.5, 0, 0};
+      double tip[3];
+      ks_sim_body_point(s, m->nbody - 1, half, tip);
+      out[k][0] = tip[0];
+      out[k][1] = tip[1];
     }
   }
   if (rc) fprintf(stderr, "rtol %g: %s\n", rtol, err.text);

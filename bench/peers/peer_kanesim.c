@@ -24,7 +24,6 @@
 #include "kanesim/scene.h"
 #include "kanesim/sim.h"
 #include "peer_util.h"
-#include "base/spatial.h"
 
 /* What one run measured. */
 typedef struct {
@@ -35,12 +34,12 @@ typedef struct {
 
 /* World position of the far end (body x = +L/2) of body b in the maximal state. */
 static void body_tip(const ks_model *m, const ks_sim *s, int b, double half, double tip[2]) {
-  const double *q = ks_sim_q(s) + m->body_qadr[b];
-  double R[9], r[3], h[3] = {half, 0, 0};
-  ks_quat_to_mat(R, q + 3);
-  ks_mat3_mulvec(r, R, h);
-  tip[0] = q[0] + r[0];
-  tip[1] = q[1] + r[1];
+  const double h[3] = {half, 0, 0};
+  double x[3];
+  ks_sim_body_point(s, b, h, x);
+  tip[0] = x[0];
+  tip[1] = x[1];
+  (void)m;
 }
 
 /* One run of model m at rtol: chain (rhombic = 0) to t = 1 in 20 chunks, or

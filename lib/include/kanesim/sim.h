@@ -86,6 +86,10 @@ int ks_sim_output_row(ks_sim *s, double *row, ks_error *err);
 const double *ks_sim_q(const ks_sim *s);
 const double *ks_sim_v(const ks_sim *s);
 
+/* World position x of the point at offset (body axes, from the mass centre)
+ * on body b at the current state (a particle: its position). */
+void ks_sim_body_point(const ks_sim *s, int b, const double offset[3], double x[3]);
+
 /* Kinetic and potential energy at the current state. */
 void ks_sim_energy(ks_sim *s, double *kinetic, double *potential);
 

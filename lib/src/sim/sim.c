@@ -8,6 +8,7 @@
 
 #include <nvector/nvector_serial.h>
 
+#include "base/spatial.h"
 #include "model/planar.h"
 #include "base/tuning.h"
 
@@ -109,6 +110,17 @@ double ks_sim_time(const ks_sim *s) { return s->t; }
 const double *ks_sim_q(const ks_sim *s) { return s->me ? N_VGetArrayPointer(s->me->drv->yout) : s->jq; }
 const double *ks_sim_v(const ks_sim *s) {
   return s->me ? N_VGetArrayPointer(s->me->drv->yout) + s->eng.off_v : s->jv;
+}
+
+/* A body-fixed point's world position. */
+void ks_sim_body_point(const ks_sim *s, int b, const double offset[3], double x[3]) {
+  const double *q = ks_sim_q(s) + s->m->body_qadr[b];
+  double R[9], r[3] = {0, 0, 0};
+  if (!s->m->body_particle[b]) {
+    ks_quat_to_mat(R, q + 3);
+    ks_mat3_mulvec(r, R, offset);
+  }
+  for (int k = 0; k < 3; k++) x[k] = q[k] + r[k];
 }
 
 /* Kinetic and potential energy at the current state. */
