@@ -4,28 +4,22 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Allocate. */
+/* Allocate: one block of doubles, the arrays in it. */
 int ks_output_frame_init(ks_output_frame *f, const ks_model *m, int loads) {
   memset(f, 0, sizeof *f);
-  size_t nj = (size_t)m->njoint + 1;
-  f->joint_q = calloc(7 * nj, sizeof(double));
-  f->joint_u = calloc(6 * nj, sizeof(double));
-  f->joint_a = calloc(6 * nj, sizeof(double));
-  f->body_x = calloc(3 * ((size_t)m->nbody + 1), sizeof(double));
-  if (loads) f->load = calloc(6 * nj, sizeof(double));
-  if (!f->joint_q || !f->joint_u || !f->joint_a || !f->body_x || (loads && !f->load)) {
-    ks_output_frame_free(f);
-    return KS_ERR_MEMORY;
-  }
+  size_t nj = (size_t)m->njoint, nb = (size_t)m->nbody;
+  double *p = calloc((7 + 6 + 6 + (loads ? 6 : 0)) * nj + 3 * nb + 1, sizeof(double));
+  if (!p) return KS_ERR_MEMORY;
+  f->joint_q = p;
+  f->joint_u = f->joint_q + 7 * nj;
+  f->joint_a = f->joint_u + 6 * nj;
+  f->body_x = f->joint_a + 6 * nj;
+  f->load = loads ? f->body_x + 3 * nb : NULL;
   return 0;
 }
 
 /* Free. */
 void ks_output_frame_free(ks_output_frame *f) {
   free(f->joint_q);
-  free(f->joint_u);
-  free(f->joint_a);
-  free(f->body_x);
-  free(f->load);
   memset(f, 0, sizeof *f);
 }
