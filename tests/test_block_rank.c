@@ -53,25 +53,11 @@ static char *gen(int (*write)(FILE *, long), long n) {
   return buf;
 }
 
-/* Read a whole file (caller frees). */
-static char *slurp(const char *path) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  fseek(f, 0, SEEK_SET);
-  char *buf = malloc((size_t)n + 1);
-  if (fread(buf, 1, (size_t)n, f) != (size_t)n) n = 0;
-  buf[n] = 0;
-  fclose(f);
-  return buf;
-}
-
 int main(int argc, char **argv) {
   if (argc != 2) return 2;
   char path[4096];
   snprintf(path, sizeof path, "%s/rhombic_linkage.json", argv[1]);
-  char *t = slurp(path);
+  char *t = tu_slurp(path);
   if (t) compare("rhombic linkage", t, 3);
   free(t);
   for (long n = 1; n <= 12; n += 11) {

@@ -81,20 +81,6 @@
 
 /* ------------------------------------------------------------ scene text */
 
-/* malloc'd printf. */
-static char *strf(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  int n = vsnprintf(NULL, 0, fmt, ap);
-  va_end(ap);
-  char *s = malloc((size_t)n + 1);
-  if (!s) abort();
-  va_start(ap, fmt);
-  vsnprintf(s, (size_t)n + 1, fmt, ap);
-  va_end(ap);
-  return s;
-}
-
 /* Growing text buffer. */
 typedef struct {
   char *s;
@@ -120,7 +106,7 @@ static char *quat_text(double ax, double ay, double az, double angle) {
   double a[3] = {ax, ay, az}, q[4], n = ks_vec3_norm(a);
   for (int i = 0; i < 3; i++) a[i] /= n;
   ks_quat_from_axis_angle(q, a, angle);
-  return strf("[%.17g, %.17g, %.17g, %.17g]", q[0], q[1], q[2], q[3]);
+  return tu_strf("[%.17g, %.17g, %.17g, %.17g]", q[0], q[1], q[2], q[3]);
 }
 
 /* Scene head with gravity g. */
@@ -229,7 +215,7 @@ static char *joint_type_json(const char *type) {
   add(&t, "], \"joints\": [");
   joint(&t, 1, "pin", "revolute", "ground", "arm", "[0, 0, 0]", ra, "[-0.5, 0, 0]", NULL, "0.4", "1.0");
   char *qs = quat_text(0.5, -1, 0.3, 0.6), *qf = quat_text(-0.2, 0.4, 1, 1.3), *qfree = NULL;
-  qfree = strf("[0.1, 0.2, -0.1, %s", qf + 1);
+  qfree = tu_strf("[0.1, 0.2, -0.1, %s", qf + 1);
   const char *q0 = "0.1", *u0 = "0.5";
   if (!strcmp(type, "spherical")) q0 = qs, u0 = "[1.0, -0.5, 2.0]";
   if (!strcmp(type, "universal")) q0 = "[0.3, -0.6]", u0 = "[1.0, -0.7]";
@@ -519,7 +505,7 @@ static void case_chain(void) {
 }
 
 static void case_double_pendulum(const char *dir) {
-  char *p = strf("%s/double_pendulum.json", dir);
+  char *p = tu_strf("%s/double_pendulum.json", dir);
   both("double_pendulum", p, 1, 1e-9);
   free(p);
 }
@@ -618,7 +604,7 @@ static void energy_case(const char *label, const char *text_or_path, int is_path
 }
 
 static void case_energy(const char *dir) {
-  char *s = chain_json(5), *p = strf("%s/double_pendulum.json", dir);
+  char *s = chain_json(5), *p = tu_strf("%s/double_pendulum.json", dir);
   energy_case("chain n=5", s, 0, 2.0);
   energy_case("double_pendulum", p, 1, 2.0);
   free(s);
@@ -704,7 +690,7 @@ static void newton_case(const char *label, const char *text_or_path, int is_path
 }
 
 static void case_newton(const char *dir) {
-  char *p = strf("%s/double_pendulum.json", dir), *s = chain_json(5);
+  char *p = tu_strf("%s/double_pendulum.json", dir), *s = chain_json(5);
   newton_case("double_pendulum", p, 1, 1e-9);
   newton_case("double_pendulum", p, 1, 1e-6);
   newton_case("chain n=5", s, 0, 1e-9);
@@ -727,7 +713,7 @@ static void case_newton(const char *dir) {
   free(s);
   /* stiff: k = 8e5 N/m, c = 4e4 N s/m on 5 kg arms; without the spring terms in the
    * Newton matrix this takes 7294 steps (KS_JOINT_SPRINGS=0) */
-  p = strf("%s/iftomm_flyball_governor.json", dir);
+  p = tu_strf("%s/iftomm_flyball_governor.json", dir);
   newton_case("flyball governor (stiff springs)", p, 1, 1e-6);
   free(p);
 }
@@ -761,7 +747,7 @@ static void refuse(const char *label, const char *text_or_path, int is_path, con
  * IDA_TOO_MUCH_ACC at t = 0); max_steps stops the run with the time and the
  * limit (the IDA driver's one line for every engine). */
 static void failure_report(const char *dir) {
-  char *p = strf("%s/double_pendulum.json", dir);
+  char *p = tu_strf("%s/double_pendulum.json", dir);
   loaded L;
   if (load(&L, p, 1)) return;
   ks_sim_options o = tu_options(1e-20, 1e-22);
@@ -791,7 +777,7 @@ static void case_loops(const char *dir) {
   /* loop closures are supported since issue #6 phase 2 (test_joint_loops.c) */
   const char *files[3] = {"rhombic_linkage.json", "four_bar.json", "slider_crank.json"};
   for (int i = 0; i < 3; i++) {
-    char *p = strf("%s/%s", dir, files[i]);
+    char *p = tu_strf("%s/%s", dir, files[i]);
     loaded L;
     if (!load(&L, p, 1)) {
       char why[512];
@@ -906,7 +892,7 @@ static void case_scenes(const char *dir) {
   int n = 0;
   while ((e = readdir(d)) && n < 256) {
     size_t len = strlen(e->d_name);
-    if (len > 5 && !strcmp(e->d_name + len - 5, ".json")) names[n++] = strf("%s/%s", dir, e->d_name);
+    if (len > 5 && !strcmp(e->d_name + len - 5, ".json")) names[n++] = tu_strf("%s/%s", dir, e->d_name);
   }
   closedir(d);
   for (int i = 0; i < n; i++) {

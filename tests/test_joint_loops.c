@@ -69,6 +69,7 @@
  *           loop scenes at rtol 1e-8 over [0, 1] s (Andrews: its 0.03 s): steps within
  *           20 % + 5 and the end state within 1000 rtol. */
 #define _POSIX_C_SOURCE 200809L
+#include "testrand.h"
 #include "testsim.h"
 
 #include <dirent.h>
@@ -551,12 +552,6 @@ static void case_scenes(const char *dir) {
   }
 }
 
-/* Uniform random number in [-1, 1) (a fixed LCG: reproducible). */
-static double rnd(unsigned long *s) {
-  *s = *s * 6364136223846793005UL + 1442695040888963407UL;
-  return (double)(*s >> 11) / 4503599627370496.0 - 1.0;
-}
-
 /* q ⊕ ε K u: coordinates moved along the speeds (quaternions by ½ p ⊗ (0, ω) ε). */
 static void q_step(const ks_jtree *T, const double *q, const double *u, double eps, double *out) {
   ks_jtree_qdot(T, q, u, out);
@@ -593,7 +588,7 @@ static void jacobian_one(const char *label, const char *text_or_path, int is_pat
   double *va = calloc((size_t)nc, sizeof(double)), *vb = calloc((size_t)nc, sizeof(double));
   double *pa = calloc((size_t)nc, sizeof(double)), *pb = calloc((size_t)nc, sizeof(double));
   double *cc = calloc((size_t)nc, sizeof(double)), *acc = calloc((size_t)nc, sizeof(double));
-  unsigned long seed = 12345;
+  unsigned long long seed = 12345;
   double e_vel = 0, e_dense = 0, e_gen = 0, e_acc = 0;
   for (int trial = 0; trial < 3; trial++) {
     for (int i = 0; i < T.n; i++) { /* the initial tree coordinates, moved off the constraints */
@@ -601,17 +596,17 @@ static void jacobian_one(const char *label, const char *text_or_path, int is_pat
       double *qi = q + T.node_qadr[i];
       if (j < 0) memcpy(qi, m->q0 + m->body_qadr[b], sizeof(double) * (size_t)T.node_nq[i]);
       else if (T.node_nq[i] > 0) ks_joint_state(m, j, m->q0, m->v0, m->scene->joints[j].q0, qi, NULL);
-      for (int k = 0; k < T.node_nq[i]; k++) qi[k] += 0.1 * rnd(&seed);
+      for (int k = 0; k < T.node_nq[i]; k++) qi[k] += 0.1 * tu_lcg(&seed);
       if (T.node_quat[i] >= 0) {
         double *p = qi + T.node_nlin[i], s = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
         for (int a = 0; a < 4; a++) p[a] /= s;
       }
     }
     for (int k = 0; k < nu; k++) {
-      u[k] = rnd(&seed);
-      ud[k] = rnd(&seed);
+      u[k] = tu_lcg(&seed);
+      ud[k] = tu_lcg(&seed);
     }
-    for (int k = 0; k < nc; k++) cc[k] = rnd(&seed);
+    for (int k = 0; k < nc; k++) cc[k] = tu_lcg(&seed);
     const double h = 1e-5;
     row_vel(&T, &L, q, u, v0);
     q_step(&T, q, u, h, qa);

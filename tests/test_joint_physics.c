@@ -56,20 +56,6 @@ static void report(const char *what, double err, double tol) {
   CHECK(err <= tol, "%s: error %.3e > tolerance %.1e", what, err, tol);
 }
 
-/* malloc'd printf. */
-static char *strf(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  int n = vsnprintf(NULL, 0, fmt, ap);
-  va_end(ap);
-  char *s = malloc((size_t)n + 1);
-  if (!s) abort();
-  va_start(ap, fmt);
-  vsnprintf(s, (size_t)n + 1, fmt, ap);
-  va_end(ap);
-  return s;
-}
-
 /* A JSON array of n numbers at full precision, in one of 32 rotating buffers
  * (so that several can appear in one strf call). */
 static const char *V(int n, const double *v) {
@@ -239,7 +225,7 @@ static void case_prismatic_incline(void) {
   double qP[4], qC[4], origin[3] = {0.3, 1.0, -0.2}, sC[3] = {0.1, 0.05, -0.02};
   quat_from_axes(qP, n, ez, d); /* joint frame: x = normal, y = world z, z = down the slope */
   quat_axis(qC, 1, 2, 3, 0.7);  /* the block's joint frame is turned on the block */
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"block\", \"mass\": %.17g, \"inertia\": [0.2, 0.25, 0.3, 0.01, 0, -0.02]}],"
       " \"joints\": [{\"name\": \"slide\", \"type\": \"prismatic\", \"parent\": \"ground\", \"child\": \"block\","
@@ -305,7 +291,7 @@ static void case_spherical_conical(void) {
   ks_quat_to_mat(R0, q0);
   ks_mat3_tmulvec(u0, R0, wy);
   double inertia[3] = {Ia, It, It};
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"rod\", \"mass\": %.17g, \"inertia\": %s}],"
       " \"joints\": [{\"name\": \"ball\", \"type\": \"spherical\", \"parent\": \"ground\", \"child\": \"rod\","
@@ -351,7 +337,7 @@ static void free_body_run(int axis, const char *tag, double *dotmin) {
   double v0[3] = {0.2, -0.1, 0.3}, w0[3] = {1e-3, 1e-3, 1e-3};
   w0[axis] = 2.0;
   double u0[6] = {v0[0], v0[1], v0[2], w0[0], w0[1], w0[2]};
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"bodies\": [{\"name\": \"box\", \"mass\": %.17g, \"inertia\": %s}],"
       " \"joints\": [{\"name\": \"float\", \"type\": \"free\", \"parent\": \"ground\", \"child\": \"box\","
       "   \"q0\": [0, 0, 0, 1, 0, 0, 0], \"u0\": %s}]}",
@@ -473,7 +459,7 @@ static void case_fixed_weld(void) {
     }
   double Ic6[6] = {Ic[0], Ic[4], Ic[8], Ic[1], Ic[2], Ic[5]}, pinc[3];
   ks_vec3_sub(pinc, pin, c);
-  char *two = strf(
+  char *two = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"A\", \"mass\": %.17g, \"inertia\": %s},"
       "              {\"name\": \"B\", \"mass\": %.17g, \"inertia\": %s}],"
@@ -485,7 +471,7 @@ static void case_fixed_weld(void) {
       "   \"child_frame\": {\"position\": %s, \"rotation\": %s}}]}",
       -G, mA, V(6, IA6), mB, V(6, IB6), V(4, qdown), V(3, pin), th0, V(3, sA), V(4, qp), V(3, sB),
       V(4, qc));
-  char *one = strf(
+  char *one = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"AB\", \"mass\": %.17g, \"inertia\": %s}],"
       " \"joints\": [{\"name\": \"pin\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"AB\","
@@ -570,7 +556,7 @@ static void case_torque_work(void) {
   const double tau = 3.0, T = 3.0, dt = 1e-3, L = 1.0, m = 1.0;
   double qdown[4];
   quat_axis(qdown, 0, 0, 1, -KS_PI / 2);
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"rod\", \"mass\": %.17g, \"inertia\": [1e-4, %.17g, %.17g]}],"
       " \"joints\": [{\"name\": \"pin\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"rod\","
@@ -620,7 +606,7 @@ static void case_torque_rotor(void) {
   nb[0] = Rc[2]; nb[1] = Rc[5]; nb[2] = Rc[8]; /* joint axis in body axes: child frame z */
   ks_mat3_mulvec(In, Ib, nb);
   double Inn = ks_vec3_dot(nb, In);
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"bodies\": [{\"name\": \"rotor\", \"mass\": 2.0, \"inertia\": %s}],"
       " \"joints\": [{\"name\": \"axle\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"rotor\","
       "   \"parent_frame\": {\"position\": [1, 2, 3], \"rotation\": %s},"
@@ -656,7 +642,7 @@ static void case_prismatic_on_rotor(void) {
   const double tau = 0.8, Id = 2.0, Ib = 0.01, mb = 0.5, s0 = 0.2, T = 3.0, dt = 0.01;
   double qx[4];
   quat_axis(qx, 0, 1, 0, KS_PI / 2); /* the slide's z along the disk's x */
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"bodies\": [{\"name\": \"disk\", \"mass\": 3.0, \"inertia\": [1.0, 1.0, %.17g]},"
       "              {\"name\": \"bead\", \"mass\": %.17g, \"inertia\": [%.17g, %.17g, %.17g]}],"
       " \"joints\": [{\"name\": \"axle\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"disk\","
@@ -701,7 +687,7 @@ static void case_universal_energy(void) {
   double q0[2] = {0.9, -0.7}, u0[2] = {0, 0};
   quat_axis(qP, 1, 0.2, 0, 0.5);
   quat_axis(qC, 0, 1, 1, 0.3);
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"box\", \"mass\": %.17g, \"inertia\": %s}],"
       " \"joints\": [{\"name\": \"hooke\", \"type\": \"universal\", \"parent\": \"ground\", \"child\": \"box\","
@@ -766,13 +752,13 @@ static void case_universal_vs_revolute(void) {
   double qdown[4];
   quat_axis(qdown, 0, 0, 1, -KS_PI / 2);
   const char *body = "{\"name\": \"rod\", \"mass\": 1.0, \"inertia\": [0.001, 0.08, 0.08]}";
-  char *uni = strf(
+  char *uni = tu_strf(
       "{\"gravity\": [0, %.17g, 0], \"bodies\": [%s],"
       " \"joints\": [{\"name\": \"j\", \"type\": \"universal\", \"parent\": \"ground\", \"child\": \"rod\","
       "   \"parent_frame\": {\"rotation\": %s}, \"child_frame\": {\"position\": [-0.5, 0, 0]},"
       "   \"q0\": [1.2, 0], \"u0\": [0, 0]}]}",
       -G, body, V(4, qdown));
-  char *rev = strf(
+  char *rev = tu_strf(
       "{\"gravity\": [0, %.17g, 0], \"bodies\": [%s],"
       " \"joints\": [{\"name\": \"j\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"rod\","
       "   \"parent_frame\": {\"rotation\": %s}, \"child_frame\": {\"position\": [-0.5, 0, 0]},"
@@ -813,7 +799,7 @@ static void case_universal_vs_revolute(void) {
  * tolerance problem of the integrator at t = 0 (see the report of issue #3). */
 static void case_cylindrical(void) {
   const double m = 1.5, w0 = 7.0, T = 2.0, dt = 0.01, zc = 0.2;
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": [0, 0, %.17g],"
       " \"bodies\": [{\"name\": \"spool\", \"mass\": %.17g, \"inertia\": [0.2, 0.2, 0.1]}],"
       " \"joints\": [{\"name\": \"cyl\", \"type\": \"cylindrical\", \"parent\": \"ground\", \"child\": \"spool\","
@@ -868,7 +854,7 @@ static void case_planar(void) {
   ks_quat_to_mat(FP, qP);
   ks_mat3_tmulvec(gP, FP, gw);
   tensor6(Ib, I6);
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": %s,"
       " \"bodies\": [{\"name\": \"plate\", \"mass\": %.17g, \"inertia\": %s}],"
       " \"joints\": [{\"name\": \"plane\", \"type\": \"planar\", \"parent\": \"ground\", \"child\": \"plate\","
@@ -963,7 +949,7 @@ static void case_pendulum_rod(void) {
   const double T = 3.2 * ks_exact_pendulum_period(th0, omega);
   double qdown[4];
   quat_axis(qdown, 0, 0, 1, -KS_PI / 2);
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"rod\", \"mass\": %.17g, \"inertia\": [1e-4, %.17g, %.17g]}],"
       " \"joints\": [{\"name\": \"pin\", \"type\": \"revolute\", \"parent\": \"ground\", \"child\": \"rod\","
@@ -1000,7 +986,7 @@ static void case_pendulum_rod(void) {
    * ground): the tree then places the rod from the joint's child side, the
    * coordinate is −θ and the load is the one the rod exerts on the ground,
    * −F, with the moment about the ground frame origin (the pivot), −M = 0. */
-  char *rev = strf(
+  char *rev = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"rod\", \"mass\": %.17g, \"inertia\": [1e-4, %.17g, %.17g]}],"
       " \"joints\": [{\"name\": \"pin\", \"type\": \"revolute\", \"parent\": \"rod\", \"child\": \"ground\","
@@ -1046,7 +1032,7 @@ static void case_pendulum_particle(void) {
   const double m = 0.6, L = 0.8, th0 = 2.5, omega = sqrt(G / L), dt = 1e-3;
   const double T = 3.2 * ks_exact_pendulum_period(th0, omega);
   double p0[3] = {L * sin(th0), -L * cos(th0), 0};
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"bob\", \"mass\": %.17g, \"position\": %s}],"
       " \"joints\": [{\"name\": \"link\", \"type\": \"distance\", \"parent\": \"ground\", \"child\": \"bob\"}]}",
@@ -1096,7 +1082,7 @@ static void case_spring_prismatic(void) {
   double d[3] = {cos(alpha), -sin(alpha), 0}, n[3] = {sin(alpha), cos(alpha), 0}, ez[3] = {0, 0, 1};
   double qP[4], origin[3] = {0.2, 0.1, 0};
   quat_from_axes(qP, n, ez, d);
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"gravity\": [0, %.17g, 0],"
       " \"bodies\": [{\"name\": \"mass\", \"mass\": %.17g, \"inertia\": [0.01, 0.02, 0.03]}],"
       " \"joints\": [{\"name\": \"slide\", \"type\": \"prismatic\", \"parent\": \"ground\", \"child\": \"mass\","
@@ -1141,7 +1127,7 @@ static void case_spring_damped(void) {
   const double m = 0.5, k = 20.0, c = 0.8, l0 = 1.0, A0 = 0.2, dt = 1e-3;
   const double w0 = sqrt(k / m), z = c / (2 * sqrt(k * m)), wd = w0 * sqrt(1 - z * z);
   const double T = 6 * KS_PI / wd + 0.1;
-  char *scene = strf(
+  char *scene = tu_strf(
       "{\"bodies\": [{\"name\": \"bead\", \"mass\": %.17g, \"position\": [%.17g, 0, 0]}],"
       " \"joints\": [],"
       " \"forces\": [{\"type\": \"spring\", \"body1\": \"ground\", \"point1\": [0, 0, 0], \"body2\": \"bead\","

@@ -16,6 +16,7 @@
 
 #include "kanesim/putd.h"
 #include "kanesim/status.h"
+#include "testrand.h"
 
 #define KS_PI 3.14159265358979323846
 
@@ -54,12 +55,7 @@ static int check_at(int ok, const char *file, int line, const char *what) {
 static uint64_t g_rng = 0x9e3779b97f4a7c15ull; /* splitmix64 state */
 
 /* Next 64 random bits (splitmix64). */
-static uint64_t rng_next(void) {
-  uint64_t z = (g_rng += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
+static uint64_t rng_next(void) { return tu_splitmix64(&g_rng); }
 
 /* Uniform in [0, 1). */
 static double rng_unif(void) { return (double)(rng_next() >> 11) * 0x1.0p-53; }

@@ -14,13 +14,8 @@
 
 #include "kanesim/putd.h"
 #include "linalg/rank_gram.h"
+#include "testrand.h"
 #include "testutil.h"
-
-/* Uniform in [-1, 1) from a fixed LCG (reproducible across platforms). */
-static double rnd(unsigned long long *s) {
-  *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
-  return (double)(*s >> 11) / 9007199254740992.0 * 2.0 - 1.0;
-}
 
 /* One random block: nb bodies, nr rows; returns the number of rows compared. */
 static int one_block(unsigned long long *seed, int nb, int nr, double tol, double perturb) {
@@ -28,11 +23,11 @@ static int one_block(unsigned long long *seed, int nb, int nr, double tol, doubl
   double *A = calloc((size_t)n * nr, sizeof(double)); /* column i = row i of B */
   int *rb = malloc(sizeof(int) * 2 * (size_t)nr);
   for (int i = 0; i < nr; i++) {
-    int b0 = (int)((rnd(seed) + 1) * 0.5 * nb) % nb, b1 = rnd(seed) > -0.6 ? (b0 + 1) % nb : -1;
+    int b0 = (int)((tu_lcg(seed) + 1) * 0.5 * nb) % nb, b1 = tu_lcg(seed) > -0.6 ? (b0 + 1) % nb : -1;
     if (nb == 1) b1 = -1;
     rb[2 * i] = b0;
     rb[2 * i + 1] = b1;
-    int dep = i > 2 && rnd(seed) > 0.3; /* a combination of earlier rows on the same bodies */
+    int dep = i > 2 && tu_lcg(seed) > 0.3; /* a combination of earlier rows on the same bodies */
     int found = 0;
     if (dep)
       for (int k = i - 1; k >= 0 && found < 2; k--) {
@@ -40,14 +35,14 @@ static int one_block(unsigned long long *seed, int nb, int nr, double tol, doubl
         for (int t = 0; t < 2; t++)
           if (rb[2 * k + t] >= 0 && rb[2 * k + t] != b0 && rb[2 * k + t] != b1) ok = 0;
         if (!ok) continue;
-        double c = rnd(seed);
+        double c = tu_lcg(seed);
         for (int r = 0; r < n; r++) A[(size_t)i * n + r] += c * A[(size_t)k * n + r];
         found++;
       }
     for (int t = 0; t < 2; t++) {
       int b = rb[2 * i + t];
       if (b < 0) continue;
-      for (int c = 0; c < 6; c++) A[(size_t)i * n + 6 * b + c] += (found ? perturb : 1.0) * rnd(seed);
+      for (int c = 0; c < 6; c++) A[(size_t)i * n + 6 * b + c] += (found ? perturb : 1.0) * tu_lcg(seed);
     }
   }
   /* dense ordered PUTD at tol, and at tol(1 +- 1e-6) to find the borderline rows */

@@ -8,15 +8,8 @@
 
 #include "kanesim/status.h"
 #include "linalg/sparse.h"
+#include "testrand.h"
 #include "testutil.h"
-
-/* Deterministic pseudo-random numbers (xorshift64*). */
-static uint64_t rng_next(uint64_t *s) {
-  *s ^= *s >> 12;
-  *s ^= *s << 25;
-  *s ^= *s >> 27;
-  return *s * 2685821657736338717ull;
-}
 
 /* Build an nrow x ncol pattern of nadd random entries (columns < ncol_long get
  * 4x more), check CSC order, merging and lookups against the dense mask. */
@@ -26,10 +19,10 @@ static void check_random(const char *label, int64_t nrow, int64_t ncol, int64_t 
   ks_pattern_builder pb = {0};
   int rc = 0;
   for (int64_t k = 0; k < nadd && !rc; k++) {
-    int64_t c = (int64_t)(rng_next(&seed) % (uint64_t)ncol);
+    int64_t c = (int64_t)(tu_xorshift64s(&seed) % (uint64_t)ncol);
     int reps = c < ncol_long ? 4 : 1;
     for (int t = 0; t < reps && !rc; t++) {
-      int64_t r = (int64_t)(rng_next(&seed) % (uint64_t)nrow);
+      int64_t r = (int64_t)(tu_xorshift64s(&seed) % (uint64_t)nrow);
       dense[c * nrow + r] = 1;
       rc = ks_pattern_add(&pb, r, c);
     }

@@ -30,20 +30,6 @@ static const double PI = 3.14159265358979323846;
 
 /* ------------------------------------------------------------------ helpers */
 
-/* Read a whole file (caller frees); NULL on failure. */
-static char *slurp(const char *path) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  fseek(f, 0, SEEK_SET);
-  char *buf = malloc((size_t)n + 1);
-  if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) n = 0;
-  if (buf) buf[n] = 0;
-  fclose(f);
-  return buf;
-}
-
 /* Path of an app scene or of a stress scene into buf. */
 static const char *scene_path(char *buf, size_t n, int stress, const char *name) {
   snprintf(buf, n, "%s/%s", stress ? g_stress : g_scenes, name);
@@ -1285,7 +1271,7 @@ static int run_cli(const char *args, const char *tag) {
 static char *work_file(const char *name) {
   char path[4096];
   snprintf(path, sizeof path, "%s/%s", g_work, name);
-  char *t = slurp(path);
+  char *t = tu_slurp(path);
   return t ? t : calloc(1, 1);
 }
 
@@ -1530,7 +1516,7 @@ static void case_fail_max_steps_maximal(void) { max_steps_run(KS_FORMULATION_MAX
  * NAME.json; returns 0, or -1 if from was not found. */
 static int pendulum_variant(const char *name, const char *from, const char *to) {
   char path[4096];
-  char *t = slurp(scene_path(path, sizeof path, 0, "double_pendulum.json"));
+  char *t = tu_slurp(scene_path(path, sizeof path, 0, "double_pendulum.json"));
   if (!t) return -1;
   char *at = strstr(t, from);
   if (!at) {
@@ -1621,7 +1607,7 @@ static int g_skip = 0;
  * needs another failing run. */
 static void case_fail_rows_kept(void) {
   char path[4096];
-  char *t = slurp(scene_path(path, sizeof path, 0, "rhombic_linkage.json"));
+  char *t = tu_slurp(scene_path(path, sizeof path, 0, "rhombic_linkage.json"));
   for (char *at = t; at && (at = strstr(at, "0.3490658503988659")); at += 18) memcpy(at, "1.7453292519943295", 18);
   snprintf(path, sizeof path, "%s/r100.json", g_work);
   FILE *f = t ? fopen(path, "w") : NULL;
@@ -1659,7 +1645,7 @@ static void case_fail_rows_kept(void) {
  * planar_engine.c, and runs since). */
 static void case_fail_planar_error_names(void) {
   char path[4096];
-  char *t = slurp(scene_path(path, sizeof path, 1, "exploding_spring.json"));
+  char *t = tu_slurp(scene_path(path, sizeof path, 1, "exploding_spring.json"));
   char *at = t ? strstr(t, "[2, 0, 0.3]") : NULL;
   if (at) {
     memcpy(at, "[2, 0, 0.0]", 11);

@@ -5,6 +5,7 @@
 #define KANESIM_TESTUTIL_H
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -103,6 +104,35 @@ TU_FN ks_sim_options tu_options(double rtol, double atol) {
   o.reactions = 1;
   o.formulation = KS_FORMULATION_MAXIMAL; /* these tests are of the maximal path unless they say */
   return o;
+}
+
+/* malloc'd printf (aborts when out of memory). */
+TU_FN __attribute__((format(printf, 1, 2))) char *tu_strf(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  int n = vsnprintf(NULL, 0, fmt, ap);
+  va_end(ap);
+  char *s = malloc((size_t)n + 1);
+  if (!s) abort();
+  va_start(ap, fmt);
+  vsnprintf(s, (size_t)n + 1, fmt, ap);
+  va_end(ap);
+  return s;
+}
+
+/* A whole file, NUL-terminated (caller frees); NULL when it cannot be opened
+ * or memory runs out; empty when it cannot be read whole. */
+TU_FN char *tu_slurp(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *buf = malloc((size_t)n + 1);
+  if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) n = 0;
+  if (buf) buf[n] = 0;
+  fclose(f);
+  return buf;
 }
 
 /* Exit status of a test program. */
