@@ -15,15 +15,9 @@
 #include <string.h>
 
 #include "base/spatial.h"
+#include "base/text.h"
 
-#if defined(__GNUC__)
-#define KS_PRINTF(f, a) __attribute__((format(printf, f, a)))
-#else
-#define KS_PRINTF(f, a)
-#endif
-
-/* Longest JSON path, label or product description kept in a message. */
-#define PATH_LEN 160
+#define PATH_LEN KS_PATH_LEN /* also a label's or a product's description */
 
 /* State of one check. */
 typedef struct {

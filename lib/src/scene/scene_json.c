@@ -21,14 +21,7 @@
 #include "base/text.h"
 #include "scene/scene_check.h"
 
-#if defined(__GNUC__)
-#define KS_PRINTF(f, a) __attribute__((format(printf, f, a)))
-#else
-#define KS_PRINTF(f, a)
-#endif
-
-/* Longest JSON path kept in a message ("joints[123456].parent_frame.rotation[3]"). */
-#define PATH_LEN 160
+#define PATH_LEN KS_PATH_LEN
 
 /* Quaternions must be this close to unit length before they are normalised. */
 #define QUAT_TOL 1e-6
