@@ -12,6 +12,17 @@
 #define KS_PRINTF(f, a)
 #endif
 
+/* Declare char msg[KS_ERROR_TEXT] holding the variadic function's printf-style
+ * text of format fmt (its last named parameter); needs <stdarg.h>, <stdio.h>. */
+#define KS_FORMAT_MESSAGE(msg, fmt)             \
+  char msg[KS_ERROR_TEXT];                      \
+  do {                                          \
+    va_list ks_ap_;                             \
+    va_start(ks_ap_, fmt);                      \
+    vsnprintf(msg, sizeof msg, fmt, ks_ap_);    \
+    va_end(ks_ap_);                             \
+  } while (0)
+
 /* Longest JSON path (or label) kept in a message: "joints[123456].parent_frame.rotation[3]". */
 #define KS_PATH_LEN 160
 

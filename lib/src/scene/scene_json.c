@@ -107,22 +107,14 @@ typedef struct {
 /* Record a scene error at a JSON path; returns KS_ERR_SCENE. */
 static int fail(parse_ctx *c, const char *path, const char *fmt, ...) KS_PRINTF(3, 4);
 static int fail(parse_ctx *c, const char *path, const char *fmt, ...) {
-  char msg[KS_ERROR_TEXT];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(msg, sizeof msg, fmt, ap);
-  va_end(ap);
+  KS_FORMAT_MESSAGE(msg, fmt);
   return ks_error_set(c->err, KS_ERR_SCENE, "%s: %s: %s", c->src, path, msg);
 }
 
 /* Append a warning "FILE: PATH: text"; 0 or KS_ERR_MEMORY. */
 static int warn(parse_ctx *c, const char *path, const char *fmt, ...) KS_PRINTF(3, 4);
 static int warn(parse_ctx *c, const char *path, const char *fmt, ...) {
-  char msg[KS_ERROR_TEXT];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(msg, sizeof msg, fmt, ap);
-  va_end(ap);
+  KS_FORMAT_MESSAGE(msg, fmt);
   ks_scene *s = c->s;
   if (s->nwarning == c->warn_cap) {
     int cap = c->warn_cap ? 2 * c->warn_cap : 8;
