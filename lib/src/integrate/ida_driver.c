@@ -168,7 +168,9 @@ static int64_t most_involved(ks_ida_driver *d) {
   int64_t best = -1;
   double worst = 0;
   if (!ele) return -1;
-  if (!IDAGetErrWeights(d->ida, d->work) && !IDAGetEstLocalErrors(d->ida, ele)) {
+  long nst = 0; /* before the first step IDA's local-error vector holds no estimate (uninitialised) */
+  IDAGetNumSteps(d->ida, &nst);
+  if (nst > 0 && !IDAGetErrWeights(d->ida, d->work) && !IDAGetEstLocalErrors(d->ida, ele)) {
     const double *w = N_VGetArrayPointer(d->work), *le = N_VGetArrayPointer(ele);
     for (int64_t i = 0; i < d->eng.ny; i++) {
       double v = fabs(le[i] * w[i]);
