@@ -92,57 +92,54 @@ void ks_jloops_rows(ks_jloops *L) {
   }
 }
 
+/* base + row k's wrench coefficients times its bodies' motion: node i's
+ * angular part ang[3i..], linear part lin[3i..] (twists: J_c u; accelerations: J_c a). */
+static double row_times_motion(const ks_jloops *L, int k, double base, const double *ang, const double *lin) {
+  const ks_model *m = L->m;
+  const ks_jtree *T = L->T;
+  int j = m->row_joint[L->row[k]];
+  const double *W = L->W + 12 * k;
+  double v = base;
+  for (int s = 0; s < 2; s++) {
+    int b = s ? m->joint_child[j] : m->joint_parent[j];
+    if (b < 0) continue;
+    int i = T->body_node[b];
+    v += ks_vec3_dot(W + 6 * s, ang + 3 * i) + ks_vec3_dot(W + 6 * s + 3, lin + 3 * i);
+  }
+  return v;
+}
+
 /* J_c u from the body twists. */
 void ks_jloops_velocity(const ks_jloops *L, double *vel) {
+  for (int k = 0; k < L->nc; k++) vel[k] = row_times_motion(L, k, 0, L->T->xw, L->T->xv);
+}
+
+/* Node wrenches g (6 per node) += J_cᵀ c: each row's coefficients times c[k] on its bodies. */
+static void add_row_wrenches(const ks_jloops *L, const double *c, double *g) {
   const ks_model *m = L->m;
   const ks_jtree *T = L->T;
   for (int k = 0; k < L->nc; k++) {
     int j = m->row_joint[L->row[k]];
     const double *W = L->W + 12 * k;
-    double v = 0;
     for (int s = 0; s < 2; s++) {
       int b = s ? m->joint_child[j] : m->joint_parent[j];
       if (b < 0) continue;
-      int i = T->body_node[b];
-      v += ks_vec3_dot(W + 6 * s, T->xw + 3 * i) + ks_vec3_dot(W + 6 * s + 3, T->xv + 3 * i);
+      double *f = g + 6 * T->body_node[b];
+      for (int a = 0; a < 6; a++) f[a] += c[k] * W[6 * s + a];
     }
-    vel[k] = v;
   }
 }
 
 /* fext += J_cᵀ λ as body wrenches. */
-void ks_jloops_add_forces(ks_jloops *L, const double *lam) {
-  const ks_model *m = L->m;
-  ks_jtree *T = L->T;
-  for (int k = 0; k < L->nc; k++) {
-    int j = m->row_joint[L->row[k]];
-    const double *W = L->W + 12 * k;
-    for (int s = 0; s < 2; s++) {
-      int b = s ? m->joint_child[j] : m->joint_parent[j];
-      if (b < 0) continue;
-      double *f = T->fext + 6 * T->body_node[b];
-      for (int a = 0; a < 6; a++) f[a] += lam[k] * W[6 * s + a];
-    }
-  }
-}
+void ks_jloops_add_forces(ks_jloops *L, const double *lam) { add_row_wrenches(L, lam, L->T->fext); }
 
 /* tau += J_cᵀ c: the row wrenches summed over each subtree (moments moved to
  * the node's mass centre) and projected on the node's motion subspace. */
 void ks_jloops_gen_force(ks_jloops *L, const double *c, double *tau) {
-  const ks_model *m = L->m;
   ks_jtree *T = L->T;
   double *G = L->gen;
   memset(G, 0, sizeof(double) * 6 * (size_t)T->n);
-  for (int k = 0; k < L->nc; k++) {
-    int j = m->row_joint[L->row[k]];
-    const double *W = L->W + 12 * k;
-    for (int s = 0; s < 2; s++) {
-      int b = s ? m->joint_child[j] : m->joint_parent[j];
-      if (b < 0) continue;
-      double *g = G + 6 * T->body_node[b];
-      for (int a = 0; a < 6; a++) g[a] += c[k] * W[6 * s + a];
-    }
-  }
+  add_row_wrenches(L, c, G);
   for (int i = T->n - 1; i >= 0; i--) {
     const double *g = G + 6 * i, *S = T->S + 36 * i;
     double *ti = tau + T->node_uadr[i];
@@ -215,18 +212,8 @@ void ks_jloops_accel(ks_jloops *L, double *acc) {
   e.gamma = L->gamma;
   ks_maximal_gamma(&e);
   ks_jloops_rows(L);
-  for (int k = 0; k < L->nc; k++) {
-    int r = L->row[k], j = m->row_joint[r];
-    const double *W = L->W + 12 * k;
-    double g = L->gamma[m->row_active[r]];
-    for (int s = 0; s < 2; s++) {
-      int b = s ? m->joint_child[j] : m->joint_parent[j];
-      if (b < 0) continue;
-      int i = T->body_node[b];
-      g += ks_vec3_dot(W + 6 * s, T->xal + 3 * i) + ks_vec3_dot(W + 6 * s + 3, T->xa + 3 * i);
-    }
-    acc[k] = g;
-  }
+  for (int k = 0; k < L->nc; k++) /* γ of the row plus J [α; a] */
+    acc[k] = row_times_motion(L, k, L->gamma[m->row_active[L->row[k]]], T->xal, T->xa);
 }
 
 /* aᵀ I⁻¹ a for the symmetric inertia I (3x3 row-major) and a in the same axes,
