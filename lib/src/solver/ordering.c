@@ -408,74 +408,83 @@ static int rows_by_body(const ks_model *m, const int *order, int64_t **start_out
   return 0;
 }
 
-/* What both body-by-body orders start from: the bodies' order, the joint rows
- * grouped by their later body (rows_by_body) and storage for n positions. */
-static int body_layout(const ks_model *m, int ordering, int64_t n, int **order, int64_t **start, int64_t **rows,
-                       int64_t **perm) {
-  *start = *rows = *perm = NULL;
-  *order = malloc(sizeof(int) * ((size_t)m->nbody + 1));
-  if (!*order) return KS_ERR_MEMORY;
-  int rc = ks_body_order(m, ordering, *order);
-  if (!rc) rc = rows_by_body(m, *order, start, rows);
+/* A body-by-body order of n unknowns (AUTO resolved for m; COLAMD: none,
+ * o->perm = NULL): first the unknowns of the rows of joints with both ends on
+ * the ground, then per body in the bodies' order its own unknowns (body_unknowns
+ * writes them to out and returns how many) and those of the active rows it
+ * closes, the rows whose joint's later body it is (row_unknowns, on the rows'
+ * active indices rows[0 .. nr)). */
+static int body_by_body(ks_matrix_order *o, const ks_model *m, int ordering, int64_t n,
+                        int64_t (*body_unknowns)(const void *ctx, int b, int64_t *out),
+                        int64_t (*row_unknowns)(const void *ctx, const int64_t *rows, int64_t nr, int64_t *out),
+                        const void *ctx) {
+  o->n = n;
+  o->perm = NULL;
+  if (ks_ordering_resolve_model(ordering, m) == KS_ORDER_COLAMD) return 0;
+  int64_t *start = NULL, *rows = NULL;
+  int *order = malloc(sizeof(int) * ((size_t)m->nbody + 1));
+  int rc = order ? ks_body_order(m, ordering, order) : KS_ERR_MEMORY;
+  if (!rc) rc = rows_by_body(m, order, &start, &rows);
   if (!rc) {
-    *perm = malloc(sizeof(int64_t) * ((size_t)n + 1));
-    if (!*perm) rc = KS_ERR_MEMORY;
+    o->perm = malloc(sizeof(int64_t) * ((size_t)n + 1));
+    if (!o->perm) rc = KS_ERR_MEMORY;
   }
+  int64_t k = 0;
+  for (int t = -1; t < m->nbody && !rc; t++) {
+    if (t >= 0) k += body_unknowns(ctx, order[t], o->perm + k);
+    k += row_unknowns(ctx, rows + start[t + 1], start[t + 2] - start[t + 1], o->perm + k);
+  }
+  if (!rc && k != n) rc = KS_ERR_ARGUMENT; /* the matrix's layout changed under us */
+  free(order);
+  free(start);
+  free(rows);
+  if (rc) ks_matrix_order_free(o);
   return rc;
+}
+
+/* Body b's unknowns in the Newton matrix (ks_maximal e): its q, its v, its quaternion row. */
+static int64_t newton_body(const void *ctx, int b, int64_t *out) {
+  const ks_maximal *e = ctx;
+  const ks_model *m = e->m;
+  int nq = m->body_particle[b] ? 3 : 7, nv = m->body_particle[b] ? 3 : 6;
+  int64_t k = 0;
+  for (int i = 0; i < nq; i++) out[k++] = m->body_qadr[b] + i;
+  for (int i = 0; i < nv; i++) out[k++] = e->off_v + m->body_vadr[b] + i;
+  if (!m->body_particle[b]) out[k++] = e->off_mu + m->nrow_active + m->body_quatrow[b];
+  return k;
+}
+
+/* The Newton matrix's unknowns of nr active rows: their λ, then their μ. */
+static int64_t newton_rows(const void *ctx, const int64_t *rows, int64_t nr, int64_t *out) {
+  const ks_maximal *e = ctx;
+  for (int64_t r = 0; r < nr; r++) out[r] = e->off_lam + rows[r];
+  for (int64_t r = 0; r < nr; r++) out[nr + r] = e->off_mu + rows[r];
+  return 2 * nr;
 }
 
 /* Newton matrix: body by body. */
 int ks_newton_order_init(ks_matrix_order *o, const ks_maximal *e, int ordering) {
-  const ks_model *m = e->m;
-  o->n = e->ny;
-  o->perm = NULL;
-  if (ks_ordering_resolve_model(ordering, m) == KS_ORDER_COLAMD) return 0;
-  int *order;
-  int64_t *start, *rows;
-  int rc = body_layout(m, ordering, o->n, &order, &start, &rows, &o->perm);
-  int64_t k = 0;
-  for (int t = -1; t < m->nbody && !rc; t++) {
-    if (t >= 0) {
-      int b = order[t];
-      int nq = m->body_particle[b] ? 3 : 7, nv = m->body_particle[b] ? 3 : 6;
-      for (int i = 0; i < nq; i++) o->perm[k++] = m->body_qadr[b] + i;
-      for (int i = 0; i < nv; i++) o->perm[k++] = e->off_v + m->body_vadr[b] + i;
-      if (!m->body_particle[b]) o->perm[k++] = e->off_mu + m->nrow_active + m->body_quatrow[b];
-    }
-    for (int64_t r = start[t + 1]; r < start[t + 2]; r++) o->perm[k++] = e->off_lam + rows[r];
-    for (int64_t r = start[t + 1]; r < start[t + 2]; r++) o->perm[k++] = e->off_mu + rows[r];
-  }
-  if (!rc && k != o->n) rc = KS_ERR_ARGUMENT; /* the layout of ks_maximal changed under us */
-  free(order);
-  free(start);
-  free(rows);
-  if (rc) ks_matrix_order_free(o);
-  return rc;
+  return body_by_body(o, e->m, ordering, e->ny, newton_body, newton_rows, e);
+}
+
+/* Body b's unknowns in the KKT matrix (model ctx): its speeds. */
+static int64_t kkt_body(const void *ctx, int b, int64_t *out) {
+  const ks_model *m = ctx;
+  int nv = m->body_particle[b] ? 3 : 6;
+  for (int i = 0; i < nv; i++) out[i] = m->body_vadr[b] + i;
+  return nv;
+}
+
+/* The KKT matrix's unknowns of nr active rows: their multipliers. */
+static int64_t kkt_rows(const void *ctx, const int64_t *rows, int64_t nr, int64_t *out) {
+  const ks_model *m = ctx;
+  for (int64_t r = 0; r < nr; r++) out[r] = m->nv + rows[r];
+  return nr;
 }
 
 /* KKT matrix: body by body. */
 int ks_kkt_order_init(ks_matrix_order *o, const ks_model *m, int ordering) {
-  o->n = (int64_t)m->nv + m->nrow_active;
-  o->perm = NULL;
-  if (ks_ordering_resolve_model(ordering, m) == KS_ORDER_COLAMD) return 0;
-  int *order;
-  int64_t *start, *rows;
-  int rc = body_layout(m, ordering, o->n, &order, &start, &rows, &o->perm);
-  int64_t k = 0;
-  for (int t = -1; t < m->nbody && !rc; t++) {
-    if (t >= 0) {
-      int b = order[t];
-      int nv = m->body_particle[b] ? 3 : 6;
-      for (int i = 0; i < nv; i++) o->perm[k++] = m->body_vadr[b] + i;
-    }
-    for (int64_t r = start[t + 1]; r < start[t + 2]; r++) o->perm[k++] = m->nv + rows[r];
-  }
-  if (!rc && k != o->n) rc = KS_ERR_ARGUMENT;
-  free(order);
-  free(start);
-  free(rows);
-  if (rc) ks_matrix_order_free(o);
-  return rc;
+  return body_by_body(o, m, ordering, (int64_t)m->nv + m->nrow_active, kkt_body, kkt_rows, m);
 }
 
 /* Free. */
