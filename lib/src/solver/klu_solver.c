@@ -249,16 +249,24 @@ static int solver_free(SUNLinearSolver S) {
   return SUNLS_SUCCESS;
 }
 
+/* A SUNLinearSolver on content with the operations of ops. */
+SUNLinearSolver ks_linsol_new(SUNContext ctx, void *content, const struct _generic_SUNLinearSolver_Ops *ops) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return NULL;
+  *S->ops = *ops;
+  S->content = content;
+  return S;
+}
+
+static const struct _generic_SUNLinearSolver_Ops klu_ops = {
+    .gettype = gettype, .initialize = initialize, .setup = setup,
+    .solve = solve, .lastflag = lastflag, .free = solver_free};
+
 /* A direct solver for n x n CSC matrices. */
 SUNLinearSolver ks_klu_solver_new(SUNContext ctx, int64_t n, void (*configure)(klu_l_common *, void *),
                                   void *configure_data) {
-  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
-  if (!S) return NULL;
   klu_content *c = calloc(1, sizeof *c);
-  if (!c) {
-    SUNLinSolFreeEmpty(S);
-    return NULL;
-  }
+  if (!c) return NULL;
   c->n = n;
   klu_l_defaults(&c->common);
   /* COLAMD by default: the Newton matrix is a saddle point with zero diagonal
@@ -272,13 +280,8 @@ SUNLinearSolver ks_klu_solver_new(SUNContext ctx, int64_t n, void (*configure)(k
    * at t = 0 out of memory; KLU grows the block by 1.2 x when 3 is short. */
   c->common.initmem = ks_tuning_from_env().klu_initmem; /* 3 */
   if (configure) configure(&c->common, configure_data);
-  S->content = c;
-  S->ops->gettype = gettype;
-  S->ops->initialize = initialize;
-  S->ops->setup = setup;
-  S->ops->solve = solve;
-  S->ops->lastflag = lastflag;
-  S->ops->free = solver_free;
+  SUNLinearSolver S = ks_linsol_new(ctx, c, &klu_ops);
+  if (!S) free(c);
   return S;
 }
 

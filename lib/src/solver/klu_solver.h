@@ -23,6 +23,11 @@ typedef struct {
   int index_bits;     /* 32: KLU's int interface (klu_*), 64: klu_l_*; 0 before the first setup */
 } ks_klu_counts;
 
+/* A SUNLinearSolver on content with the operations of ops (copied; NULL
+ * entries: not provided), as the solvers of this folder and the joint
+ * engine's build theirs; NULL when out of memory (content stays the caller's). */
+SUNLinearSolver ks_linsol_new(SUNContext ctx, void *content, const struct _generic_SUNLinearSolver_Ops *ops);
+
 /* A direct solver for n x n CSC SUNMatrix_Sparse matrices. configure (may be
  * NULL) is called once on the klu_l_common before the analysis (orderings). */
 SUNLinearSolver ks_klu_solver_new(SUNContext ctx, int64_t n, void (*configure)(klu_l_common *, void *),

@@ -496,22 +496,19 @@ static int solver_free(SUNLinearSolver S) {
   return SUNLS_SUCCESS;
 }
 
+static const struct _generic_SUNLinearSolver_Ops split_ops = {
+    .gettype = gettype, .initialize = initialize, .setup = setup,
+    .solve = solve, .lastflag = lastflag, .free = solver_free};
+
 /* The split solver for plan. */
 SUNLinearSolver ks_split_solver_new(SUNContext ctx, const ks_split_plan *plan, int threads) {
-  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
-  if (!S) return NULL;
   split_content *c = calloc(1, sizeof *c);
-  if (!c) {
-    SUNLinSolFreeEmpty(S);
+  if (!c) return NULL;
+  SUNLinearSolver S = ks_linsol_new(ctx, c, &split_ops);
+  if (!S) {
+    free(c);
     return NULL;
   }
-  S->content = c;
-  S->ops->gettype = gettype;
-  S->ops->initialize = initialize;
-  S->ops->setup = setup;
-  S->ops->solve = solve;
-  S->ops->lastflag = lastflag;
-  S->ops->free = solver_free;
   c->n = plan->n;
   c->threads = threads < 1 ? 1 : threads;
   c->part = malloc((size_t)c->n + 1);

@@ -11,6 +11,7 @@
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
 
+#include "solver/klu_solver.h"
 #include "base/spatial.h"
 #include "base/tuning.h"
 
@@ -597,18 +598,15 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
   return SUNLS_SUCCESS;
 }
 
+static const struct _generic_SUNLinearSolver_Ops jlinsol_ops = {
+    .gettype = ls_gettype, .getid = ls_getid, .setup = ls_setup,
+    .solve = ls_solve, .numiters = ls_numiters, .free = ls_free};
+
 /* The SUNLinearSolver on content d. */
 SUNLinearSolver ks_jlinsol_new(SUNContext ctx, ks_jlinsol *d) {
-  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  SUNLinearSolver S = ks_linsol_new(ctx, d, &jlinsol_ops);
   if (!S) return NULL;
   snprintf(d->dense_drop, sizeof d->dense_drop, "%s", ks_tuning_from_env().joint_dense_drop);
-  S->ops->gettype = ls_gettype;
-  S->ops->getid = ls_getid;
-  S->ops->setup = ls_setup;
-  S->ops->solve = ls_solve;
-  S->ops->numiters = ls_numiters;
-  S->ops->free = ls_free;
-  S->content = d;
   d->fresh = 0;
   return S;
 }
