@@ -2,9 +2,11 @@
 # a folder includes only from the folders below it; internal includes name the
 # folder, e.g. "model/maximal.h"), public headers in include/kanesim/.
 file(GLOB_RECURSE KANESIM_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.c)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/include/kanesim/version.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/include/kanesim/version.h @ONLY)
 add_library(kanesim STATIC ${KANESIM_LIB_SOURCES})
 target_include_directories(kanesim
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(kanesim PUBLIC
   SUNDIALS::ida SUNDIALS::nvecserial SUNDIALS::nvecopenmp SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu

@@ -3,6 +3,10 @@
 #ifndef KANESIM_EXACT_H
 #define KANESIM_EXACT_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Jacobi elliptic functions sn, cn, dn of argument u and parameter mm = k²
  * (0 <= mm < 1), by the arithmetic-geometric mean (Abramowitz & Stegun 16.4). */
 void ks_jacobi_sncndn(double u, double mm, double *sn, double *cn, double *dn);
@@ -17,5 +21,9 @@ void ks_exact_pendulum(double theta0, double omega, double t, double *theta, dou
 
 /* Period of that pendulum: 4 K(sin²(θ0/2)) / ω. */
 double ks_exact_pendulum_period(double theta0, double omega);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

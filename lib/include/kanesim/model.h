@@ -6,6 +6,10 @@
 
 #include "kanesim/scene.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Constraint-row primitives (see joint_rows.c). */
 typedef enum {
   KS_ROW_TRANSLATION = 0, /* (p_C - p_P) . e_i(P): frame origins along a parent-frame axis */
@@ -114,5 +118,9 @@ int ks_model_planar(const ks_model *m, char *why, int nwhy);
 
 /* "fx".."mz" */
 const char *ks_comp_name(int comp);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -18,6 +18,10 @@
 
 #include <stddef.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Sign choice for the target vector w(q). */
 typedef enum {
   KS_PUTD_STABLE = 0, /* pivot sign opposite to x_q: no cancellation in w - x (default) */
@@ -86,5 +90,9 @@ void ks_putd_multipliers(const ks_putd *f, double *lambda, const double *r, doub
  * lambda has length m in original order. work: ks_putd_minnorm_workspace doubles. */
 size_t ks_putd_minnorm_workspace(int n, int m);
 void ks_putd_minnorm_multipliers(const ks_putd *f, double *lambda, const double *r, double *work);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

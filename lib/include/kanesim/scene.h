@@ -119,6 +119,10 @@ int ks_scene_index_names(ks_scene *s, ks_error *err);
 /* Write the contract's chain scene for n rods (1 <= n <= 10^6) as JSON text
  * to f, streamed (no whole-scene buffer). Returns 0, or < 0 on a write error. */
 #include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 int ks_gen_chain_write(FILE *f, long n);
 
 /* The same chain built directly as a scene (no JSON round trip: for large n).
@@ -142,5 +146,9 @@ int ks_gen_ladder_write(FILE *f, long n);
 int ks_gen_fourbars_write(FILE *f, long n);
 /* 3-D chain of n rods on spherical joints along +x, the last rod flicked sideways. */
 int ks_gen_rope_write(FILE *f, long n);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,6 +5,10 @@
 
 #include "kanesim/model.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Formulations (CONTRACT.md --formulation). */
 typedef enum {
   KS_FORMULATION_AUTO = 0,    /* the joint-coordinate path where it applies, else maximal */
@@ -108,5 +112,9 @@ const char *ks_ordering_option_name(int ordering);
 
 /* Free and set to NULL. */
 void ks_sim_free(ks_sim **s);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -3,6 +3,10 @@
 #ifndef KANESIM_STATUS_H
 #define KANESIM_STATUS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* X-macro list: name, value, message. One place for codes and texts. */
 #define KS_STATUS_LIST(X)                                                   \
   X(KS_OK, 0, "ok")                                                         \
@@ -42,5 +46,9 @@ int ks_error_set(ks_error *err, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

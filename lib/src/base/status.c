@@ -1,5 +1,6 @@
 /* Status texts and error recording. */
 #include "kanesim/status.h"
+#include "kanesim/version.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -61,3 +62,6 @@ int ks_error_set(ks_error *err, int code, const char *fmt, ...) {
   }
   return code;
 }
+
+/* The library's version. */
+const char *ks_version(void) { return KANESIM_VERSION_STRING; }
