@@ -157,6 +157,26 @@ static void add_wrench(const ks_maximal *e, int b, const double F[3], const doub
 }
 
 
+/* Axis and kind of joint torque k (see maximal.h). */
+int ks_joint_torque_axis(const ks_model *m, int k, const double FP[9], double ax[3]) {
+  int type = m->joint_type[m->force_joint[k]];
+  int axis = type == KS_JOINT_PLANAR ? 0 : 2;
+  ax[0] = FP[axis]; ax[1] = FP[3 + axis]; ax[2] = FP[6 + axis];
+  return type == KS_JOINT_PRISMATIC || type == KS_JOINT_CYLINDRICAL || type == KS_JOINT_PLANAR;
+}
+
+/* Joint torque k's wrenches on the joint's parent and child (see maximal.h). */
+void ks_joint_torque_wrench(const ks_model *m, int k, const double FP[9], double F[2][3], double M[2][3]) {
+  double ax[3], val = m->force_value[k];
+  int is_force = ks_joint_torque_axis(m, k, FP, ax);
+  for (int i = 0; i < 3; i++) {
+    F[1][i] = is_force ? val * ax[i] : 0;
+    M[1][i] = is_force ? 0 : val * ax[i];
+    F[0][i] = -F[1][i];
+    M[0][i] = -M[1][i];
+  }
+}
+
 /* Applied generalised forces: gravity, joint torques/forces, springs. */
 void ks_maximal_forces(ks_maximal *e, double t, const double *q, const double *v) {
   const ks_model *m = e->m;
@@ -165,22 +185,13 @@ void ks_maximal_forces(ks_maximal *e, double t, const double *q, const double *v
     for (int i = 0; i < 3; i++) e->force[m->body_vadr[b] + i] = m->body_mass[b] * m->gravity[i];
   for (int k = 0; k < m->nforce; k++) {
     if (m->force_type[k] == KS_FORCE_JOINT_TORQUE) {
-      int j = m->force_joint[k], type = m->joint_type[j];
-      double pP[3], FP[9], pC[3], FC[9], ax[3], F[3], M[3], negF[3], negM[3];
+      int j = m->force_joint[k];
+      double pP[3], FP[9], pC[3], FC[9], F[2][3], M[2][3];
       ks_joint_frame(m, j, 0, e->xpos, e->xmat, pP, FP);
       ks_joint_frame(m, j, 1, e->xpos, e->xmat, pC, FC);
-      int axis = type == KS_JOINT_PLANAR ? 0 : 2;
-      ax[0] = FP[axis]; ax[1] = FP[3 + axis]; ax[2] = FP[6 + axis];
-      double val = m->force_value[k];
-      int is_force = type == KS_JOINT_PRISMATIC || type == KS_JOINT_CYLINDRICAL || type == KS_JOINT_PLANAR;
-      for (int i = 0; i < 3; i++) {
-        F[i] = is_force ? val * ax[i] : 0;
-        M[i] = is_force ? 0 : val * ax[i];
-        negF[i] = -F[i];
-        negM[i] = -M[i];
-      }
-      add_wrench(e, m->joint_child[j], F, pC, M);
-      add_wrench(e, m->joint_parent[j], negF, pC, negM);
+      ks_joint_torque_wrench(m, k, FP, F, M);
+      add_wrench(e, m->joint_child[j], F[1], pC, M[1]);
+      add_wrench(e, m->joint_parent[j], F[0], pC, M[0]);
     } else {
       int b1 = m->force_body[2 * k], b2 = m->force_body[2 * k + 1];
       double x1[3], x2[3], v1[3], v2[3], d[3], dv[3], F[3], negF[3];

@@ -37,6 +37,15 @@ void ks_maximal_kinematics(ks_maximal *e, const double *q, const double *v);
 void ks_maximal_rows(ks_maximal *e);
 /* J̇ v of the active rows (after ks_maximal_kinematics). */
 void ks_maximal_gamma(ks_maximal *e);
+/* Joint torque k (a KS_FORCE_JOINT_TORQUE force) on its joint's parent frame
+ * FP (world): the axis ax it acts along, FP's x for a planar joint, z
+ * otherwise; 1 when it drives a translation (prismatic, cylindrical, planar
+ * joints: a force along ax), 0 a rotation (a moment about ax). */
+int ks_joint_torque_axis(const ks_model *m, int k, const double FP[9], double ax[3]);
+/* Joint torque k as the wrenches on its joint's parent (side 0) and child
+ * (side 1), both at the child frame's origin (world): the value along the
+ * axis as F[1] or M[1] (the other zero), and F[0] = -F[1], M[0] = -M[1]. */
+void ks_joint_torque_wrench(const ks_model *m, int k, const double FP[9], double F[2][3], double M[2][3]);
 /* Applied generalised forces f(t, q, v) into e->force (after kinematics). */
 void ks_maximal_forces(ks_maximal *e, double t, const double *q, const double *v);
 

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "model/kinematics.h"
+#include "model/maximal.h"
 #include "base/spatial.h"
 
 /* ------------------------------------------------------------ small math */
@@ -460,21 +461,12 @@ void ks_jtree_applied(ks_jtree *T, double t) {
   }
   for (int k = 0; k < m->nforce; k++) {
     if (m->force_type[k] == KS_FORCE_JOINT_TORQUE) {
-      int j = m->force_joint[k], type = m->joint_type[j];
-      int i = T->joint_node[j];
-      const double *FP = T->FP + 9 * i, *oC = T->oC + 3 * i;
-      int axis = type == KS_JOINT_PLANAR ? 0 : 2;
-      double ax[3] = {FP[axis], FP[3 + axis], FP[6 + axis]}, val = m->force_value[k];
-      int is_force = type == KS_JOINT_PRISMATIC || type == KS_JOINT_CYLINDRICAL || type == KS_JOINT_PLANAR;
-      double F[3], M[3], nF[3], nM[3];
-      for (int a = 0; a < 3; a++) {
-        F[a] = is_force ? val * ax[a] : 0;
-        M[a] = is_force ? 0 : val * ax[a];
-        nF[a] = -F[a];
-        nM[a] = -M[a];
-      }
-      add_wrench(T, m->joint_child[j], F, oC, M);
-      add_wrench(T, m->joint_parent[j], nF, oC, nM);
+      int j = m->force_joint[k], i = T->joint_node[j];
+      const double *oC = T->oC + 3 * i;
+      double F[2][3], M[2][3];
+      ks_joint_torque_wrench(m, k, T->FP + 9 * i, F, M);
+      add_wrench(T, m->joint_child[j], F[1], oC, M[1]);
+      add_wrench(T, m->joint_parent[j], F[0], oC, M[0]);
     } else {
       int b1 = m->force_body[2 * k], b2 = m->force_body[2 * k + 1];
       double x1[3], x2[3], v1[3], v2[3], d[3], dv[3], F[3], nF[3];

@@ -574,17 +574,15 @@ static void spring_blocks(const ks_newton_matrix *nm, const ks_maximal *e, const
 static void torque_blocks(const ks_newton_matrix *nm, const ks_maximal *e, const double *y, int k,
                           double *val) {
   const ks_model *m = e->m;
-  int j = m->force_joint[k], type = m->joint_type[j];
+  int j = m->force_joint[k];
   body_side S[2];
   side_init(&S[0], e, y, m->joint_parent[j]);
   side_init(&S[1], e, y, m->joint_child[j]);
   double pP[3], FP[9], pC[3], FC[9], ax[3], rhoC[3], w[3], F[3], M[3], momC[3], momP[3];
   ks_joint_frame(m, j, 0, e->xpos, e->xmat, pP, FP);
   ks_joint_frame(m, j, 1, e->xpos, e->xmat, pC, FC);
-  int axis = type == KS_JOINT_PLANAR ? 0 : 2;
-  ax[0] = FP[axis]; ax[1] = FP[3 + axis]; ax[2] = FP[6 + axis];
+  int is_force = ks_joint_torque_axis(m, k, FP, ax);
   double fv = m->force_value[k];
-  int is_force = type == KS_JOINT_PRISMATIC || type == KS_JOINT_CYLINDRICAL || type == KS_JOINT_PLANAR;
   double sF = is_force ? fv : 0, sM = is_force ? 0 : fv;
   ks_vec3_scale(F, ax, sF);
   ks_vec3_scale(M, ax, sM);
