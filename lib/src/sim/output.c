@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "linalg/block_columns.h"
+#include "model/joint_load.h"
 #include "model/joint_rows.h"
 #include "kanesim/putd.h"
 #include "model/kinematics.h"
@@ -172,20 +173,13 @@ static void joint_load(ks_sim *s, int j, double F[3], double M[3]) {
       mb[i] += Js[3 + i] * s->lam_full[r];
     }
   }
-  double pC[3], FC[9], mw[3], arm[3], t[3];
-  ks_joint_frame(m, j, 1, e->xpos, e->xmat, pC, FC);
+  double mw[3];
   if (body < 0 || m->body_particle[body]) {
     mw[0] = mw[1] = mw[2] = 0;
   } else {
     ks_mat3_mulvec(mw, e->xmat + 9 * body, mb);
   }
-  const double zero[3] = {0, 0, 0};
-  ks_vec3_sub(arm, body >= 0 ? e->xpos + 3 * body : zero, pC);
-  ks_vec3_cross(t, arm, f);
-  ks_vec3_add(mw, mw, t);
-  double sign = side ? 1.0 : -1.0; /* child is the ground: the opposite of the load on the parent */
-  ks_vec3_scale(F, f, sign);
-  ks_vec3_scale(M, mw, sign);
+  ks_joint_load_at_child(m, j, e->xpos, e->xmat, f, mw, F, M);
 }
 
 /* Each joint's force and moment (6 columns a joint) from s->lambda, with the

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "model/joint_load.h"
 #include "model/joint_rows.h"
 #include "model/kinematics.h"
 #include "model/maximal.h"
@@ -255,8 +256,7 @@ void ks_jloops_free_mobility(const ks_jloops *L, double *s0) {
 /* Load of closure joint j on its child, as output.c's joint_load. */
 void ks_jloops_joint_load(const ks_jloops *L, int j, const double *lam, double F[3], double M[3]) {
   const ks_model *m = L->m;
-  int a = m->joint_parent[j], b = m->joint_child[j];
-  int side = b >= 0 ? 1 : 0, body = side ? b : a;
+  int b = m->joint_child[j], side = b >= 0 ? 1 : 0;
   double f[3] = {0, 0, 0}, mw[3] = {0, 0, 0};
   for (int k = 0; k < L->nc; k++) {
     if (m->row_joint[L->row[k]] != j) continue;
@@ -266,13 +266,5 @@ void ks_jloops_joint_load(const ks_jloops *L, int j, const double *lam, double F
       f[c] += Ws[3 + c] * lam[k];
     }
   }
-  double pC[3], FC[9], arm[3], t[3];
-  ks_joint_frame(m, j, 1, L->xpos, L->xmat, pC, FC);
-  const double zero[3] = {0, 0, 0};
-  ks_vec3_sub(arm, body >= 0 ? L->xpos + 3 * body : zero, pC);
-  ks_vec3_cross(t, arm, f);
-  ks_vec3_add(mw, mw, t);
-  double sign = side ? 1.0 : -1.0; /* child is the ground: the opposite of the load on the parent */
-  ks_vec3_scale(F, f, sign);
-  ks_vec3_scale(M, mw, sign);
+  ks_joint_load_at_child(m, j, L->xpos, L->xmat, f, mw, F, M);
 }
