@@ -120,16 +120,9 @@ static void place_by_joint(ks_model *m, const ks_scene *s, int b) {
   ks_joint_relative_pose(type, sj->q0, prel, Rrel);
   ks_joint_relative_twist(type, sj->q0, sj->u0, vrel, wrel);
   int known_side = m->joint_reversed[j] ? 1 : 0; /* the side already placed */
-  int other = known_side ? m->joint_child[j] : m->joint_parent[j];
-  const double *sk = known_side ? m->joint_cpos + 3 * j : m->joint_ppos + 3 * j;
-  const double *Rk = known_side ? m->joint_crot + 9 * j : m->joint_prot + 9 * j;
-  double ro[3], Ro[9], pk[3], Fk[9], vk[3], wk[3], tmp[3];
-  ks_body_pose(m, m->q0, other, ro, Ro);
-  ks_mat3_mulvec(tmp, Ro, sk);
-  ks_vec3_add(pk, ro, tmp);
-  ks_mat3_mul(Fk, Ro, Rk);
-  ks_point_velocity(m, m->q0, m->v0, other, sk, vk);
-  ks_body_twist(m, m->q0, m->v0, other, tmp, wk);
+  double pk[3], Fk[9], vk[3], wk[3]; /* its frame's pose and twist */
+  ks_joint_frame_q(m, m->q0, j, known_side, pk, Fk);
+  ks_joint_frame_twist(m, m->q0, m->v0, j, known_side, vk, wk);
   double p[3], F[9], vf[3], w[3], off[3], t[3], Fprel[3], Fvrel[3], Fwrel[3];
   if (!known_side) { /* parent known: child frame */
     ks_mat3_mulvec(Fprel, Fk, prel);

@@ -71,21 +71,53 @@ void ks_body_poses(const ks_model *m, const double *q, double *xpos, double *xma
   for (int b = 0; b < m->nbody; b++) ks_body_pose(m, q, b, xpos + 3 * b, xmat + 9 * b);
 }
 
+/* Side (0 parent, 1 child) of joint j: its body (-1 the ground), the frame's
+ * origin s and axes Rs in that body. */
+static int joint_side(const ks_model *m, int j, int side, const double **s, const double **Rs) {
+  *s = side ? m->joint_cpos + 3 * j : m->joint_ppos + 3 * j;
+  *Rs = side ? m->joint_crot + 9 * j : m->joint_prot + 9 * j;
+  return side ? m->joint_child[j] : m->joint_parent[j];
+}
+
+/* World pose p, F of the frame at origin s, axes Rs on a body at pose r, R. */
+static void frame_on_body(const double r[3], const double R[9], const double s[3], const double Rs[9],
+                          double p[3], double F[9]) {
+  double off[3];
+  ks_mat3_mulvec(off, R, s);
+  ks_vec3_add(p, r, off);
+  ks_mat3_mul(F, R, Rs);
+}
+
 /* World pose of a joint frame (side 0 parent, 1 child). */
 void ks_joint_frame(const ks_model *m, int j, int side, const double *xpos, const double *xmat,
                     double p[3], double F[9]) {
-  int b = side ? m->joint_child[j] : m->joint_parent[j];
-  const double *s = side ? m->joint_cpos + 3 * j : m->joint_ppos + 3 * j;
-  const double *Rs = side ? m->joint_crot + 9 * j : m->joint_prot + 9 * j;
+  const double *s, *Rs;
+  int b = joint_side(m, j, side, &s, &Rs);
   if (b < 0) {
     memcpy(p, s, 3 * sizeof(double));
     memcpy(F, Rs, 9 * sizeof(double));
     return;
   }
-  double off[3];
-  ks_mat3_mulvec(off, xmat + 9 * b, s);
-  ks_vec3_add(p, xpos + 3 * b, off);
-  ks_mat3_mul(F, xmat + 9 * b, Rs);
+  frame_on_body(xpos + 3 * b, xmat + 9 * b, s, Rs, p, F);
+}
+
+/* World pose of a joint frame from the coordinates q. */
+void ks_joint_frame_q(const ks_model *m, const double *q, int j, int side, double p[3], double F[9]) {
+  const double *s, *Rs;
+  int b = joint_side(m, j, side, &s, &Rs);
+  double r[3], R[9];
+  ks_body_pose(m, q, b, r, R);
+  frame_on_body(r, R, s, Rs, p, F);
+}
+
+/* World velocity of a joint frame's origin and its body's angular velocity. */
+void ks_joint_frame_twist(const ks_model *m, const double *q, const double *v, int j, int side,
+                          double vel[3], double omw[3]) {
+  const double *s, *Rs;
+  int b = joint_side(m, j, side, &s, &Rs);
+  double vb[3];
+  ks_point_velocity(m, q, v, b, s, vel);
+  ks_body_twist(m, q, v, b, vb, omw);
 }
 
 /* Child frame relative to the parent frame for coordinates qj. */
@@ -231,28 +263,14 @@ void ks_point_velocity(const ks_model *m, const double *q, const double *v, int 
 /* Joint j's coordinates and rates from the maximal state. */
 void ks_joint_state(const ks_model *m, int j, const double *q, const double *v, const double *prev,
                     double *qj, double *uj) {
-  int a = m->joint_parent[j], b = m->joint_child[j];
-  double ra[3], Ra[9], rb[3], Rb[9], pP[3], FP[9], pC[3], FC[9];
-  double vP[3], wP[3], vC[3], wC[3];
-  ks_body_pose(m, q, a, ra, Ra);
-  ks_body_pose(m, q, b, rb, Rb);
-  ks_vec3_add(pP, ra, (double[3]){0, 0, 0});
-  {
-    double off[3];
-    ks_mat3_mulvec(off, Ra, m->joint_ppos + 3 * j);
-    ks_vec3_add(pP, ra, off);
-    ks_mat3_mul(FP, Ra, m->joint_prot + 9 * j);
-    ks_mat3_mulvec(off, Rb, m->joint_cpos + 3 * j);
-    ks_vec3_add(pC, rb, off);
-    ks_mat3_mul(FC, Rb, m->joint_crot + 9 * j);
-  }
+  double pP[3], FP[9], pC[3], FC[9];
+  ks_joint_frame_q(m, q, j, 0, pP, FP);
+  ks_joint_frame_q(m, q, j, 1, pC, FC);
   ks_joint_coords_from_frames(m->joint_type[j], pP, FP, pC, FC, prev, qj);
   if (uj) {
-    double tmp[3];
-    ks_point_velocity(m, q, v, a, m->joint_ppos + 3 * j, vP);
-    ks_body_twist(m, q, v, a, tmp, wP);
-    ks_point_velocity(m, q, v, b, m->joint_cpos + 3 * j, vC);
-    ks_body_twist(m, q, v, b, tmp, wC);
+    double vP[3], wP[3], vC[3], wC[3];
+    ks_joint_frame_twist(m, q, v, j, 0, vP, wP);
+    ks_joint_frame_twist(m, q, v, j, 1, vC, wC);
     ks_joint_rates_from_frames(m->joint_type[j], pP, FP, vP, wP, pC, FC, vC, wC, uj);
   }
 }

@@ -26,6 +26,14 @@ void ks_body_poses(const ks_model *m, const double *q, double *xpos, double *xma
 void ks_joint_frame(const ks_model *m, int j, int side, const double *xpos, const double *xmat,
                     double p[3], double F[9]);
 
+/* The same from the coordinates q (the body's pose by ks_body_pose). */
+void ks_joint_frame_q(const ks_model *m, const double *q, int j, int side, double p[3], double F[9]);
+
+/* World velocity vel of the origin of joint j's frame on side (0 parent, 1
+ * child) and the angular velocity omw (world) of that side's body, at (q, v). */
+void ks_joint_frame_twist(const ks_model *m, const double *q, const double *v, int j, int side,
+                          double vel[3], double omw[3]);
+
 /* Child frame relative to parent frame for joint coordinates qj: origin
  * p_rel (parent-frame axes) and axes R_rel. */
 void ks_joint_relative_pose(int type, const double *qj, double p_rel[3], double R_rel[9]);
