@@ -28,6 +28,12 @@ void ks_mat3_tmulvec(double r[3], const double M[9], const double a[3]);
 void ks_mat3_mul(double C[9], const double A[9], const double B[9]);
 /* C = Aᵀ B */
 void ks_mat3_tmul(double C[9], const double A[9], const double B[9]);
+/* C = A Bᵀ (C may alias neither A nor B) */
+static inline void ks_mat3_mult(double C[9], const double A[9], const double B[9]) {
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      C[3 * i + j] = A[3 * i] * B[3 * j] + A[3 * i + 1] * B[3 * j + 1] + A[3 * i + 2] * B[3 * j + 2];
+}
 
 /* r = a ⊗ b (Hamilton product) */
 void ks_quat_mul(double r[4], const double a[4], const double b[4]);

@@ -96,10 +96,7 @@ static void body_from_frame(ks_model *m, int b, const double s[3], const double 
                             const double w[3]) {
   double R[9], off[3], t[3];
   double *q = m->q0 + m->body_qadr[b], *v = m->v0 + m->body_vadr[b];
-  /* R = F Rsᵀ */
-  for (int i = 0; i < 3; i++)
-    for (int k = 0; k < 3; k++)
-      R[3 * i + k] = F[3 * i] * Rs[3 * k] + F[3 * i + 1] * Rs[3 * k + 1] + F[3 * i + 2] * Rs[3 * k + 2];
+  ks_mat3_mult(R, F, Rs);
   if (m->body_particle[b]) memcpy(R, (double[9]){1, 0, 0, 0, 1, 0, 0, 0, 1}, sizeof R);
   ks_mat3_mulvec(off, R, s);
   ks_vec3_sub(q, p, off);
@@ -123,32 +120,25 @@ static void place_by_joint(ks_model *m, const ks_scene *s, int b) {
   double pk[3], Fk[9], vk[3], wk[3]; /* its frame's pose and twist */
   ks_joint_frame_q(m, m->q0, j, known_side, pk, Fk);
   ks_joint_frame_twist(m, m->q0, m->v0, j, known_side, vk, wk);
-  double p[3], F[9], vf[3], w[3], off[3], t[3], Fprel[3], Fvrel[3], Fwrel[3];
-  if (!known_side) { /* parent known: child frame */
-    ks_mat3_mulvec(Fprel, Fk, prel);
-    ks_vec3_add(p, pk, Fprel);
-    ks_mat3_mul(F, Fk, Rrel);
-    ks_mat3_mulvec(Fwrel, Fk, wrel);
-    ks_vec3_add(w, wk, Fwrel);
-    ks_mat3_mulvec(Fvrel, Fk, vrel);
-    ks_vec3_cross(t, wk, Fprel);
-    for (int i = 0; i < 3; i++) vf[i] = vk[i] + t[i] + Fvrel[i];
-    body_from_frame(m, b, m->joint_cpos + 3 * j, m->joint_crot + 9 * j, p, F, vf, w);
-  } else { /* child known: parent frame */
-    /* F = Fk Rrelᵀ */
-    for (int i = 0; i < 3; i++)
-      for (int k = 0; k < 3; k++)
-        F[3 * i + k] = Fk[3 * i] * Rrel[3 * k] + Fk[3 * i + 1] * Rrel[3 * k + 1] + Fk[3 * i + 2] * Rrel[3 * k + 2];
-    ks_mat3_mulvec(Fprel, F, prel);
-    ks_vec3_sub(p, pk, Fprel);
-    ks_mat3_mulvec(Fwrel, F, wrel);
-    ks_vec3_sub(w, wk, Fwrel);
-    ks_mat3_mulvec(Fvrel, F, vrel);
-    ks_vec3_cross(t, w, Fprel);
-    for (int i = 0; i < 3; i++) vf[i] = vk[i] - t[i] - Fvrel[i];
-    (void)off;
-    body_from_frame(m, b, m->joint_ppos + 3 * j, m->joint_prot + 9 * j, p, F, vf, w);
+  /* p_C = p_P + F_P p_rel, F_C = F_P R_rel, w_C = w_P + F_P w_rel and
+   * v_C = v_P + w_P x (F_P p_rel) + F_P v_rel, solved for the child frame
+   * (sg = 1) or, the child known, for the parent frame (sg = -1, F_P = F_C R_relᵀ) */
+  double sg = known_side ? -1.0 : 1.0, F[9], p[3], w[3], vf[3], t[3], Fprel[3], Fvrel[3], Fwrel[3];
+  if (known_side) ks_mat3_mult(F, Fk, Rrel);
+  else ks_mat3_mul(F, Fk, Rrel);
+  const double *FP = known_side ? F : Fk;
+  ks_mat3_mulvec(Fprel, FP, prel);
+  ks_mat3_mulvec(Fwrel, FP, wrel);
+  ks_mat3_mulvec(Fvrel, FP, vrel);
+  for (int i = 0; i < 3; i++) {
+    p[i] = pk[i] + sg * Fprel[i];
+    w[i] = wk[i] + sg * Fwrel[i];
   }
+  ks_vec3_cross(t, known_side ? w : wk, Fprel); /* w_P x (F_P p_rel) */
+  for (int i = 0; i < 3; i++) vf[i] = vk[i] + sg * t[i] + sg * Fvrel[i];
+  int side = !known_side; /* b's */
+  body_from_frame(m, b, side ? m->joint_cpos + 3 * j : m->joint_ppos + 3 * j,
+                  side ? m->joint_crot + 9 * j : m->joint_prot + 9 * j, p, F, vf, w);
 }
 
 /* The given states of the bodies, then the tree placement from q0/u0. */
