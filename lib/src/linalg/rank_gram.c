@@ -150,6 +150,25 @@ int ks_rank_gram_affordable(const ks_rank_gram *g) {
   return g->Lp[g->n] <= (int64_t)KS_RANK_GRAM_MAX_FILL * g->n;
 }
 
+/* G's values over the bodies the rows share (see rank_gram.h). */
+void ks_rank_gram_fill(ks_rank_gram *g, const double *rv, int w,
+                       void (*bodies)(const void *ctx, int i, int b[2]), const void *ctx) {
+  for (int jr = 0; jr < g->n; jr++) {
+    int bj[2];
+    bodies(ctx, jr, bj);
+    for (int64_t p = g->Gp[jr]; p < g->Gp[jr + 1]; p++) {
+      int ir = g->Gi[p], bi[2];
+      bodies(ctx, ir, bi);
+      double sum = 0;
+      for (int si = 0; si < 2; si++)
+        for (int sj = 0; sj < 2; sj++)
+          if (bi[si] >= 0 && bi[si] == bj[sj])
+            for (int c = 0; c < w; c++) sum += rv[2 * w * ir + w * si + c] * rv[2 * w * jr + w * sj + c];
+      g->Gx[p] = sum;
+    }
+  }
+}
+
 /* Up-looking Cholesky of G in row order, leaving out the dependent rows. */
 int ks_rank_gram_decide(ks_rank_gram *g, double tol, int *dependent) {
   if (!g->Li) return -1; /* not affordable: L was never stored */

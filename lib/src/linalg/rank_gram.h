@@ -44,6 +44,13 @@ int ks_rank_gram_init(ks_rank_gram *g, int n, const int *rb);
  * step: 0.78 s a step at 200 rungs), against 6.6 for a row of four-bars at any N. */
 #define KS_RANK_GRAM_MAX_FILL 32
 int ks_rank_gram_affordable(const ks_rank_gram *g);
+/* Fill g->Gx from the rows' coefficients: G(i, j) is the sum, over the sides
+ * si, sj (0 then 1) of rows i and j that are on the same body (not the
+ * ground), of the dot products of those sides' w coefficients, side s of row
+ * i at rv[(2 i + s) w .. (2 i + s + 1) w). bodies(ctx, i, b) gives row i's
+ * bodies b[0], b[1] in the order of its sides (-1: the ground). */
+void ks_rank_gram_fill(ks_rank_gram *g, const double *rv, int w,
+                       void (*bodies)(const void *ctx, int i, int b[2]), const void *ctx);
 /* Factor G (values in g->Gx) in row order; dependent[k] = 1 when row k's
  * remaining relative norm is at most tol. Returns the rank; -1 (and nothing
  * decided) when the factor is not affordable (never stored). */

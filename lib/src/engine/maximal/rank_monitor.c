@@ -109,6 +109,20 @@ static int dependent_rows(ks_rank_monitor *rm, int n, int nr, const int *rows, d
   return 0;
 }
 
+/* Rows of a sparse block: the model and the block's active rows. */
+typedef struct {
+  const ks_model *m;
+  const int *rows;
+} block_rows;
+
+/* Bodies of the block's row i by side of its coefficients: parent, child. */
+static void row_bodies(const void *ctx, int i, int b[2]) {
+  const block_rows *br = ctx;
+  int j = br->m->row_joint[br->m->active_row[br->rows[i]]];
+  b[0] = br->m->joint_parent[j];
+  b[1] = br->m->joint_child[j];
+}
+
 /* The ordered decisions of a sparse block at both tolerances, from its Gram
  * matrix (rows with angular columns over the length scale, normalised). */
 static void sparse_block_decide(ks_rank_monitor *rm, ks_maximal *e, ks_rank_gram *g, const int *rows) {
@@ -132,20 +146,8 @@ static void sparse_block_decide(ks_rank_monitor *rm, ks_maximal *e, ks_rank_gram
     double inv = s2 > 0 ? 1.0 / sqrt(s2) : 0.0;
     for (int c = 0; c < 12; c++) v[c] *= inv;
   }
-  for (int jr = 0; jr < nr; jr++) { /* G(i, j) over the bodies rows i and j share */
-    int rj = m->active_row[rows[jr]], jj = m->row_joint[rj];
-    int bj[2] = {m->joint_parent[jj], m->joint_child[jj]};
-    for (int64_t p = g->Gp[jr]; p < g->Gp[jr + 1]; p++) {
-      int ir = g->Gi[p], ji = m->row_joint[m->active_row[rows[ir]]];
-      int bi[2] = {m->joint_parent[ji], m->joint_child[ji]};
-      double sum = 0;
-      for (int si = 0; si < 2; si++)
-        for (int sj = 0; sj < 2; sj++)
-          if (bi[si] >= 0 && bi[si] == bj[sj])
-            for (int c = 0; c < 6; c++) sum += rv[12 * ir + 6 * si + c] * rv[12 * jr + 6 * sj + c];
-      g->Gx[p] = sum;
-    }
-  }
+  block_rows br = {m, rows};
+  ks_rank_gram_fill(g, rv, 6, row_bodies, &br); /* G(i, j) over the bodies rows i and j share */
   ks_rank_gram_decide(g, rm->tau_on, rm->gram_dep);
   for (int i = 0; i < nr; i++) rm->dep_on[rows[i]] = rm->gram_dep[i];
   ks_rank_gram_decide(g, rm->tau_off, rm->gram_dep);

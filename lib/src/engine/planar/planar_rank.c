@@ -67,6 +67,20 @@ int ks_planar_rank_init(ks_planar_rank *pr, const ks_pmodel *p, const int *list,
   return 0;
 }
 
+/* Rows of a block: the planar model, the listed rows and the block's positions in the list. */
+typedef struct {
+  const ks_pmodel *p;
+  const int *list, *rows;
+} block_rows;
+
+/* Bodies of the block's row i by side of its coefficients (ks_prow_eval's): child, parent. */
+static void row_bodies(const void *ctx, int i, int b[2]) {
+  const block_rows *br = ctx;
+  int j = br->p->rows[br->list[br->rows[i]]].joint;
+  b[0] = br->p->m->joint_child[j];
+  b[1] = br->p->m->joint_parent[j];
+}
+
 /* Ordered decision of block k at q. */
 int ks_planar_rank_block(ks_planar_rank *pr, const ks_pmodel *p, const int *list, int k, const double *q,
                          double tol, int *dep) {
@@ -87,20 +101,8 @@ int ks_planar_rank_block(ks_planar_rank *pr, const ks_pmodel *p, const int *list
     double inv = s2 > 0 ? 1.0 / sqrt(s2) : 0.0;
     for (int z = 0; z < 6; z++) v[z] *= inv;
   }
-  for (int jr = 0; jr < nr; jr++) { /* G(i, j) over the bodies rows i and j share */
-    int jj = p->rows[list[pr->rows[r0 + jr]]].joint;
-    int bj[2] = {m->joint_child[jj], m->joint_parent[jj]};
-    for (int64_t q2 = g->Gp[jr]; q2 < g->Gp[jr + 1]; q2++) {
-      int ir = g->Gi[q2], ji = p->rows[list[pr->rows[r0 + ir]]].joint;
-      int bi[2] = {m->joint_child[ji], m->joint_parent[ji]};
-      double sum = 0;
-      for (int si = 0; si < 2; si++)
-        for (int sj = 0; sj < 2; sj++)
-          if (bi[si] >= 0 && bi[si] == bj[sj])
-            for (int c = 0; c < 3; c++) sum += rv[6 * ir + 3 * si + c] * rv[6 * jr + 3 * sj + c];
-      g->Gx[q2] = sum;
-    }
-  }
+  block_rows br = {p, list, pr->rows + r0};
+  ks_rank_gram_fill(g, rv, 3, row_bodies, &br); /* G(i, j) over the bodies rows i and j share */
   return ks_rank_gram_decide(g, tol, dep);
 }
 
