@@ -8,6 +8,7 @@
 #include "model/joint_rows.h"
 #include "model/kinematics.h"
 #include "base/spatial.h"
+#include "model/joint_load.h"
 
 /* Relative tolerance of the flatness tests: round-off of exactly planar
  * numbers. An out-of-plane offset or tilt of this size changes a load by that
@@ -117,21 +118,16 @@ void ks_planar_joint_loads(const ks_pmodel *p, const int *act, int na, const dou
       if (r->loc[o + z] >= 0) G[z] += g[o + z] * lam[a];
   }
   for (int j = 0; j < m->njoint; j++) {
-    double *G = out + 6 * j, f[3], mw[3], pC[3], FC[9], arm[3], t[3];
-    int b = m->joint_child[j], side = b >= 0, body = side ? b : m->joint_parent[j];
+    double *G = out + 6 * j, f[3], mw[3], F[3], M[3];
+    int b = m->joint_child[j], body = b >= 0 ? b : m->joint_parent[j];
     for (int i = 0; i < 3; i++) {
       f[i] = G[0] * pl->e1[i] + G[1] * pl->e2[i];
       mw[i] = body >= 0 && !m->body_particle[body] ? G[2] * pl->n[i] : 0.0;
     }
-    ks_joint_frame(m, j, 1, xpos, xmat, pC, FC);
-    const double zero[3] = {0, 0, 0};
-    ks_vec3_sub(arm, body >= 0 ? xpos + 3 * body : zero, pC);
-    ks_vec3_cross(t, arm, f);
-    ks_vec3_add(mw, mw, t);
-    double sign = side ? 1.0 : -1.0; /* child is the ground: the opposite of the load on the parent */
+    ks_joint_load_at_child(m, j, xpos, xmat, f, mw, F, M);
     for (int i = 0; i < 3; i++) { /* + 0.0: an exact zero prints as 0, not -0 */
-      G[i] = sign * f[i] + 0.0;
-      G[3 + i] = sign * mw[i] + 0.0;
+      G[i] = F[i] + 0.0;
+      G[3 + i] = M[i] + 0.0;
     }
   }
 }
