@@ -130,15 +130,9 @@ static int sym_graph(int64_t n, const int64_t *Ap, const int64_t *Ai, idx_t **xa
  * O(nnz(L)) and a bad order can have a huge L). */
 static double cholesky_lnz(int64_t n, const idx_t *xadj, const idx_t *adj, const int64_t *perm,
                            int64_t budget) {
-  int64_t *iperm = malloc(sizeof(int64_t) * ((size_t)n + 1));
-  int64_t *parent = malloc(sizeof(int64_t) * ((size_t)n + 1));
-  int64_t *anc = malloc(sizeof(int64_t) * ((size_t)n + 1));
-  if (!iperm || !parent || !anc) {
-    free(iperm);
-    free(parent);
-    free(anc);
-    return -1;
-  }
+  int64_t *work = malloc(sizeof(int64_t) * 3 * ((size_t)n + 1)); /* iperm, parent, anc: n each */
+  if (!work) return -1;
+  int64_t *iperm = work, *parent = work + n + 1, *anc = work + 2 * (n + 1);
   for (int64_t k = 0; k < n; k++) iperm[perm[k]] = k;
   for (int64_t k = 0; k < n; k++) {
     parent[k] = -1;
@@ -169,9 +163,7 @@ static double cholesky_lnz(int64_t n, const idx_t *xadj, const idx_t *adj, const
       }
     }
   }
-  free(iperm);
-  free(parent);
-  free(anc);
+  free(work);
   return count <= budget ? (double)count : -1;
 }
 
@@ -253,29 +245,13 @@ static int widen_pattern(int n, const int *Ap, const int *Ai, int64_t **Ap64, in
   return 0;
 }
 
-/* KLU (32-bit) callback: METIS, as ks_ordering_metis_klu on a widened copy of
- * the block (analysis only; METIS' own graph is larger than the copy). */
-int ks_ordering_metis_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Common) {
-  (void)Common;
-  if (n <= 0 || !Ap || !Ai || !Perm) return 0;
-  int64_t *Ap64, *Ai64, *perm = malloc(sizeof(int64_t) * ((size_t)n + 1));
-  if (!perm || widen_pattern(n, Ap, Ai, &Ap64, &Ai64)) {
-    free(perm);
-    return 0;
-  }
-  double lnz;
-  int rc = ks_ordering_metis(n, Ap64, Ai64, perm, &lnz);
-  for (int k = 0; k < n && !rc; k++) Perm[k] = (int)perm[k];
-  free(Ap64);
-  free(Ai64);
-  free(perm);
-  if (rc) return 0;
-  return lnz > 0 && lnz < INT_MAX ? (int)lnz : -1;
-}
-
-/* KLU (32-bit) callback: the order in Common->user_data, else the identity
- * (as ks_ordering_given_klu, on a widened copy of the block). */
-int ks_ordering_given_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Common) {
+/* A 64-bit KLU ordering callback order64 run on a widened copy of a 32-bit
+ * block (Common's user_data passed on): its order narrowed into Perm and its
+ * return (0 failed, else the estimate of nnz(L)) as an int, -1 for none or
+ * one too large. */
+static int order_widened(int n, int *Ap, int *Ai, int *Perm, klu_common *Common,
+                         SuiteSparse_long (*order64)(SuiteSparse_long, SuiteSparse_long *, SuiteSparse_long *,
+                                                     SuiteSparse_long *, klu_l_common *)) {
   if (n <= 0 || !Ap || !Ai || !Perm) return 0;
   int64_t *Ap64, *Ai64, *perm = malloc(sizeof(int64_t) * ((size_t)n + 1));
   if (!perm || widen_pattern(n, Ap, Ai, &Ap64, &Ai64)) {
@@ -284,12 +260,26 @@ int ks_ordering_given_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Comm
   }
   klu_l_common c64;
   c64.user_data = Common ? Common->user_data : NULL;
-  SuiteSparse_long lnz = ks_ordering_given_klu(n, Ap64, Ai64, perm, &c64);
-  for (int k = 0; k < n; k++) Perm[k] = (int)perm[k];
+  SuiteSparse_long lnz = order64(n, Ap64, Ai64, perm, &c64);
+  if (lnz != 0)
+    for (int k = 0; k < n; k++) Perm[k] = (int)perm[k];
   free(Ap64);
   free(Ai64);
   free(perm);
+  if (lnz == 0) return 0;
   return lnz > 0 && lnz < INT_MAX ? (int)lnz : -1;
+}
+
+/* KLU (32-bit) callback: METIS, as ks_ordering_metis_klu on a widened copy of
+ * the block (analysis only; METIS' own graph is larger than the copy). */
+int ks_ordering_metis_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Common) {
+  return order_widened(n, Ap, Ai, Perm, Common, ks_ordering_metis_klu);
+}
+
+/* KLU (32-bit) callback: the order in Common->user_data, else the identity
+ * (as ks_ordering_given_klu, on a widened copy of the block). */
+int ks_ordering_given_klu32(int n, int *Ap, int *Ai, int *Perm, klu_common *Common) {
+  return order_widened(n, Ap, Ai, Perm, Common, ks_ordering_given_klu);
 }
 
 /* Settings of a klu_l_common onto a klu_common (ordering callbacks to their
