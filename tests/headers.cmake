@@ -3,10 +3,15 @@
 # without them ks_version() is an undefined C++ symbol), and ks_version()
 # matches the headers' KANESIM_VERSION_STRING (issue 17).
 find_program(KANESIM_CXX NAMES c++ g++ clang++ clang++-14)
+set(KANESIM_CXX_SAN "")
+if(KANESIM_SANITIZE OR KANESIM_FUZZ) # the library carries the sanitizers' calls: link their runtimes
+  set(KANESIM_CXX_SAN "-fsanitize=address,undefined")
+endif()
 if(KANESIM_CXX)
   add_test(NAME headers.cxx
-    COMMAND sh -c "{ for h in \"$0\"/kanesim/*.h; do printf '#include \"%s\"\\n' \"$h\"; done; printf '#include \"kanesim/version.h\"\\nint main() { return ks_version()[0] == 0; }\\n'; } > headers_cxx.cpp && \"$1\" -Wall -Werror -I\"$0\" -I\"$2\" headers_cxx.cpp \"$3\" -o headers_cxx && ./headers_cxx"
-            ${PROJECT_SOURCE_DIR}/lib/include ${KANESIM_CXX} ${PROJECT_BINARY_DIR}/lib/include $<TARGET_FILE:kanesim>)
+    COMMAND sh -c "{ for h in \"$0\"/kanesim/*.h; do printf '#include \"%s\"\\n' \"$h\"; done; printf '#include \"kanesim/version.h\"\\nint main() { return ks_version()[0] == 0; }\\n'; } > headers_cxx.cpp && \"$1\" -Wall -Werror -I\"$0\" -I\"$2\" headers_cxx.cpp \"$3\" $4 -o headers_cxx && ./headers_cxx"
+            ${PROJECT_SOURCE_DIR}/lib/include ${KANESIM_CXX} ${PROJECT_BINARY_DIR}/lib/include $<TARGET_FILE:kanesim>
+            "${KANESIM_CXX_SAN}")
   set_tests_properties(headers.cxx PROPERTIES LABELS unit WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()
 add_test(NAME headers.c
