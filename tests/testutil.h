@@ -135,6 +135,47 @@ TU_FN char *tu_slurp(const char *path) {
   return buf;
 }
 
+/* A compiled model of a scene (JSON text, or a file when is_path). Returns 0,
+ * or prints why, counts a failure and returns -1 (*sc, *m NULL then). */
+TU_FN int tu_model_open(const char *text_or_path, int is_path, ks_scene **sc, ks_model **m) {
+  ks_error err = {0};
+  *sc = NULL;
+  *m = NULL;
+  int rc = is_path ? ks_scene_load_file(text_or_path, sc, &err) : ks_scene_load_string(text_or_path, "<test>", sc, &err);
+  if (!rc) rc = ks_model_compile(*sc, m, &err);
+  if (rc) {
+    fprintf(stderr, "tu_model_open: %s\n", err.text);
+    tu_failures++;
+    ks_model_free(m);
+    ks_scene_free(sc);
+    return -1;
+  }
+  return 0;
+}
+
+/* The text of a scene generator (kanesim gen KIND: chain, tree (a depth, b
+ * branching), ladder, fourbars, rope; a = n otherwise), malloc'd; NULL on failure. */
+TU_FN char *tu_gen_text(const char *kind, long a, long b) {
+  FILE *f = tmpfile();
+  if (!f) return NULL;
+  int rc = !strcmp(kind, "chain")      ? ks_gen_chain_write(f, a)
+           : !strcmp(kind, "tree")     ? ks_gen_tree_write(f, a, b)
+           : !strcmp(kind, "ladder")   ? ks_gen_ladder_write(f, a)
+           : !strcmp(kind, "fourbars") ? ks_gen_fourbars_write(f, a)
+           : !strcmp(kind, "rope")     ? ks_gen_rope_write(f, a)
+                                       : -1;
+  long n = rc ? -1 : ftell(f);
+  char *buf = n >= 0 ? malloc((size_t)n + 1) : NULL;
+  rewind(f);
+  if (buf && fread(buf, 1, (size_t)n, f) != (size_t)n) {
+    free(buf);
+    buf = NULL;
+  }
+  if (buf) buf[n] = 0;
+  fclose(f);
+  return buf;
+}
+
 /* Exit status of a test program. */
 TU_FN int tu_result(const char *name) {
   if (tu_failures) fprintf(stderr, "%s: %d failure(s)\n", name, tu_failures);
