@@ -4,6 +4,7 @@
 #ifndef KANESIM_MODEL_H
 #define KANESIM_MODEL_H
 
+#include "kanesim/export.h"
 #include "kanesim/scene.h"
 
 #ifdef __cplusplus
@@ -106,18 +107,18 @@ typedef struct ks_model {
 
 /* Compile a validated scene into a model: topology, consistent initial state,
  * loop-block rank. The scene must outlive the model. */
-int ks_model_compile(const ks_scene *scene, ks_model **out, ks_error *err);
+KANESIM_API int ks_model_compile(const ks_scene *scene, ks_model **out, ks_error *err);
 
 /* Free a model and set the pointer to NULL. */
-void ks_model_free(ks_model **m);
+KANESIM_API void ks_model_free(ks_model **m);
 
 /* Whether every joint, body, force and the initial state of m keep all motion
  * in parallel planes (planar mode, three coordinates a body on the maximal
  * path): 1, or 0 and one line saying what breaks it into why (may be NULL). */
-int ks_model_planar(const ks_model *m, char *why, int nwhy);
+KANESIM_API int ks_model_planar(const ks_model *m, char *why, int nwhy);
 
 /* "fx".."mz" */
-const char *ks_comp_name(int comp);
+KANESIM_API const char *ks_comp_name(int comp);
 
 #ifdef __cplusplus
 }

@@ -18,6 +18,8 @@
 
 #include <stddef.h>
 
+#include "kanesim/export.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -57,39 +59,39 @@ typedef struct {
 } ks_putd;
 
 /* Doubles of workspace ks_putd_factor needs for an n x m input. */
-size_t ks_putd_workspace(int n, int m);
+KANESIM_API size_t ks_putd_workspace(int n, int m);
 /* Ints of integer workspace (the permutation and pivoting scratch). */
-size_t ks_putd_iworkspace(int n, int m);
+KANESIM_API size_t ks_putd_iworkspace(int n, int m);
 
 /* Factor A (not modified). work/iwork as sized above. Returns 0, or < 0 on bad arguments. */
-int ks_putd_factor(ks_putd *f, int n, int m, const double *A, int lda, const ks_putd_options *opt,
-                   double *work, int *iwork);
+KANESIM_API int ks_putd_factor(ks_putd *f, int n, int m, const double *A, int lda,
+                               const ks_putd_options *opt, double *work, int *iwork);
 
 /* y := H x (apply all reflections, first to last). x and y may alias. Length n. */
-void ks_putd_apply_h(const ks_putd *f, double *y, const double *x);
+KANESIM_API void ks_putd_apply_h(const ks_putd *f, double *y, const double *x);
 /* y := Hᵀ x. x and y may alias. Length n. */
-void ks_putd_apply_ht(const ks_putd *f, double *y, const double *x);
+KANESIM_API void ks_putd_apply_ht(const ks_putd *f, double *y, const double *x);
 
 /* The complement Hᵀ D₂ into C (n x (n - rank), column-major, ldc >= n). */
-void ks_putd_complement(const ks_putd *f, double *C, int ldc);
+KANESIM_API void ks_putd_complement(const ks_putd *f, double *C, int ldc);
 /* Hᵀ D₁ into C (n x rank, column-major, ldc >= n). */
-void ks_putd_range(const ks_putd *f, double *C, int ldc);
+KANESIM_API void ks_putd_range(const ks_putd *f, double *C, int ldc);
 /* The explicit reflection H(q), q = 1..rank, into Hq (n x n, column-major). */
-void ks_putd_reflection(const ks_putd *f, int q, double *Hq);
+KANESIM_API void ks_putd_reflection(const ks_putd *f, int q, double *Hq);
 /* R (rank x rank upper triangle, column-major, ldr >= rank; zero below the diagonal). */
-void ks_putd_r(const ks_putd *f, double *R, int ldr);
+KANESIM_API void ks_putd_r(const ks_putd *f, double *R, int ldr);
 
 /* Multipliers of the independent columns by back substitution: the least-squares
  * solution of A λ = r over the first `rank` permuted columns, λ = R⁻¹ D₁ᵀ H r.
  * r has length n (not modified); lambda has length m in ORIGINAL column order,
  * zero for dependent columns. work: n doubles. */
-void ks_putd_multipliers(const ks_putd *f, double *lambda, const double *r, double *work);
+KANESIM_API void ks_putd_multipliers(const ks_putd *f, double *lambda, const double *r, double *work);
 
 /* Minimum-norm least-squares multipliers over all m columns (complete orthogonal
  * decomposition of [R11 R12]): the λ of smallest norm minimising ‖A λ − r‖.
  * lambda has length m in original order. work: ks_putd_minnorm_workspace doubles. */
-size_t ks_putd_minnorm_workspace(int n, int m);
-void ks_putd_minnorm_multipliers(const ks_putd *f, double *lambda, const double *r, double *work);
+KANESIM_API size_t ks_putd_minnorm_workspace(int n, int m);
+KANESIM_API void ks_putd_minnorm_multipliers(const ks_putd *f, double *lambda, const double *r, double *work);
 
 #ifdef __cplusplus
 }

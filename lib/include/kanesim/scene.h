@@ -3,7 +3,14 @@
 #ifndef KANESIM_SCENE_H
 #define KANESIM_SCENE_H
 
+#include <stdio.h>
+
+#include "kanesim/export.h"
 #include "kanesim/status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
 
 /* Joint types of the contract. */
 typedef enum {
@@ -27,14 +34,14 @@ typedef enum {
 } ks_force_type;
 
 /* Number of joint coordinates (nq) and rates (nu) of a joint type. */
-int ks_joint_type_nq(ks_joint_type t);
-int ks_joint_type_nu(ks_joint_type t);
+KANESIM_API int ks_joint_type_nq(ks_joint_type t);
+KANESIM_API int ks_joint_type_nu(ks_joint_type t);
 /* Number of constraint rows a joint type imposes between two rigid bodies. */
-int ks_joint_type_ncon(ks_joint_type t);
+KANESIM_API int ks_joint_type_ncon(ks_joint_type t);
 /* Contract name of a joint type ("revolute", ...). */
-const char *ks_joint_type_name(ks_joint_type t);
+KANESIM_API const char *ks_joint_type_name(ks_joint_type t);
 /* Joint type of a contract name: 0 and *t set, or KS_ERR_ARGUMENT if unknown. */
-int ks_joint_type_from_name(const char *name, ks_joint_type *t);
+KANESIM_API int ks_joint_type_from_name(const char *name, ks_joint_type *t);
 
 /* A body. The ground is not a body; it has index -1 wherever a body index is stored. */
 typedef struct {
@@ -97,38 +104,33 @@ typedef struct {
 /* Parse and validate a scene file. On failure *out is NULL and err->text is
  * one line "FILE: JSON.PATH: what is wrong" (or "FILE:LINE:COL: ..." for
  * malformed JSON). */
-int ks_scene_load_file(const char *path, ks_scene **out, ks_error *err);
+KANESIM_API int ks_scene_load_file(const char *path, ks_scene **out, ks_error *err);
 
 /* The same from text in memory; source names it in messages. */
-int ks_scene_load_string(const char *text, const char *source, ks_scene **out, ks_error *err);
+KANESIM_API int ks_scene_load_string(const char *text, const char *source, ks_scene **out, ks_error *err);
 
 /* Free a scene and set the pointer to NULL. */
-void ks_scene_free(ks_scene **scene);
+KANESIM_API void ks_scene_free(ks_scene **scene);
 
 /* Index of a body by name: -1 for "ground", -2 if unknown. */
-int ks_scene_body_index(const ks_scene *s, const char *name);
+KANESIM_API int ks_scene_body_index(const ks_scene *s, const char *name);
 
 /* Index of a joint by name: -1 if unknown. */
-int ks_scene_joint_index(const ks_scene *s, const char *name);
+KANESIM_API int ks_scene_joint_index(const ks_scene *s, const char *name);
 
 /* Build the name lookup (ks_scene_body_index, ks_scene_joint_index in O(1))
  * of a scene assembled in memory; KS_ERR_SCENE on a duplicate or reserved name.
  * The loaders do this themselves. */
-int ks_scene_index_names(ks_scene *s, ks_error *err);
+KANESIM_API int ks_scene_index_names(ks_scene *s, ks_error *err);
 
 /* Write the contract's chain scene for n rods (1 <= n <= 10^6) as JSON text
  * to f, streamed (no whole-scene buffer). Returns 0, or < 0 on a write error. */
-#include <stdio.h>
-
-#ifdef __cplusplus
-extern "C" {
-#endif
-int ks_gen_chain_write(FILE *f, long n);
+KANESIM_API int ks_gen_chain_write(FILE *f, long n);
 
 /* The same chain built directly as a scene (no JSON round trip: for large n).
  * Field for field what loading ks_gen_chain_write's text gives, with source
  * "<gen chain>". */
-int ks_gen_chain_scene(long n, ks_scene **out, ks_error *err);
+KANESIM_API int ks_gen_chain_scene(long n, ks_scene **out, ks_error *err);
 
 /* Scaling-study scenes (`kanesim gen tree|ladder|fourbars|rope`; layouts in
  * gen_scenes.c and `kanesim gen --help`), streamed like ks_gen_chain_write.
@@ -137,15 +139,15 @@ int ks_gen_chain_scene(long n, ks_scene **out, ks_error *err);
 #define KS_GEN_MAX 1000000L /* largest N of ladder, fourbars, rope; most rods of a tree */
 /* Rods of the full tree (1 + B + ... + B^(depth-1)) in *nrod, saturated at
  * KS_GEN_MAX + 1; KS_ERR_ARGUMENT when depth or branching < 1 or too many rods. */
-int ks_gen_tree_size(long depth, long branching, long *nrod);
+KANESIM_API int ks_gen_tree_size(long depth, long branching, long *nrod);
 /* Full planar tree of uniform rods on revolute joints, rod1..rodN, pin1..pinN breadth-first. */
-int ks_gen_tree_write(FILE *f, long depth, long branching);
+KANESIM_API int ks_gen_tree_write(FILE *f, long depth, long branching);
 /* Planar ladder: two rails of n rods pinned to ground at (0,0,0), (0,1,0), joined by n rungs. */
-int ks_gen_ladder_write(FILE *f, long n);
+KANESIM_API int ks_gen_ladder_write(FILE *f, long n);
 /* Row of n parallelogram four-bars sharing cranks, standing as squares, crank tips at +1 m/s in x. */
-int ks_gen_fourbars_write(FILE *f, long n);
+KANESIM_API int ks_gen_fourbars_write(FILE *f, long n);
 /* 3-D chain of n rods on spherical joints along +x, the last rod flicked sideways. */
-int ks_gen_rope_write(FILE *f, long n);
+KANESIM_API int ks_gen_rope_write(FILE *f, long n);
 
 #ifdef __cplusplus
 }

@@ -3,6 +3,7 @@
 #ifndef KANESIM_SIM_H
 #define KANESIM_SIM_H
 
+#include "kanesim/export.h"
 #include "kanesim/model.h"
 
 #ifdef __cplusplus
@@ -58,60 +59,60 @@ typedef struct {
 } ks_sim_stats;
 
 /* The formulation `auto` picks for model m, and why (one line) into why. */
-int ks_formulation_choose(const ks_model *m, char *why, int nwhy);
+KANESIM_API int ks_formulation_choose(const ks_model *m, char *why, int nwhy);
 /* "auto", "maximal", "joint". */
-const char *ks_formulation_name(int f);
+KANESIM_API const char *ks_formulation_name(int f);
 /* The ordering option's value for "auto", "metis", "amd", "colamd", "natural"; -1 otherwise. */
-int ks_ordering_parse_name(const char *name);
+KANESIM_API int ks_ordering_parse_name(const char *name);
 
 typedef struct ks_sim ks_sim;
 
 /* Default options. */
-void ks_sim_options_default(ks_sim_options *o);
+KANESIM_API void ks_sim_options_default(ks_sim_options *o);
 
 /* Create a simulation at the model's consistent initial state (t = 0). */
-int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_error *err);
+KANESIM_API int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_error *err);
 
 /* Integrate to tout (> current time) and put the state there. On failure the
  * error names the time, the IDA flag in words and the body or joint most involved. */
-int ks_sim_advance(ks_sim *s, double tout, ks_error *err);
+KANESIM_API int ks_sim_advance(ks_sim *s, double tout, ks_error *err);
 
 /* Current time. */
-double ks_sim_time(const ks_sim *s);
+KANESIM_API double ks_sim_time(const ks_sim *s);
 
 /* Number of output columns (t first) and the name of column i. */
-int ks_sim_ncolumns(const ks_sim *s);
-const char *ks_sim_column_name(const ks_sim *s, int i);
+KANESIM_API int ks_sim_ncolumns(const ks_sim *s);
+KANESIM_API const char *ks_sim_column_name(const ks_sim *s, int i);
 
 /* The output row at the current state (ks_sim_ncolumns values). */
-int ks_sim_output_row(ks_sim *s, double *row, ks_error *err);
+KANESIM_API int ks_sim_output_row(ks_sim *s, double *row, ks_error *err);
 
 /* Maximal state at the current time: q (nq), v (nv). */
-const double *ks_sim_q(const ks_sim *s);
-const double *ks_sim_v(const ks_sim *s);
+KANESIM_API const double *ks_sim_q(const ks_sim *s);
+KANESIM_API const double *ks_sim_v(const ks_sim *s);
 
 /* World position x of the point at offset (body axes, from the mass centre)
  * on body b at the current state (a particle: its position). */
-void ks_sim_body_point(const ks_sim *s, int b, const double offset[3], double x[3]);
+KANESIM_API void ks_sim_body_point(const ks_sim *s, int b, const double offset[3], double x[3]);
 
 /* Kinetic and potential energy at the current state. */
-void ks_sim_energy(ks_sim *s, double *kinetic, double *potential);
+KANESIM_API void ks_sim_energy(ks_sim *s, double *kinetic, double *potential);
 
 /* Statistics so far. */
-void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st);
+KANESIM_API void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st);
 
 /* Profiling: the median wall seconds of reps (at most 64) evaluations of the
  * integrated equations' residual and of their Newton matrix at the current
  * integrator state (-1 where the engine has no such evaluation: the joint
  * path's matrix-free Newton). Uses the integrator's own work vectors, so it
  * allocates nothing; call it between advances. Returns 0. */
-int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s, double *newton_s);
+KANESIM_API int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s, double *newton_s);
 
 /* The name of an ordering option value ("auto", "metis", ...; "-" for -1). */
-const char *ks_ordering_option_name(int ordering);
+KANESIM_API const char *ks_ordering_option_name(int ordering);
 
 /* Free and set to NULL. */
-void ks_sim_free(ks_sim **s);
+KANESIM_API void ks_sim_free(ks_sim **s);
 
 #ifdef __cplusplus
 }

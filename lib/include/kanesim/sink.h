@@ -6,6 +6,7 @@
 #ifndef KANESIM_SINK_H
 #define KANESIM_SINK_H
 
+#include "kanesim/export.h"
 #include "kanesim/sim.h"
 #include "kanesim/status.h"
 
@@ -17,24 +18,24 @@ typedef struct ks_sink ks_sink;
 
 /* A CSV sink on path ("-": standard output) for rows of ncol values. Returns
  * 0, or KS_ERR_IO ("cannot open 'PATH' for writing: REASON") / KS_ERR_MEMORY. */
-int ks_sink_open_csv(const char *path, int ncol, ks_sink **out, ks_error *err);
+KANESIM_API int ks_sink_open_csv(const char *path, int ncol, ks_sink **out, ks_error *err);
 
 /* Write the column names of s (ks_sim_column_name). Returns 0 or KS_ERR_IO
  * ("NAME: write failed: REASON"). */
-int ks_sink_header(ks_sink *k, const ks_sim *s, ks_error *err);
+KANESIM_API int ks_sink_header(ks_sink *k, const ks_sim *s, ks_error *err);
 
 /* Write one row of the sink's ncol values with full precision (%.17g).
  * Returns 0 or KS_ERR_IO ("NAME: write failed: REASON"). */
-int ks_sink_row(ks_sink *k, const double *row, ks_error *err);
+KANESIM_API int ks_sink_row(ks_sink *k, const double *row, ks_error *err);
 
 /* Rows written so far. */
-long ks_sink_rows(const ks_sink *k);
+KANESIM_API long ks_sink_rows(const ks_sink *k);
 
 /* The sink's name in messages: the path, or "stdout". */
-const char *ks_sink_name(const ks_sink *k);
+KANESIM_API const char *ks_sink_name(const ks_sink *k);
 
 /* Close (a failure to close is KS_ERR_IO), free and set *k to NULL. */
-int ks_sink_close(ks_sink **k, ks_error *err);
+KANESIM_API int ks_sink_close(ks_sink **k, ks_error *err);
 
 #ifdef __cplusplus
 }

@@ -3,6 +3,8 @@
 #ifndef KANESIM_STATUS_H
 #define KANESIM_STATUS_H
 
+#include "kanesim/export.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -38,10 +40,10 @@ typedef struct {
 } ks_error;
 
 /* The fixed message of a status code. */
-const char *ks_status_text(int code);
+KANESIM_API const char *ks_status_text(int code);
 
 /* Record an error (printf-style text) and return its code. err may be NULL. */
-int ks_error_set(ks_error *err, int code, const char *fmt, ...)
+KANESIM_API int ks_error_set(ks_error *err, int code, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
 #endif
