@@ -13,3 +13,10 @@ target_include_directories(kanesim_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(kanesim_cli PRIVATE KANESIM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(kanesim_cli PRIVATE kanesim)
 kanesim_warnings(kanesim_cli)
+
+# Installed: the CLI (the library linked in statically, as in the build tree)
+# and the example scenes.
+include(GNUInstallDirs)
+install(TARGETS kanesim_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+file(GLOB KANESIM_APP_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/*.json)
+install(FILES ${KANESIM_APP_SCENES} DESTINATION ${CMAKE_INSTALL_DATADIR}/kanesim/scenes)
