@@ -29,47 +29,20 @@
 #include "testrand.h"
 #include "testutil.h"
 
-/* A planar scene, its model and planar model. */
-typedef struct {
-  ks_scene *sc;
-  ks_model *m;
-  ks_pmodel p;
-  char name[64];
-} pscene;
-
 static const char *const app_scenes[] = {"four_bar.json", "slider_crank.json", "rhombic_linkage.json",
                                          "iftomm_andrews.json", "double_pendulum.json"};
 #define NSCENE (1 + (int)(sizeof app_scenes / sizeof app_scenes[0]))
 
 /* Open scene i (0: the test scene with every row kind). */
-static int pscene_open(pscene *s, int i, const char *tdir, const char *adir) {
-  memset(s, 0, sizeof *s);
+static int pscene_open(tu_planar *s, int i, const char *tdir, const char *adir) {
   char *path = i == 0 ? tu_strf("%s/planar/all_rows.json", tdir) : tu_strf("%s/%s", adir, app_scenes[i - 1]);
-  snprintf(s->name, sizeof s->name, "%s", i == 0 ? "all_rows.json" : app_scenes[i - 1]);
-  int rc = tu_model_open(path, 1, &s->sc, &s->m);
+  int rc = tu_planar_open(s, path);
   free(path);
-  if (rc) return -1;
-  ks_plane pl;
-  char why[256];
-  if (!ks_planar_detect(s->m, &pl, why, sizeof why)) {
-    CHECK(0, "%s: not planar: %s", s->name, why);
-    return -1;
-  }
-  if (ks_pmodel_init(&s->p, s->m, &pl)) {
-    CHECK(0, "%s: ks_pmodel_init", s->name);
-    return -1;
-  }
-  return 0;
-}
-
-static void pscene_close(pscene *s) {
-  ks_pmodel_free(&s->p);
-  ks_model_free(&s->m);
-  ks_scene_free(&s->sc);
+  return rc;
 }
 
 /* A random planar state near the initial one: positions ± 0.2, angles ± 1, speeds ± 2. */
-static void random_state(const pscene *s, double *q, double *v) {
+static void random_state(const tu_planar *s, double *q, double *v) {
   double *v0 = calloc((size_t)s->p.np + 1, sizeof(double));
   ks_pmodel_from_maximal(&s->p, s->m->q0, s->m->v0, q, v0);
   for (int i = 0; i < s->p.np; i++) {
@@ -95,9 +68,9 @@ static void test_derivs(const char *tdir, const char *adir) {
   tu_rnd_seed(2024);
   int kinds[4] = {0, 0, 0, 0};
   for (int i = 0; i < NSCENE; i++) {
-    pscene s;
+    tu_planar s;
     if (pscene_open(&s, i, tdir, adir)) {
-      pscene_close(&s);
+      tu_planar_close(&s);
       continue;
     }
     const ks_pmodel *p = &s.p;
@@ -142,7 +115,7 @@ static void test_derivs(const char *tdir, const char *adir) {
     printf("%-24s %2d rows: |g - FD| %.2e, |H - FD| %.2e\n", s.name, p->nrow, worst_g, worst_h);
     free(q);
     free(v);
-    pscene_close(&s);
+    tu_planar_close(&s);
   }
   printf("row kinds seen: trans %d, perp %d, angle %d, dist %d\n", kinds[0], kinds[1], kinds[2], kinds[3]);
   for (int k = 0; k < 4; k++) CHECK(kinds[k] > 0, "no row of kind %s checked", kind_name(k));
@@ -168,9 +141,9 @@ static void test_maximal(const char *tdir, const char *adir) {
   tu_rnd_seed(99);
   const double tol = 1e-13;
   for (int i = 0; i < NSCENE; i++) {
-    pscene s;
+    tu_planar s;
     if (pscene_open(&s, i, tdir, adir)) {
-      pscene_close(&s);
+      tu_planar_close(&s);
       continue;
     }
     const ks_model *m = s.m;
@@ -262,7 +235,7 @@ static void test_maximal(const char *tdir, const char *adir) {
     printf("%-24s %2d rows against the 3-D frames: largest difference %.2e\n", s.name, p->nrow, worst);
     free(q); free(v); free(q2); free(v2); free(qm); free(vm); free(vd);
     free(xpos); free(xmat); free(xpos0); free(xmat0);
-    pscene_close(&s);
+    tu_planar_close(&s);
   }
 }
 
@@ -272,9 +245,9 @@ static void test_maximal(const char *tdir, const char *adir) {
 static void test_forces(const char *tdir, const char *adir) {
   tu_rnd_seed(4242);
   for (int i = 0; i < NSCENE; i++) {
-    pscene s;
+    tu_planar s;
     if (pscene_open(&s, i, tdir, adir)) {
-      pscene_close(&s);
+      tu_planar_close(&s);
       continue;
     }
     const ks_model *m = s.m;
@@ -312,7 +285,7 @@ static void test_forces(const char *tdir, const char *adir) {
     printf("%-24s %d force elements: |f - 3-D| %.2e (forces up to %.3g)\n", s.name, p->nforce, worst, big);
     free(q); free(v); free(f); free(u); free(qm); free(vm); free(um);
     ks_maximal_free(&e);
-    pscene_close(&s);
+    tu_planar_close(&s);
   }
 }
 

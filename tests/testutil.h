@@ -176,6 +176,46 @@ TU_FN char *tu_gen_text(const char *kind, long a, long b) {
   return buf;
 }
 
+#ifdef KANESIM_PLANAR_ROWS_H
+/* With engine/planar/planar_rows.h included first: a compiled planar scene
+ * and its planar model (ks_pmodel), for the planar module tests. */
+typedef struct {
+  ks_scene *sc;
+  ks_model *m;
+  ks_pmodel p;
+  char name[64]; /* the file's name, for messages */
+} tu_planar;
+
+/* Open the planar scene file at path. Returns 0, or prints why, counts a
+ * failure and returns -1 (tu_planar_close frees what was made). */
+TU_FN int tu_planar_open(tu_planar *s, const char *path) {
+  memset(s, 0, sizeof *s);
+  const char *base = strrchr(path, '/');
+  snprintf(s->name, sizeof s->name, "%s", base ? base + 1 : path);
+  if (tu_model_open(path, 1, &s->sc, &s->m)) return -1;
+  ks_plane pl;
+  char why[256];
+  if (!ks_planar_detect(s->m, &pl, why, sizeof why)) {
+    fprintf(stderr, "FAIL: %s is not planar: %s\n", s->name, why);
+    tu_failures++;
+    return -1;
+  }
+  if (ks_pmodel_init(&s->p, s->m, &pl)) {
+    fprintf(stderr, "FAIL: %s: ks_pmodel_init\n", s->name);
+    tu_failures++;
+    return -1;
+  }
+  return 0;
+}
+
+/* Free a tu_planar (also after a failed open). */
+TU_FN void tu_planar_close(tu_planar *s) {
+  ks_pmodel_free(&s->p);
+  ks_model_free(&s->m);
+  ks_scene_free(&s->sc);
+}
+#endif
+
 /* Exit status of a test program. */
 TU_FN int tu_result(const char *name) {
   if (tu_failures) fprintf(stderr, "%s: %d failure(s)\n", name, tu_failures);
