@@ -70,6 +70,13 @@ static double balance_error(tu_run *r) {
   const ks_model *m = r->model;
   const double *q = ks_sim_q(s), *v = ks_sim_v(s);
   ks_maximal *e = &s->eng;
+  /* accelerations from the 3-D acceleration-level system at this state (in
+   * planar mode the loads come from the planar system: an independent check) */
+  double *vdot = malloc(sizeof(double) * ((size_t)m->nv + 1)), *lam = malloc(sizeof(double) * ((size_t)m->nrow_active + 1));
+  if (ks_maximal_accelerations(e, s->t, q, v, vdot, lam)) {
+    free(vdot); free(lam);
+    return INFINITY;
+  }
   ks_maximal_kinematics(e, q, v);
   ks_maximal_forces(e, s->t, q, v);
   double worst = 0;
@@ -97,7 +104,7 @@ static double balance_error(tu_run *r) {
     }
   }
   for (int b = 0; b < m->nbody; b++) {
-    const double *a = s->vdot + m->body_vadr[b], *f = e->force + m->body_vadr[b];
+    const double *a = vdot + m->body_vadr[b], *f = e->force + m->body_vadr[b];
     double scale = m->body_mass[b] * (1 + ks_vec3_norm(m->gravity));
     for (int i = 0; i < 3; i++) {
       double res = sumF[3 * b + i] + f[i] - m->body_mass[b] * a[i];
@@ -118,6 +125,8 @@ static double balance_error(tu_run *r) {
   }
   free(sumF);
   free(sumM);
+  free(vdot);
+  free(lam);
   return worst;
 }
 

@@ -47,7 +47,7 @@
  * energy   conservative scenes over 2 s at rtol 1e-10, atol 1e-12 in the joint
  *          engine: |E − E0| <= 1e-7 x max kinetic energy (the maximal path's
  *          criterion in test_conservation.c; measured 3e-10 - 4e-9), energy by
- *          ks_maximal_energy on ks_joint_engine_maximal_state.
+ *          ks_maximal_energy on the engine's maximal state.
  * newton   steps, Newton iterations and convergence failures with the O(N)
  *          Newton matrix (∂(C − f)/∂(q, u) dropped; M refreshed per step
  *          attempt, or per iteration) against the exact dense finite-difference
@@ -382,11 +382,11 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   o.t_stop = om.t_stop = t_end;
   ks_error err = {0};
   ks_sim *sim = NULL;
-  ks_joint_engine *je = NULL, *ref = NULL;
+  tu_joint je = {0}, ref = {0};
   ks_sim_options oref = tu_options(1e-12, 1e-14);
   oref.t_stop = t_end;
-  if (ks_sim_create(m, &om, &sim, &err) || ks_joint_engine_create(m, &o, &je, &err) ||
-      (mode == TRAJ && ks_joint_engine_create(m, &oref, &ref, &err))) {
+  if (ks_sim_create(m, &om, &sim, &err) || tu_joint_create(&je, m, &o, -1, &err) ||
+      (mode == TRAJ && tu_joint_create(&ref, m, &oref, -1, &err))) {
     CHECK(0, "%s: %s", label, err.text);
     ks_sim_free(&sim);
     unload(&L);
@@ -410,27 +410,27 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   int nsteps = (int)lround(t_end / DT);
   for (int k = 0; k <= nsteps; k++) {
     double t = k == nsteps ? t_end : k * DT;
-    if (k > 0 && ((mode == TRAJ && (ks_sim_advance(sim, t, &err) || ks_joint_engine_advance(ref, t, &err))) ||
-                  ks_joint_engine_advance(je, t, &err))) {
+    if (k > 0 && ((mode == TRAJ && (ks_sim_advance(sim, t, &err) || tu_joint_advance(&ref, t, &err))) ||
+                  tu_joint_advance(&je, t, &err))) {
       CHECK(0, "%s: %s", label, err.text);
       break;
     }
     if (mode == STATE) {
-      ks_joint_engine_maximal_state(je, qm, vm);
-      if (sim->me) tu_sim_set_state(sim, t, qm, vm);
+      tu_joint_maximal_state(&je, qm, vm);
+      if (tu_engine_is(sim, "maximal")) tu_sim_set_state(sim, t, qm, vm);
     }
-    if (mode == STATE && !sim->me) { /* ks_sim runs another engine (planar mode): the KKT row directly */
-      if (tu_joint_engine_row(je, m, o.reactions, r2, &err) || kkt_row(m, &kkt, t, qm, vm, r2, r1)) {
+    if (mode == STATE && !tu_engine_is(sim, "maximal")) { /* ks_sim runs another engine (planar mode): the KKT row directly */
+      if (tu_joint_row(&je, o.reactions, r2, &err) || kkt_row(m, &kkt, t, qm, vm, r2, r1)) {
         CHECK(0, "%s: %s", label, err.text);
         break;
       }
-    } else if (ks_sim_output_row(sim, r1, &err) || tu_joint_engine_row(je, m, o.reactions, r2, &err)) {
+    } else if (ks_sim_output_row(sim, r1, &err) || tu_joint_row(&je, o.reactions, r2, &err)) {
       CHECK(0, "%s: %s", label, err.text);
       break;
     }
     CHECK(r1[0] == r2[0], "%s: times %.17g and %.17g", label, r1[0], r2[0]);
     for (int c = nc; c < nc + 8; c++) CHECK(r2[c] == -12345.0, "%s: joint engine row longer than %d", label, nc);
-    if (ref && !tu_joint_engine_row(ref, m, oref.reactions, r3, &err))
+    if (ref.je && !tu_joint_row(&ref, oref.reactions, r3, &err))
       for (int c = 1; c < nc; c++) {
         eref[0][grp[c]] = fmax(eref[0][grp[c]], fabs(r1[c] - r3[c]));
         eref[1][grp[c]] = fmax(eref[1][grp[c]], fabs(r2[c] - r3[c]));
@@ -454,7 +454,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   double worst = 0;
   ks_sim_stats s1, s2;
   ks_sim_get_stats(sim, &s1);
-  ks_joint_engine_stats(je, &s2);
+  tu_joint_stats(&je, &s2);
   if (mode == TRAJ)
     printf("%s (trajectories, rtol joint %.0e, maximal %.0e): steps maximal %ld, joint %ld\n", label, rtol,
            rtol_max, s1.steps, s2.steps);
@@ -466,11 +466,11 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
     worst = fmax(worst, e);
     printf("  %-2s %.3e of %-8.3g (at %s, t = %.2f)  tol %.0e", tu_group_name[g], e, scale[g],
            ks_sim_column_name(sim, worst_col[g]), worst_t[g], tg);
-    if (ref) printf("; against rtol 1e-12: maximal %.2e, joint %.2e", eref[0][g] / scale[g], eref[1][g] / scale[g]);
+    if (ref.je) printf("; against rtol 1e-12: maximal %.2e, joint %.2e", eref[0][g] / scale[g], eref[1][g] / scale[g]);
     printf("\n");
     CHECK(e <= tg, "%s: %s columns differ by %.3e (scaled) > %.0e at %s, t = %.2f", label, tu_group_name[g], e,
           tg, ks_sim_column_name(sim, worst_col[g]), worst_t[g]);
-    if (ref) { /* the joint engine's own global error at rtol: within 1000 rtol of its rtol 1e-12 run */
+    if (ref.je) { /* the joint engine's own global error at rtol: within 1000 rtol of its rtol 1e-12 run */
       double ej = eref[1][g] / scale[g];
       CHECK(ej <= 1000 * rtol, "%s: %s: joint engine error %.3e against its rtol 1e-12 run > 1000 x %.0e", label,
             tu_group_name[g], ej, rtol);
@@ -478,8 +478,8 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   }
   free(r1); free(r2); free(r3); free(grp); free(qm); free(vm);
   ks_maximal_free(&kkt);
-  ks_joint_engine_free(&je);
-  ks_joint_engine_free(&ref);
+  tu_joint_free(&je);
+  tu_joint_free(&ref);
   ks_sim_free(&sim);
   unload(&L);
   return worst;
@@ -556,9 +556,9 @@ static void case_forces(void) {
 }
 
 /* Energy of the joint engine's state, by the maximal path's own energy code. */
-static double energy(ks_joint_engine *je, ks_maximal *e, double *q, double *v, double *kinetic) {
+static double energy(tu_joint *je, ks_maximal *e, double *q, double *v, double *kinetic) {
   double T, V;
-  ks_joint_engine_maximal_state(je, q, v);
+  tu_joint_maximal_state(je, q, v);
   ks_maximal_energy(e, q, v, &T, &V);
   *kinetic = T;
   return T + V;
@@ -573,30 +573,30 @@ static void energy_case(const char *label, const char *text_or_path, int is_path
   o.reactions = 0;
   o.t_stop = t_end;
   ks_error err = {0};
-  ks_joint_engine *je = NULL;
+  tu_joint je = {0};
   ks_maximal e;
   double *q = calloc((size_t)m->nq, sizeof(double)), *v = calloc((size_t)m->nv, sizeof(double));
-  if (ks_maximal_init(&e, m) || ks_joint_engine_create(m, &o, &je, &err)) {
+  if (ks_maximal_init(&e, m) || tu_joint_create(&je, m, &o, -1, &err)) {
     CHECK(0, "%s: %s", label, err.text);
   } else {
-    double T, E0 = energy(je, &e, q, v, &T), maxT = T, drift = 0;
+    double T, E0 = energy(&je, &e, q, v, &T), maxT = T, drift = 0;
     int n = (int)lround(t_end / DT);
     for (int k = 1; k <= n; k++) {
-      if (ks_joint_engine_advance(je, k * DT, &err)) {
+      if (tu_joint_advance(&je, k * DT, &err)) {
         CHECK(0, "%s: %s", label, err.text);
         break;
       }
-      double E = energy(je, &e, q, v, &T);
+      double E = energy(&je, &e, q, v, &T);
       maxT = fmax(maxT, T);
       drift = fmax(drift, fabs(E - E0));
     }
     ks_sim_stats st;
-    ks_joint_engine_stats(je, &st);
+    tu_joint_stats(&je, &st);
     printf("%s: max |E - E0| = %.3e = %.3e of max T = %.4g J over %.1f s, %ld steps  (tol 1e-7 x max T)\n", label,
            drift, drift / maxT, maxT, t_end, st.steps);
     CHECK(drift <= 1e-7 * maxT, "%s: energy drift %.3e > 1e-7 x %.4g", label, drift, maxT);
   }
-  ks_joint_engine_free(&je);
+  tu_joint_free(&je);
   ks_maximal_free(&e);
   free(q);
   free(v);
@@ -639,20 +639,19 @@ static int newton_one(const ks_model *m, int mode, double rtol, newton_run *r) {
   ks_sim_options o = tu_options(rtol, rtol * 1e-2);
   o.t_stop = 1.0;
   ks_error err = {0};
-  ks_joint_engine *je = NULL;
-  int rc = ks_joint_engine_create(m, &o, &je, &err);
-  if (!rc) rc = ks_joint_engine_set_newton(je, mode);
+  tu_joint je;
+  int rc = tu_joint_create(&je, m, &o, mode, &err);
   double *row = calloc(4096, sizeof(double));
   for (int k = 1; !rc && k <= 100; k++) {
-    rc = ks_joint_engine_advance(je, k * DT, &err);
-    if (!rc) rc = tu_joint_engine_row(je, m, o.reactions, row, &err);
+    rc = tu_joint_advance(&je, k * DT, &err);
+    if (!rc) rc = tu_joint_row(&je, o.reactions, row, &err);
   }
   if (rc) CHECK(0, "newton mode %d: %s", mode, err.text);
-  if (je) ks_joint_engine_stats(je, &r->st);
+  if (je.drv) tu_joint_stats(&je, &r->st);
   r->wall = r->st.wall_s;
   r->qend = row[1];
   free(row);
-  ks_joint_engine_free(&je);
+  tu_joint_free(&je);
   return rc;
 }
 
@@ -725,12 +724,12 @@ static void refuse(const char *label, const char *text_or_path, int is_path, con
   char why[512];
   int ok = ks_joint_engine_supports(L.model, why, sizeof why);
   ks_error err = {0};
-  ks_joint_engine *je = NULL;
-  int rc = ks_joint_engine_create(L.model, NULL, &je, &err);
+  tu_joint je;
+  int rc = tu_joint_create(&je, L.model, NULL, -1, &err);
   printf("%s: supports %d, \"%s\"; create: %d \"%s\"\n", label, ok, why, rc, err.text);
   CHECK(!ok, "%s: accepted", label);
   CHECK(strstr(why, expect) == why, "%s: reason \"%s\", expected \"%s...\"", label, why, expect);
-  CHECK(rc == KS_ERR_UNSUPPORTED && strstr(err.text, why) && !je, "%s: create gave %d \"%s\"", label, rc, err.text);
+  CHECK(rc == KS_ERR_UNSUPPORTED && strstr(err.text, why) && !je.je, "%s: create gave %d \"%s\"", label, rc, err.text);
   /* the named joint must be a loop closure */
   const char *q = strchr(why, '\''), *e = q ? strchr(q + 1, '\'') : NULL;
   if (!strcmp(expect, "scene has loop closures (joint '") && q && e) {
@@ -739,7 +738,7 @@ static void refuse(const char *label, const char *text_or_path, int is_path, con
     int j = ks_scene_joint_index(L.scene, name);
     CHECK(j >= 0 && !L.model->joint_in_tree[j], "%s: joint '%s' is not a loop closure", label, name);
   }
-  ks_joint_engine_free(&je);
+  tu_joint_free(&je);
   unload(&L);
 }
 
@@ -752,22 +751,22 @@ static void failure_report(const char *dir) {
   if (load(&L, p, 1)) return;
   ks_sim_options o = tu_options(1e-20, 1e-22);
   ks_error err = {0};
-  ks_joint_engine *je = NULL;
-  int rc = ks_joint_engine_create(L.model, &o, &je, &err);
-  if (!rc) rc = ks_joint_engine_advance(je, 1.0, &err);
+  tu_joint je;
+  int rc = tu_joint_create(&je, L.model, &o, -1, &err);
+  if (!rc) rc = tu_joint_advance(&je, 1.0, &err);
   printf("rtol 1e-20: %d \"%s\"\n", rc, err.text);
   CHECK(rc == KS_ERR_SOLVER && strstr(err.text, "integration failed at t = ") && strstr(err.text, "IDA_TOO_MUCH_ACC") &&
             strstr(err.text, "joint 'pin"),
         "failure report: %d \"%s\"", rc, err.text);
-  ks_joint_engine_free(&je);
+  tu_joint_free(&je);
   o = tu_options(1e-9, 1e-11);
   o.max_steps = 3;
-  rc = ks_joint_engine_create(L.model, &o, &je, &err);
-  if (!rc) rc = ks_joint_engine_advance(je, 1.0, &err);
+  rc = tu_joint_create(&je, L.model, &o, -1, &err);
+  if (!rc) rc = tu_joint_advance(&je, 1.0, &err);
   printf("max_steps = 3: %d \"%s\"\n", rc, err.text);
   CHECK(rc == KS_ERR_SOLVER && strstr(err.text, "integration stopped at t = ") && strstr(err.text, "max_steps (3) reached"),
         "max_steps report: %d \"%s\"", rc, err.text);
-  ks_joint_engine_free(&je);
+  tu_joint_free(&je);
   unload(&L);
   free(p);
 }
@@ -836,7 +835,7 @@ static double maximal_rtol(const char *path) {
 }
 
 /* Two threads on the joint path (the per-body loop of
- * ks_joint_engine_maximal_state, from 1000 bodies; OpenMP state vectors,
+ * the engine's maximal state, from 1000 bodies; OpenMP state vectors,
  * forced with KS_OMP_VECTORS below KS_PARALLEL_MIN_UNKNOWNS): a gen chain of
  * 2000 rods for 0.05 s on one thread; on two
  * with serial vectors (nothing reduced across threads: bitwise the same);

@@ -213,7 +213,7 @@ static double compare(const char *label, const char *text_or_path, int is_path, 
   }
   const ks_model *m = J.model;
   ks_error err = {0};
-  if (state && !M.sim->me) { /* the maximal path runs another engine (planar mode): no KKT state to set */
+  if (state && !tu_engine_is(M.sim, "maximal")) { /* the maximal path runs another engine (planar mode): no KKT state to set */
     printf("%s (same states): the maximal path has no IDA state of its own here; skipped\n", label);
     tu_close(&J);
     tu_close(&M);
@@ -684,20 +684,19 @@ static int newton_run(const ks_model *m, int mode, double rtol, ks_sim_stats *st
   ks_sim_options o = tu_options(rtol, rtol * 1e-2);
   double t_end = m->scene->has_t_end && m->scene->t_end < 1.0 ? m->scene->t_end : 1.0;
   o.t_stop = t_end;
-  ks_joint_engine *je = NULL;
+  tu_joint je;
   ks_error err = {0};
-  if (ks_joint_engine_create(m, &o, &je, &err) || ks_joint_engine_set_newton(je, mode) ||
-      ks_joint_engine_advance(je, t_end, &err)) {
+  if (tu_joint_create(&je, m, &o, mode, &err) || tu_joint_advance(&je, t_end, &err)) {
     CHECK(0, "newton mode %d: %s", mode, err.text);
-    ks_joint_engine_free(&je);
+    tu_joint_free(&je);
     return -1;
   }
-  ks_joint_engine_stats(je, st);
+  tu_joint_stats(&je, st);
   double *row = calloc((size_t)ny, sizeof(double));
-  tu_joint_engine_row(je, m, o.reactions, row, &err);
+  tu_joint_row(&je, o.reactions, row, &err);
   memcpy(y_end, row, sizeof(double) * (size_t)ny);
   free(row);
-  ks_joint_engine_free(&je);
+  tu_joint_free(&je);
   return 0;
 }
 

@@ -11,7 +11,7 @@
 #include "solver/parallel.h"
 #include "model/planar.h"
 #include "engine/planar/planar_engine.h"
-#include "sim/sim_internal.h"
+#include "testsim.h"
 
 /* Scene text of a generator (malloc'd). */
 static char *gen_text(const char *kind, long a, long b) {
@@ -160,7 +160,7 @@ static void test_rhombic(const char *dir) {
   ks_sim_get_stats(r.sim, &st);
   CHECK(st.planar == 1, "rhombic linkage did not run in planar mode");
   int nrow, na;
-  ks_planar_engine_rows(r.sim->pe, &nrow, &na);
+  ks_planar_engine_rows(tu_planar_engine(r.sim), &nrow, &na);
   /* 4 revolutes x 2 in-plane rows, none dependent (the 3 redundant rows of the 3-D model are out of plane) */
   CHECK(nrow == 8 && na == 8, "in-plane rows %d, active %d (expected 8, 8)", nrow, na);
   double omega = sqrt(6 * g / (5 * ell)), worst[3] = {0, 0, 0};
@@ -286,7 +286,7 @@ static void test_jacobian(const char *dir) {
     ks_sim_options o = tu_options(1e-8, 1e-10);
     tu_run r;
     if (open_ref(&r, dir, &scenes[i], &o)) continue;
-    ks_planar_engine *pe = r.sim->pe;
+    ks_planar_engine *pe = tu_planar_engine(r.sim);
     CHECK(pe != NULL, "%s: not in planar mode", nm);
     if (!pe || tu_advance(&r, scenes[i].file && strstr(scenes[i].file, "andrews") ? 0.002 : 0.1)) {
       tu_close(&r);
@@ -296,8 +296,8 @@ static void test_jacobian(const char *dir) {
     double *y = malloc(sizeof(double) * (size_t)n), *yp = malloc(sizeof(double) * (size_t)n);
     double *Fp = malloc(sizeof(double) * (size_t)n), *Fm = malloc(sizeof(double) * (size_t)n);
     double *D = calloc((size_t)n * (size_t)n, sizeof(double));
-    memcpy(y, ks_planar_engine_y(pe), sizeof(double) * (size_t)n);
-    memcpy(yp, ks_planar_engine_yp(pe), sizeof(double) * (size_t)n);
+    memcpy(y, N_VGetArrayPointer(r.sim->drv->yy), sizeof(double) * (size_t)n);
+    memcpy(yp, N_VGetArrayPointer(r.sim->drv->yp), sizeof(double) * (size_t)n);
     int np, na;
     ks_planar_engine_rows(pe, &np, &na);
     srand(7);
@@ -348,7 +348,7 @@ static void test_switch(const char *dir) {
     ks_sim_stats st;
     tu_advance(&r, 0.1);
     ks_sim_get_stats(r.sim, &st);
-    CHECK(st.planar == c[k].expect && (r.sim->pe != NULL) == c[k].expect, "case %d: planar %d", k, st.planar);
+    CHECK(st.planar == c[k].expect && (tu_planar_engine(r.sim) != NULL) == c[k].expect, "case %d: planar %d", k, st.planar);
     CHECK(st.steps > 0, "case %d: no steps counted", k);
     tu_close(&r);
   }
@@ -357,7 +357,7 @@ static void test_switch(const char *dir) {
   ks_sim_options o = tu_options(1e-6, 1e-8);
   tu_run r;
   if (!open_ref(&r, dir, &rope, &o)) {
-    CHECK(r.sim->pe == NULL, "rope in planar mode");
+    CHECK(tu_planar_engine(r.sim) == NULL, "rope in planar mode");
     tu_close(&r);
   }
 }
@@ -403,7 +403,7 @@ static void test_threads(const char *dir) {
       ks_sim_options o = tu_options(1e-6, 1e-8);
       o.threads = k + 1;
       o.t_stop = 0.02;
-      ok = !tu_open(&r[k], text, 0, &o) && r[k].sim->pe != NULL && !tu_advance(&r[k], 0.02);
+      ok = !tu_open(&r[k], text, 0, &o) && tu_planar_engine(r[k].sim) != NULL && !tu_advance(&r[k], 0.02);
     }
     free(text);
     CHECK(ok, "%s: runs in planar mode", cases[c].label);
@@ -411,11 +411,11 @@ static void test_threads(const char *dir) {
       for (int k = 0; k < 2; k++) tu_close(&r[k]);
       continue;
     }
-    ks_planar_engine *pe[2] = {r[0].sim->pe, r[1].sim->pe};
+    ks_planar_engine *pe[2] = {tu_planar_engine(r[0].sim), tu_planar_engine(r[1].sim)};
     int64_t n = ks_planar_engine_size(pe[0]);
     CHECK(n >= KS_PARALLEL_MIN_UNKNOWNS, "%s: %lld unknowns, below the parallel size", cases[c].label, (long long)n);
     int same_run = r[0].ncol == r[1].ncol && !memcmp(r[0].row, r[1].row, sizeof(double) * (size_t)r[0].ncol) &&
-                   !memcmp(ks_planar_engine_y(pe[0]), ks_planar_engine_y(pe[1]), sizeof(double) * (size_t)n);
+                   !memcmp(N_VGetArrayPointer(r[0].sim->drv->yy), N_VGetArrayPointer(r[1].sim->drv->yy), sizeof(double) * (size_t)n);
     const ks_csc *A = ks_planar_engine_pattern(pe[0]);
     double *y = malloc(sizeof(double) * (size_t)n), *yp = malloc(sizeof(double) * (size_t)n);
     double *F[2], *val[2];
@@ -423,8 +423,8 @@ static void test_threads(const char *dir) {
       F[k] = malloc(sizeof(double) * (size_t)n);
       val[k] = malloc(sizeof(double) * (size_t)(A->nnz + 1));
     }
-    memcpy(y, ks_planar_engine_y(pe[0]), sizeof(double) * (size_t)n);
-    memcpy(yp, ks_planar_engine_yp(pe[0]), sizeof(double) * (size_t)n);
+    memcpy(y, N_VGetArrayPointer(r[0].sim->drv->yy), sizeof(double) * (size_t)n);
+    memcpy(yp, N_VGetArrayPointer(r[0].sim->drv->yp), sizeof(double) * (size_t)n);
     int np, na;
     ks_planar_engine_rows(pe[0], &np, &na);
     srand(11);

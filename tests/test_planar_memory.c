@@ -17,7 +17,7 @@
 #include "testutil.h"
 #include "engine/planar/planar_engine.h"
 #include "model/projection.h"
-#include "sim/sim_internal.h"
+#include "testsim.h"
 
 /* Agreement of the two paths' rows on the constraints (see the top). */
 #define TOL 1e-12
@@ -183,10 +183,10 @@ static void test_rows(const char *dir) {
       if (nc) {
         int wc;
         double d = row_diff(a, b, nc, &wc);
-        int flat = ks_planar_engine_loads_in_plane(pa->pe);
+        int flat = ks_planar_engine_loads_in_plane(tu_planar_engine(pa));
         printf("%-22s planar row vs 3-D on the constraints: worst %s, %.3g relative; flat %d, 3-D system %s\n",
                nm, ks_sim_column_name(pa, wc), d, flat, pa->eng.kkt.sym ? "built" : "never built");
-        CHECK(pa->pe && !pb->pe, "%s: planar %d / %d", nm, pa->pe != NULL, pb->pe != NULL);
+        CHECK(tu_planar_engine(pa) && !tu_planar_engine(pb), "%s: planar %d / %d", nm, tu_planar_engine(pa) != NULL, tu_planar_engine(pb) != NULL);
         double tol = strstr(nm, "andrews") ? 10 * TOL : TOL;
         CHECK(d <= tol, "%s: column %s differs by %.3g relative", nm, ks_sim_column_name(pa, wc), d);
         CHECK(flat && !pa->eng.kkt.sym, "%s: flat %d, 3-D system built %d", nm, flat, pa->eng.kkt.sym != NULL);
@@ -228,9 +228,9 @@ static void test_fallback(const char *dir) {
     int wc;
     double d = row_diff(a, b, nc, &wc), mx = fabs(a[ks_sim_ncolumns(pa) - 6 + 3]);
     printf("offset pendulum: flat %d, 3-D system %s, pin2.Mx %.3g, worst %s %.3g relative\n",
-           ks_planar_engine_loads_in_plane(pa->pe), pa->eng.kkt.sym ? "built" : "never built", mx,
+           ks_planar_engine_loads_in_plane(tu_planar_engine(pa)), pa->eng.kkt.sym ? "built" : "never built", mx,
            ks_sim_column_name(pa, wc), d);
-    CHECK(pa->pe && !ks_planar_engine_loads_in_plane(pa->pe), "not in planar mode, or taken as flat");
+    CHECK(tu_planar_engine(pa) && !ks_planar_engine_loads_in_plane(tu_planar_engine(pa)), "not in planar mode, or taken as flat");
     CHECK(pa->eng.kkt.sym != NULL, "the 3-D system was not used");
     CHECK(mx > 1e-3, "pin2.Mx %.3g: the offset gives no out-of-plane moment", mx);
     CHECK(d <= TOL, "column %s differs by %.3g relative", ks_sim_column_name(pa, wc), d);

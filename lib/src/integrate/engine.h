@@ -7,7 +7,10 @@
  *
  * The unknowns y (ny) of an index-2 engine: differential ones first (from 0
  * to off_alg), then the algebraic ones (multipliers, from off_alg to ny), of
- * which the nlam constraint loads λ are relaxed when Newton stalls. */
+ * which the nlam constraint loads λ are relaxed when Newton stalls. An
+ * explicit integrator integrates the differential ones alone through rhs.
+ * The simulation facade (sim/) reaches every engine through these ops only:
+ * output frames, maximal state, statistics, destroy. */
 #ifndef KANESIM_ENGINE_H
 #define KANESIM_ENGINE_H
 
@@ -20,8 +23,10 @@
 #include "kanesim/model.h"
 #include "kanesim/sim.h"
 #include "linalg/sparse.h"
+#include "model/output_frame.h"
 
 typedef struct {
+  const char *name;      /* "maximal", "planar", "joint": which engine this is */
   const char *mode_note; /* appended to the time in failure lines, e.g. " (planar mode)"; "" for none */
   /* initial coordinates and speeds of the model into y (zeroed, ny) */
   void (*initial)(void *e, double *y);
@@ -40,8 +45,9 @@ typedef struct {
   /* absolute tolerances of the algebraic unknowns (a: ny - off_alg values) at y,
    * the loads' at rtol x lam_relax x the force scale */
   void (*alg_tolerances)(void *e, const double *y, double rtol, double lam_relax, double *a);
-  /* IDA's error weights w (ny) at y for step h; NULL: the driver's (error_weights.h) */
-  void (*weights)(void *e, const double *y, double h, double *w);
+  /* IDA's error weights w (ny) at y for step h over the driver's absolute
+   * tolerances atol (ny); NULL: the driver's (error_weights.h) */
+  void (*weights)(void *e, const double *y, const double *atol, double h, double *w);
   /* the attainable-accuracy floor (ny, zero where none) at y, k = steps x eps times
    * each unknown's scale; NULL: no floor */
   void (*floor)(void *e, const double *y, double k, double *f);
@@ -62,6 +68,18 @@ typedef struct {
   void (*describe)(const void *e, int64_t i, char *buf, size_t n);
   /* the engine's own statistics into st (after the driver's counters) */
   void (*stats)(const void *e, ks_sim_stats *st);
+  /* explicit integrators: the derivative ydot (off_alg) of the differential
+   * unknowns at (t, y); 0, > 0 recoverable (not finite), < 0 failed; NULL: the
+   * engine is a DAE only */
+  int (*rhs)(void *e, double t, const double *y, double *ydot);
+  /* the output quantities at the state y (time t) into f (output_frame.h); 0
+   * or an error in err (a singular system there) */
+  int (*frame)(void *e, double t, const double *y, ks_output_frame *f, ks_error *err);
+  /* the state y in maximal coordinates, *q (nq) and *v (nv) as ks_model lays
+   * them out; valid until the engine's next call */
+  void (*maximal_state)(void *e, const double *y, const double **q, const double **v);
+  /* free the engine's data (after its integrator) */
+  void (*destroy)(void *e);
 } ks_engine_ops;
 
 /* An engine: its ops, its data and its unknowns' layout. */

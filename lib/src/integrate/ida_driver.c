@@ -74,7 +74,7 @@ static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
   double h = 0;
   IDAGetCurrentStep(d->ida, &h);
   if (d->eng.ops->weights) {
-    d->eng.ops->weights(d->eng.data, N_VGetArrayPointer(y), h, N_VGetArrayPointer(ewt));
+    d->eng.ops->weights(d->eng.data, N_VGetArrayPointer(y), d->atol, h, N_VGetArrayPointer(ewt));
     return 0;
   }
   ks_error_weights(N_VGetArrayPointer(y), N_VGetArrayPointer(ewt), d->eng.ny, d->eng.off_alg, d->opt.rtol, d->atol,

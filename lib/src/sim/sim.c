@@ -1,6 +1,6 @@
-/* The simulation facade: chooses the engine for a model and options, and
- * forwards time stepping, state, energies and statistics to it (the 3-D and
- * planar maximal engines run on the IDA driver, ida_driver.h). */
+/* The simulation facade: chooses the engine for a model and options, creates
+ * it and its integrator (ida_driver.h), and reaches both through the engine
+ * interface only (engine.h): time stepping, state, energies, statistics. */
 #include "sim/sim_internal.h"
 
 #include <stdlib.h>
@@ -9,8 +9,11 @@
 #include <nvector/nvector_serial.h>
 
 #include "base/spatial.h"
-#include "model/planar.h"
 #include "base/tuning.h"
+#include "engine/joint/joint_engine.h"
+#include "engine/maximal/maximal_engine.h"
+#include "engine/planar/planar_engine.h"
+#include "model/planar.h"
 
 /* Default options. */
 void ks_sim_options_default(ks_sim_options *o) {
@@ -23,16 +26,6 @@ void ks_sim_options_default(ks_sim_options *o) {
 
 /* The ordering option's value of a name; -1 if unknown. */
 int ks_ordering_parse_name(const char *name) { return ks_ordering_parse(name); }
-
-/* The maximal-coordinate copy of the state (jq, jv) and the output columns of a
- * simulation that another engine (joint path, planar mode) integrates. */
-static int engine_state_init(ks_sim *s, ks_error *err) {
-  const ks_model *m = s->m;
-  s->jq = malloc(sizeof(double) * ((size_t)m->nq + 1));
-  s->jv = malloc(sizeof(double) * ((size_t)m->nv + 1));
-  if (!s->jq || !s->jv) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
-  return ks_sim_columns_init(s);
-}
 
 /* Create a simulation at the model's initial state. */
 int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_error *err) {
@@ -50,56 +43,38 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
     return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: --formulation joint declines this scene: %s",
                         m->scene->source, m->joint_path_why);
   }
-  s->st.formulation = form;
-  int rc = ks_maximal_init(&s->eng, m); /* also for energies and the maximal state of the joint path */
-  ks_plane plane; /* planar scenes: three coordinates per body (planar_engine.h), the compile's plane */
-  memcpy(plane.n, m->plane, sizeof plane.n);
-  memcpy(plane.e1, m->plane + 3, sizeof plane.e1);
-  memcpy(plane.e2, m->plane + 6, sizeof plane.e2);
-  int planar = !rc && form == KS_FORMULATION_MAXIMAL && !s->opt.no_planar && m->planar;
-  if (!rc && (form == KS_FORMULATION_JOINT || planar)) { /* an engine with its own coordinates */
-    rc = planar ? ks_planar_engine_create(m, &plane, &s->opt, &s->pe, err)
-                : ks_joint_engine_create(m, &s->opt, &s->je, err);
-    if (!rc) rc = engine_state_init(s, err);
-    if (rc) {
-      ks_sim_free(&s);
-      return rc;
-    }
-    if (planar) ks_planar_engine_maximal_state(s->pe, s->jq, s->jv);
-    else ks_joint_engine_maximal_state(s->je, s->jq, s->jv);
-    *out = s;
-    return 0;
-  }
+  s->formulation = form;
+  int rc = ks_maximal_init(&s->eng, m); /* also for energies and the loads of every path */
   if (!rc) rc = ks_sim_columns_init(s) ? KS_ERR_MEMORY : 0;
   if (rc) {
     ks_sim_free(&s);
     return ks_error_set(err, rc, "out of memory setting up the simulation");
   }
-  rc = ks_maximal_engine_create(m, &s->eng, &s->opt, s->qprev, &s->me, err);
+  ks_plane plane; /* planar scenes: three coordinates per body (planar_engine.h), the compile's plane */
+  memcpy(plane.n, m->plane, sizeof plane.n);
+  memcpy(plane.e1, m->plane + 3, sizeof plane.e1);
+  memcpy(plane.e2, m->plane + 6, sizeof plane.e2);
+  if (form == KS_FORMULATION_JOINT)
+    rc = ks_joint_engine_create(m, &s->eng, &s->opt, &s->engine, err);
+  else if (!s->opt.no_planar && m->planar)
+    rc = ks_planar_engine_create(m, &plane, &s->eng, &s->opt, &s->engine, err);
+  else
+    rc = ks_maximal_engine_create(m, &s->eng, &s->opt, &s->engine, err);
+  if (!rc) rc = ks_ida_driver_create(&s->engine, &s->opt, &s->drv, err);
   if (rc) {
     ks_sim_free(&s);
     return rc;
   }
+  s->engine.ops->maximal_state(s->engine.data, N_VGetArrayPointer(s->drv->yout), &s->q, &s->v);
   *out = s;
   return 0;
 }
 
 /* Integrate to tout. */
 int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
-  if (s->je) {
-    int rc = ks_joint_engine_advance(s->je, tout, err);
-    s->t = ks_joint_engine_time(s->je);
-    ks_joint_engine_maximal_state(s->je, s->jq, s->jv);
-    return rc;
-  }
-  if (s->pe) {
-    int rc = ks_planar_engine_advance(s->pe, tout, err);
-    s->t = ks_planar_engine_time(s->pe);
-    ks_planar_engine_maximal_state(s->pe, s->jq, s->jv);
-    return rc;
-  }
-  int rc = ks_ida_driver_advance(s->me->drv, tout, err);
-  if (!rc) s->t = s->me->drv->t;
+  int rc = ks_ida_driver_advance(s->drv, tout, err);
+  s->t = s->drv->t;
+  s->engine.ops->maximal_state(s->engine.data, N_VGetArrayPointer(s->drv->yout), &s->q, &s->v);
   return rc;
 }
 
@@ -107,10 +82,8 @@ int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
 double ks_sim_time(const ks_sim *s) { return s->t; }
 
 /* Maximal state at the current time. */
-const double *ks_sim_q(const ks_sim *s) { return s->me ? N_VGetArrayPointer(s->me->drv->yout) : s->jq; }
-const double *ks_sim_v(const ks_sim *s) {
-  return s->me ? N_VGetArrayPointer(s->me->drv->yout) + s->eng.off_v : s->jv;
-}
+const double *ks_sim_q(const ks_sim *s) { return s->q; }
+const double *ks_sim_v(const ks_sim *s) { return s->v; }
 
 /* A body-fixed point's world position. */
 void ks_sim_body_point(const ks_sim *s, int b, const double offset[3], double x[3]) {
@@ -130,51 +103,30 @@ void ks_sim_energy(ks_sim *s, double *kinetic, double *potential) {
 
 /* Statistics so far. */
 void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st) {
-  if (s->je) {
-    ks_joint_engine_stats(s->je, st);
-    st->formulation = KS_FORMULATION_JOINT;
-    st->t = s->t;
-    return;
-  }
-  if (s->pe) {
-    ks_planar_engine_stats(s->pe, st);
-    st->accel_solves += s->eng.nkkt; /* output rows: the planar system, and the 3-D one where it is still built (output.c) */
-    st->planar = 1;
-    st->t = s->t;
-    return;
-  }
-  if (s->me) ks_ida_driver_stats(s->me->drv, st);
-  else *st = s->st;
+  ks_ida_driver_stats(s->drv, st);
+  st->formulation = s->formulation;
   st->t = s->t;
 }
 
 /* Evaluation timings of the engine in use. */
 int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s, double *newton_s) {
-  ks_ida_driver *d = s->me ? s->me->drv : s->pe ? ks_planar_engine_driver(s->pe) : ks_joint_engine_driver(s->je);
-  ks_ida_driver_time_evaluations(d, reps, residual_s, newton_s);
+  ks_ida_driver_time_evaluations(s->drv, reps, residual_s, newton_s);
   return 0;
 }
 
 /* The ordering option's name. */
 const char *ks_ordering_option_name(int ordering) { return ordering < 0 ? "-" : ks_ordering_name(ordering); }
 
-/* Free and set to NULL. */
+/* Free and set to NULL (the integrator before its engine, whose data its linear solver may use). */
 void ks_sim_free(ks_sim **ps) {
   if (!ps || !*ps) return;
   ks_sim *s = *ps;
-  if (s->je) ks_joint_engine_free(&s->je);
-  if (s->pe) ks_planar_engine_free(&s->pe);
-  ks_maximal_engine_free(&s->me);
-  free(s->jq);
-  free(s->jv);
+  ks_ida_driver_free(&s->drv);
+  if (s->engine.ops) s->engine.ops->destroy(s->engine.data);
   ks_maximal_free(&s->eng);
   if (s->colname)
     for (int i = 0; i < s->ncol; i++) free(s->colname[i]);
   free(s->colname);
-  free(s->qprev);
-  free(s->vdot);
-  free(s->lambda);
-  free(s->lam_full);
   ks_output_frame_free(&s->frame);
   free(s);
   *ps = NULL;

@@ -53,9 +53,9 @@ struct ks_joint_engine {
   ks_jloops L;
   long ny;
   int off_u, off_mu, off_lam, off_muc, nc;
-  ks_ida_driver *drv;    /* the integrator (ida_driver.h) */
+  ks_maximal_output out; /* the minimum-norm loads of scenes with dependent rows (maximal_output.h) */
   double *ud;            /* (nu) accelerations at the output state */
-  double *qbody;         /* (nbody x 4) last quaternions of ks_joint_engine_maximal_state */
+  double *qbody;         /* (nbody x 4) last quaternions of maximal_state */
   double *lam;           /* (nc) closure loads at the output state */
   double *Z, *S;         /* (nu x nc), (nc x nc): M⁻¹ J_cᵀ and J_c M⁻¹ J_cᵀ of the output solve */
   int *piv;              /* (nc) */
@@ -230,9 +230,8 @@ static double noise_floor(const ks_joint_engine *je, const double *y) {
 /* IDA's error weights: 1 / (rtol |y| + atol) (IDASVtolerances'), λ_k's times
  * the conditioning factor of its row, all of them over the noise floor near a
  * singular configuration (joint_rank.h). */
-static void weights(void *data, const double *yy, double h, double *w) {
+static void weights(void *data, const double *yy, const double *atol, double h, double *w) {
   ks_joint_engine *je = data;
-  const double *atol = je->drv->atol;
   for (long i = 0; i < je->ny; i++) w[i] = 1.0 / (je->opt.rtol * fabs(yy[i]) + atol[i]);
   for (int k = 0; k < je->nc; k++) w[je->off_lam + k] *= ks_jrank_lam_weight(&je->ls.rk, k);
   double f = noise_floor(je, yy);
@@ -323,7 +322,12 @@ static void stats(const void *data, ks_sim_stats *st) {
   st->formulation = KS_FORMULATION_JOINT;
 }
 
+static void maximal_state(void *data, const double *y, const double **q, const double **v);
+static int frame(void *data, double t, const double *y, ks_output_frame *f, ks_error *err);
+static void destroy(void *data);
+
 static const ks_engine_ops joint_ops = {
+    .name = "joint",
     .mode_note = "",
     .initial = initial_state,
     .consistent = consistent_yp,
@@ -335,12 +339,15 @@ static const ks_engine_ops joint_ops = {
     .restart = restart,
     .describe = describe_unknown,
     .stats = stats,
+    .frame = frame,
+    .maximal_state = maximal_state,
+    .destroy = destroy,
 };
 
 /* Create at the model's initial state. */
-int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_engine **out,
+int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_options *o, ks_engine *out,
                            ks_error *err) {
-  *out = NULL;
+  memset(out, 0, sizeof *out);
   char why[KS_ERROR_TEXT];
   if (!ks_joint_engine_supports(m, why, sizeof why))
     return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: joint-coordinate formulation: %s", m->scene->source, why);
@@ -349,7 +356,7 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   je->m = m;
   if (o) je->opt = *o; else ks_sim_options_default(&je->opt);
   je->tune = ks_tuning_from_env();
-  if (ks_jtree_init(&je->T, m)) goto nomem;
+  if (ks_jtree_init(&je->T, m) || ks_maximal_output_init(&je->out, kin)) goto nomem;
   ks_jtree *T = &je->T;
   je->off_u = T->nq;
   je->off_mu = T->nq + T->nu;
@@ -382,42 +389,62 @@ int ks_joint_engine_create(const ks_model *m, const ks_sim_options *o, ks_joint_
   for (int b = 0; b < m->nbody; b++)
     for (int c = 0; c < 3; c++)
       je->x_scale = fmax(je->x_scale, fabs(m->q0[m->body_qadr[b] + c]) / m->length_scale);
-  ks_engine e = {.ops = &joint_ops, .data = je, .m = m, .ny = je->ny, .off_alg = je->off_mu, .nlam = je->nc,
-                 .restart_last_step = 1};
-  int rc = ks_ida_driver_create(&e, &je->opt, &je->drv, err);
-  if (rc) {
-    ks_joint_engine_free(&je);
-    return rc;
-  }
   _Static_assert(KS_JNEWTON_RECURSIVE == 0 && KS_JNEWTON_RECURSIVE_EVERY == 1 && KS_JNEWTON_DENSE_FD == 2,
                  "tuning.h's joint_newton values");
   if (je->tune.joint_newton >= 0 && ks_joint_engine_set_newton(je, je->tune.joint_newton)) /* experiments */
     goto nomem;
-  *out = je;
+  *out = (ks_engine){.ops = &joint_ops, .data = je, .m = m, .ny = je->ny, .off_alg = je->off_mu, .nlam = je->nc,
+                     .restart_last_step = 1};
   return 0;
 nomem:
-  ks_joint_engine_free(&je);
+  destroy(je);
   return ks_error_set(err, KS_ERR_MEMORY, "out of memory setting up the joint-coordinate engine");
 }
 
 /* Choose the Newton matrix (ks_jnewton_mode). */
 int ks_joint_engine_set_newton(ks_joint_engine *je, int mode) {
+  je->ls.ny = je->ny; /* also before the integrator's linear solver exists */
   if (mode < KS_JNEWTON_RECURSIVE || mode > KS_JNEWTON_DENSE_FD) return KS_ERR_ARGUMENT;
   return ks_jlinsol_set_mode(&je->ls, mode);
 }
 
-/* Integrate to tout. */
-int ks_joint_engine_advance(ks_joint_engine *je, double tout, ks_error *err) {
-  return ks_ida_driver_advance(je->drv, tout, err);
+/* The state y in maximal coordinates (into je->qmax, je->vmax). */
+static void maximal_state(void *data, const double *y, const double **qout, const double **vout) {
+  ks_joint_engine *je = data;
+  const ks_model *m = je->m;
+  ks_jtree *T = &je->T;
+  double *q = je->qmax, *v = je->vmax;
+  *qout = q;
+  *vout = v;
+  /* the Newton factorisation keeps its own copies: still valid. The output's forward dynamics
+   * has usually just left the tree at this very state: then nothing to redo */
+  int same_q = ks_jtree_at(T, y, NULL);
+  if (!same_q) ks_jtree_positions(T, y);
+  if (!same_q || !ks_jtree_at(T, y, y + je->off_u)) ks_jtree_velocities(T, y, y + je->off_u);
+  /* body by body, nothing shared: the same bits on any number of threads (from 1000
+   * bodies on: ~0.1 µs of work a body against a few µs to start the threads) */
+#pragma omp parallel for num_threads(je->opt.threads) if (je->opt.threads > 1 && m->nbody >= 1000) \
+    schedule(static)
+  for (int b = 0; b < m->nbody; b++) {
+    int i = T->body_node[b];
+    double *qb = q + m->body_qadr[b], *vb = v + m->body_vadr[b], *prev = je->qbody + 4 * b;
+    memcpy(qb, T->xr + 3 * i, 3 * sizeof(double));
+    if (m->body_particle[b]) {
+      memcpy(vb, T->xv + 3 * i, 3 * sizeof(double));
+      continue;
+    }
+    ks_mat_to_quat(qb + 3, T->xR + 9 * i);
+    if (qb[3] * prev[0] + qb[4] * prev[1] + qb[5] * prev[2] + qb[6] * prev[3] < 0)
+      for (int a = 0; a < 4; a++) qb[3 + a] = -qb[3 + a];
+    memcpy(prev, qb + 3, 4 * sizeof(double));
+    memcpy(vb, T->xv + 3 * i, 3 * sizeof(double));
+    ks_mat3_tmulvec(vb + 3, T->xR + 9 * i, T->xw + 3 * i);
+  }
 }
 
-/* Current time. */
-double ks_joint_engine_time(const ks_joint_engine *je) { return je->drv->t; }
-
-/* Forward dynamics at the output state into je->ud (and the loads into T->wsub). */
-static int output_dynamics(ks_joint_engine *je, ks_error *err) {
-  const double *y = N_VGetArrayPointer(je->drv->yout);
-  int rc = accelerations(je, je->drv->t, y, y + je->off_u, je->ud, je->lam);
+/* Forward dynamics at the output state (t, y) into je->ud (and the loads into T->wsub). */
+static int output_dynamics(ks_joint_engine *je, double t, const double *y, ks_error *err) {
+  int rc = accelerations(je, t, y, y + je->off_u, je->ud, je->lam);
   if (!rc && je->nc) { /* closure violations at this output state */
     double *vel = je->acc;
     ks_jloops_velocity(&je->L, vel);
@@ -432,21 +459,22 @@ static int output_dynamics(ks_joint_engine *je, ks_error *err) {
   if (rc)
     return ks_error_set(err, KS_ERR_SINGULAR,
                         "%s: singular joint-space inertia or loop-closure rows at t = %.9g",
-                        je->m->scene->source, je->drv->t);
+                        je->m->scene->source, t);
   return 0;
 }
 
-/* The output frame at the current time. */
-int ks_joint_engine_output_frame(ks_joint_engine *je, ks_output_frame *f, ks_error *err) {
+/* The output frame at (t, y) from the tree's forward dynamics. */
+static int tree_frame(ks_joint_engine *je, double t, const double *y, ks_output_frame *f, ks_error *err) {
   const ks_model *m = je->m;
   const ks_jtree *T = &je->T;
-  int rc = output_dynamics(je, err);
+  int rc = output_dynamics(je, t, y, err);
   if (rc) return rc;
-  const double *y = N_VGetArrayPointer(je->drv->yout), *u = y + je->off_u;
+  const double *u = y + je->off_u;
   int closure_coords = 0;
   for (int j = 0; j < m->njoint; j++) closure_coords |= !m->joint_in_tree[j] && m->joint_nq[j] > 0;
   if (closure_coords) { /* closure joints' coordinates from the bodies' maximal state */
-    ks_joint_engine_maximal_state(je, je->qmax, je->vmax);
+    const double *qm, *vm;
+    maximal_state(je, y, &qm, &vm);
     for (int b = 0; b < m->nbody; b++) {
       int i = T->body_node[b];
       double *vd = je->vdot + m->body_vadr[b];
@@ -454,7 +482,7 @@ int ks_joint_engine_output_frame(ks_joint_engine *je, ks_output_frame *f, ks_err
       if (!m->body_particle[b]) ks_mat3_tmulvec(vd + 3, T->xR + 9 * i, T->xal + 3 * i);
     }
   }
-  f->t = je->drv->t;
+  f->t = t;
   for (int j = 0; j < m->njoint; j++) {
     int i = T->joint_node[j], nq = m->joint_nq[j], nu = m->joint_nu[j];
     double *qj = f->joint_q + 7 * j, *uj = f->joint_u + 6 * j, *aj = f->joint_a + 6 * j;
@@ -488,48 +516,27 @@ int ks_joint_engine_output_frame(ks_joint_engine *je, ks_output_frame *f, ks_err
   return 0;
 }
 
-/* The current state in maximal coordinates. */
-void ks_joint_engine_maximal_state(ks_joint_engine *je, double *q, double *v) {
-  const ks_model *m = je->m;
-  ks_jtree *T = &je->T;
-  const double *y = N_VGetArrayPointer(je->drv->yout);
-  /* the Newton factorisation keeps its own copies: still valid. The output's forward dynamics
-   * has usually just left the tree at this very state: then nothing to redo */
-  int same_q = ks_jtree_at(T, y, NULL);
-  if (!same_q) ks_jtree_positions(T, y);
-  if (!same_q || !ks_jtree_at(T, y, y + je->off_u)) ks_jtree_velocities(T, y, y + je->off_u);
-  /* body by body, nothing shared: the same bits on any number of threads (from 1000
-   * bodies on: ~0.1 µs of work a body against a few µs to start the threads) */
-#pragma omp parallel for num_threads(je->opt.threads) if (je->opt.threads > 1 && m->nbody >= 1000) \
-    schedule(static)
-  for (int b = 0; b < m->nbody; b++) {
-    int i = T->body_node[b];
-    double *qb = q + m->body_qadr[b], *vb = v + m->body_vadr[b], *prev = je->qbody + 4 * b;
-    memcpy(qb, T->xr + 3 * i, 3 * sizeof(double));
-    if (m->body_particle[b]) {
-      memcpy(vb, T->xv + 3 * i, 3 * sizeof(double));
-      continue;
-    }
-    ks_mat_to_quat(qb + 3, T->xR + 9 * i);
-    if (qb[3] * prev[0] + qb[4] * prev[1] + qb[5] * prev[2] + qb[6] * prev[3] < 0)
-      for (int a = 0; a < 4; a++) qb[3 + a] = -qb[3 + a];
-    memcpy(prev, qb + 3, 4 * sizeof(double));
-    memcpy(vb, T->xv + 3 * i, 3 * sizeof(double));
-    ks_mat3_tmulvec(vb + 3, T->xR + 9 * i, T->xw + 3 * i);
-  }
+/* The output frame at (t, y). Where the scene has dependent rows its loads
+ * are statically indeterminate: the recursion puts them all on the rows it
+ * keeps, so they are recomputed from the acceleration-level system at the
+ * same state with the minimum-norm split the contract asks for (the
+ * determinate parts agree to 1e-12, tests/test_joint_loops.c;
+ * stress.redundant_door_joint); where that system is singular the
+ * recursion's loads stay. */
+static int frame(void *data, double t, const double *y, ks_output_frame *f, ks_error *err) {
+  ks_joint_engine *je = data;
+  int rc = tree_frame(je, t, y, f, err);
+  if (rc || !f->load || je->m->nrow_active == je->m->nrow) return rc;
+  const double *q, *v;
+  maximal_state(je, y, &q, &v);
+  rc = ks_maximal_output_loads(&je->out, t, q, v, f->load, err);
+  return rc == 1 ? 0 : rc;
 }
 
-/* Statistics so far. */
-void ks_joint_engine_stats(const ks_joint_engine *je, ks_sim_stats *st) { ks_ida_driver_stats(je->drv, st); }
-
-/* The integrator. */
-struct ks_ida_driver *ks_joint_engine_driver(ks_joint_engine *je) { return je->drv; }
-
-/* Free and set to NULL. */
-void ks_joint_engine_free(ks_joint_engine **pje) {
-  if (!pje || !*pje) return;
-  ks_joint_engine *je = *pje;
-  ks_ida_driver_free(&je->drv);
+/* Free the engine (after its integrator). */
+static void destroy(void *data) {
+  ks_joint_engine *je = data;
+  if (!je) return;
   ks_jlinsol_free(&je->ls);
   ks_jtree_free(&je->T);
   free(je->ud);
@@ -537,6 +544,7 @@ void ks_joint_engine_free(ks_joint_engine **pje) {
   free(je->lam); free(je->Z); free(je->S); free(je->piv); free(je->acc); free(je->wu);
   free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev);
   ks_jloops_free(&je->L);
+  ks_maximal_output_free(&je->out);
   free(je);
-  *pje = NULL;
 }
+

@@ -192,8 +192,8 @@ static void after_step(void *data, const double *y, ks_sim_stats *st) {
     int t = m->joint_type[j];
     if (m->joint_nq[j] == 0 || t == KS_JOINT_PRISMATIC) continue;
     double qj[7];
-    ks_joint_state(m, j, y, y + me->eng->off_v, me->qprev + 7 * j, qj, NULL);
-    memcpy(me->qprev + 7 * j, qj, sizeof(double) * (size_t)m->joint_nq[j]);
+    ks_joint_state(m, j, y, y + me->eng->off_v, me->out.qprev + 7 * j, qj, NULL);
+    memcpy(me->out.qprev + 7 * j, qj, sizeof(double) * (size_t)m->joint_nq[j]);
   }
 }
 
@@ -235,7 +235,32 @@ static void stats(const void *data, ks_sim_stats *st) {
   st->ordering = me->choice.order ? me->choice.ordering : -1; /* -1: the split solver's own orders */
 }
 
+/* The output frame at y from the 3-D acceleration-level system. */
+static int frame(void *data, double t, const double *y, ks_output_frame *f, ks_error *err) {
+  ks_maximal_engine *me = data;
+  return ks_maximal_output_frame(&me->out, t, y, y + me->eng->off_v, f, err);
+}
+
+/* The state is in maximal coordinates already. */
+static void maximal_state(void *data, const double *y, const double **q, const double **v) {
+  ks_maximal_engine *me = data;
+  *q = y;
+  *v = y + me->eng->off_v;
+}
+
+/* Free the engine (after its integrator, whose linear solver uses the order). */
+static void destroy(void *data) {
+  ks_maximal_engine *me = data;
+  if (!me) return;
+  ks_matrix_order_free(&me->order);
+  ks_newton_matrix_free(&me->nm);
+  ks_rank_monitor_free(&me->rm);
+  ks_maximal_output_free(&me->out);
+  free(me);
+}
+
 static const ks_engine_ops maximal_ops = {
+    .name = "maximal",
     .mode_note = "",
     .initial = initial,
     .consistent = consistent,
@@ -250,44 +275,29 @@ static const ks_engine_ops maximal_ops = {
     .after_step = after_step,
     .describe = describe,
     .stats = stats,
+    .frame = frame,
+    .maximal_state = maximal_state,
+    .destroy = destroy,
 };
 
-/* Create the engine and its integrator. */
-int ks_maximal_engine_create(const ks_model *m, ks_maximal *eng, const ks_sim_options *o, double *qprev,
-                             ks_maximal_engine **out, ks_error *err) {
-  *out = NULL;
+/* Create the engine. */
+int ks_maximal_engine_create(const ks_model *m, ks_maximal *eng, const ks_sim_options *o, ks_engine *out,
+                             ks_error *err) {
+  memset(out, 0, sizeof *out);
   ks_maximal_engine *me = calloc(1, sizeof *me);
   if (!me) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   me->m = m;
   me->opt = *o;
   me->eng = eng;
-  me->qprev = qprev;
   me->tune = ks_tuning_from_env();
   int rc = ks_newton_matrix_init(&me->nm, eng);
   if (!rc) rc = ks_rank_monitor_init(&me->rm, m, &me->tune);
+  if (!rc) rc = ks_maximal_output_init(&me->out, eng);
   if (rc) {
-    ks_maximal_engine_free(&me);
+    destroy(me);
     return ks_error_set(err, rc, "out of memory setting up the simulation");
   }
-  ks_engine e = {.ops = &maximal_ops, .data = me, .m = m, .ny = eng->ny, .off_alg = eng->off_lam,
-                 .nlam = eng->off_mu - eng->off_lam, .monitored = me->rm.nblock > 0, .newton_test = 1};
-  rc = ks_ida_driver_create(&e, o, &me->drv, err);
-  if (rc) {
-    ks_maximal_engine_free(&me);
-    return rc;
-  }
-  *out = me;
+  *out = (ks_engine){.ops = &maximal_ops, .data = me, .m = m, .ny = eng->ny, .off_alg = eng->off_lam,
+                     .nlam = eng->off_mu - eng->off_lam, .monitored = me->rm.nblock > 0, .newton_test = 1};
   return 0;
-}
-
-/* Free and set to NULL. */
-void ks_maximal_engine_free(ks_maximal_engine **pme) {
-  if (!pme || !*pme) return;
-  ks_maximal_engine *me = *pme;
-  ks_ida_driver_free(&me->drv); /* before the order its linear solver uses */
-  ks_matrix_order_free(&me->order);
-  ks_newton_matrix_free(&me->nm);
-  ks_rank_monitor_free(&me->rm);
-  free(me);
-  *pme = NULL;
 }

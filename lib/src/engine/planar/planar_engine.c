@@ -43,7 +43,9 @@ struct ks_planar_engine {
   ks_planar_kkt kkt;   /* acceleration-level / projection system [W Jᵀ; J 0] */
   double *f;           /* (np) forces */
   ks_tuning tune;      /* experiment knobs (tuning.h), read at create */
-  ks_ida_driver *drv;  /* the integrator (ida_driver.h) */
+  ks_maximal *kin;     /* the model's maximal equations (the caller's): joint frames of the loads */
+  ks_maximal_output out; /* output frames in maximal coordinates (and the 3-D loads of a scene not flat) */
+  double *qmax, *vmax; /* (nq), (nv) the state in maximal coordinates */
 };
 
 /* The GGL residual (planar_fill.h: rows and coordinates on threads). */
@@ -298,11 +300,10 @@ static int consistent_vectors(ks_planar_engine *pe, double t, double *y, double 
   return 0;
 }
 
-/* Accelerations and multipliers at the output state, every active row
- * enforced (the equations output.c solved in 3-D before; the rank monitor's
- * switches only concern the integration). */
-int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **acc, const double **lam) {
-  const double *y = N_VGetArrayPointer(pe->drv->yout);
+/* Accelerations and multipliers at the output state y, every active row
+ * enforced (the rank monitor's switches only concern the integration). */
+int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double *y, const double **acc,
+                                          const double **lam) {
   int np = pe->p.np;
   accel_rhs(pe, y, y + pe->off_v, NULL);
   int rc = kkt_solve(pe, y, NULL);
@@ -314,16 +315,32 @@ int ks_planar_engine_output_accelerations(ks_planar_engine *pe, const double **a
   return 0;
 }
 
-/* The output quantities. */
-int ks_planar_engine_output(ks_planar_engine *pe, const double *q, ks_maximal *kin, double *vdot, double *load) {
+/* The state y in maximal coordinates. */
+static void op_maximal_state(void *data, const double *y, const double **q, const double **v) {
+  ks_planar_engine *pe = data;
+  ks_pmodel_to_maximal(&pe->p, y, y + pe->off_v, pe->qmax, pe->vmax);
+  *q = pe->qmax;
+  *v = pe->vmax;
+}
+
+/* The output frame at y: accelerations from the planar acceleration-level
+ * system and, when the scene is flat (planar_loads.h), the joint loads from its
+ * in-plane multipliers, so that the 3-D system is never built; a scene that is
+ * not flat takes its loads (and with them its accelerations) from the 3-D
+ * system (maximal_output.h). */
+static int op_frame(void *data, double t, const double *y, ks_output_frame *f, ks_error *err) {
+  ks_planar_engine *pe = data;
+  const double *q, *v;
+  op_maximal_state(pe, y, &q, &v);
+  if (f->load && !pe->loads_in_plane) return ks_maximal_output_frame(&pe->out, t, q, v, f, err);
   const double *acc, *lam;
-  if (ks_planar_engine_output_accelerations(pe, &acc, &lam)) return KS_ERR_SINGULAR;
-  ks_pmodel_accel_to_maximal(&pe->p, acc, vdot);
-  if (load) {
-    ks_maximal_kinematics(kin, q, NULL); /* poses for the joint frames */
-    ks_planar_joint_loads(&pe->p, pe->act, pe->na, N_VGetArrayPointer(pe->drv->yout), lam, kin->xpos, kin->xmat,
-                          load);
+  if (ks_planar_engine_output_accelerations(pe, y, &acc, &lam)) return ks_maximal_output_singular(pe->m, t, err);
+  ks_pmodel_accel_to_maximal(&pe->p, acc, pe->out.vdot);
+  if (f->load) {
+    ks_maximal_kinematics(pe->kin, q, NULL); /* poses for the joint frames */
+    ks_planar_joint_loads(&pe->p, pe->act, pe->na, y, lam, pe->kin->xpos, pe->kin->xmat, f->load);
   }
+  ks_maximal_output_motion(&pe->out, t, q, v, pe->out.vdot, f);
   return 0;
 }
 
@@ -522,16 +539,38 @@ static void op_describe(const void *data, int64_t i, char *buf, size_t n) {
   }
 }
 
-/* Rank checks and switches, output solves. */
+/* Rank checks and switches, output solves (the planar system's, and the 3-D
+ * one's where it is built for the loads of a scene that is not flat). */
 static void op_stats(const void *data, ks_sim_stats *st) {
   const ks_planar_engine *pe = data;
   st->rank_checks = pe->rank.checks;
   st->rank_switches = pe->rank.switches;
   st->accel_solves = pe->naccel;
+  st->accel_solves += pe->kin->nkkt;
+  st->planar = 1;
   st->formulation = KS_FORMULATION_MAXIMAL;
 }
 
+/* Free the engine (after its integrator). */
+static void op_destroy(void *data) {
+  ks_planar_engine *pe = data;
+  if (!pe) return;
+  ks_csc_free(&pe->A);
+  ks_planar_fill_free(&pe->fill);
+  ks_planar_kkt_free(&pe->kkt);
+  free(pe->row_on);
+  ks_planar_rank_free(&pe->rank);
+  ks_pmodel_free(&pe->p);
+  ks_maximal_output_free(&pe->out);
+  free(pe->act);
+  free(pe->f);
+  free(pe->qmax);
+  free(pe->vmax);
+  free(pe);
+}
+
 static const ks_engine_ops planar_ops = {
+    .name = "planar",
     .mode_note = " (planar mode)",
     .initial = op_initial,
     .consistent = op_consistent,
@@ -546,14 +585,18 @@ static const ks_engine_ops planar_ops = {
     .after_step = op_after_step,
     .describe = op_describe,
     .stats = op_stats,
+    .frame = op_frame,
+    .maximal_state = op_maximal_state,
+    .destroy = op_destroy,
 };
 /* Create at the model's initial state. */
-int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_options *o,
-                            ks_planar_engine **out, ks_error *err) {
-  *out = NULL;
+int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, ks_maximal *kin, const ks_sim_options *o,
+                            ks_engine *out, ks_error *err) {
+  memset(out, 0, sizeof *out);
   ks_planar_engine *pe = calloc(1, sizeof *pe);
   if (!pe) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   pe->m = m;
+  pe->kin = kin;
   if (o) pe->opt = *o; else ks_sim_options_default(&pe->opt);
   pe->tune = ks_tuning_from_env();
   int rc = ks_pmodel_init(&pe->p, m, pl);
@@ -561,7 +604,10 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   int np = pe->p.np;
   pe->act = malloc(sizeof(int) * ((size_t)pe->p.nrow + 1));
   pe->f = malloc(sizeof(double) * ((size_t)np + 1));
-  if (!pe->act || !pe->f) { rc = KS_ERR_MEMORY; goto fail_rc; }
+  pe->qmax = malloc(sizeof(double) * ((size_t)m->nq + 1));
+  pe->vmax = malloc(sizeof(double) * ((size_t)m->nv + 1));
+  if (!pe->act || !pe->f || !pe->qmax || !pe->vmax) { rc = KS_ERR_MEMORY; goto fail_rc; }
+  if ((rc = ks_maximal_output_init(&pe->out, kin))) goto fail_rc;
   {
     double *q = malloc(sizeof(double) * 2 * ((size_t)np + 1));
     if (!q) { rc = KS_ERR_MEMORY; goto fail_rc; }
@@ -585,35 +631,13 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, const ks_sim_
   }
   if ((rc = ks_planar_kkt_init(&pe->kkt, &pe->p, pe->act, pe->na))) goto fail_rc;
   if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na, pe->tune.planar_hold))) goto fail_rc;
-  ks_engine e = {.ops = &planar_ops, .data = pe, .m = m, .ny = pe->ny, .off_alg = pe->off_lam,
-                 .nlam = pe->na, .monitored = pe->rank.nblock > 0, .newton_test = 1};
-  if ((rc = ks_ida_driver_create(&e, &pe->opt, &pe->drv, err))) {
-    ks_planar_engine_free(&pe);
-    return rc;
-  }
-  *out = pe;
+  *out = (ks_engine){.ops = &planar_ops, .data = pe, .m = m, .ny = pe->ny, .off_alg = pe->off_lam,
+                     .nlam = pe->na, .monitored = pe->rank.nblock > 0, .newton_test = 1};
   return 0;
 fail_rc:
-  ks_planar_engine_free(&pe);
+  op_destroy(pe);
   return ks_error_set(err, rc, "out of memory setting up the planar engine");
 }
-
-/* Integrate to tout. */
-int ks_planar_engine_advance(ks_planar_engine *pe, double tout, ks_error *err) {
-  return ks_ida_driver_advance(pe->drv, tout, err);
-}
-
-/* The current state in maximal coordinates. */
-void ks_planar_engine_maximal_state(const ks_planar_engine *pe, double *q, double *v) {
-  const double *y = N_VGetArrayPointer(pe->drv->yout);
-  ks_pmodel_to_maximal(&pe->p, y, y + pe->off_v, q, v);
-}
-
-/* Current time. */
-double ks_planar_engine_time(const ks_planar_engine *pe) { return pe->drv->t; }
-
-/* Statistics so far. */
-void ks_planar_engine_stats(const ks_planar_engine *pe, ks_sim_stats *st) { ks_ida_driver_stats(pe->drv, st); }
 
 /* Unknowns of the DAE. */
 int64_t ks_planar_engine_size(const ks_planar_engine *pe) { return pe->ny; }
@@ -624,32 +648,8 @@ void ks_planar_engine_rows(const ks_planar_engine *pe, int *nrow, int *nactive) 
   *nactive = pe->na;
 }
 
-/* IDA's current y, ẏ. */
-const double *ks_planar_engine_y(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->drv->yy); }
-const double *ks_planar_engine_yp(const ks_planar_engine *pe) { return N_VGetArrayPointer(pe->drv->yp); }
-
 /* The Newton-matrix pattern. */
 const ks_csc *ks_planar_engine_pattern(const ks_planar_engine *pe) { return &pe->A; }
 
 /* Whether the 3-D joint loads follow from the in-plane multipliers alone. */
 int ks_planar_engine_loads_in_plane(const ks_planar_engine *pe) { return pe->loads_in_plane; }
-
-/* The integrator. */
-struct ks_ida_driver *ks_planar_engine_driver(ks_planar_engine *pe) { return pe->drv; }
-
-/* Free and set to NULL. */
-void ks_planar_engine_free(ks_planar_engine **ppe) {
-  if (!ppe || !*ppe) return;
-  ks_planar_engine *pe = *ppe;
-  ks_ida_driver_free(&pe->drv);
-  ks_csc_free(&pe->A);
-  ks_planar_fill_free(&pe->fill);
-  ks_planar_kkt_free(&pe->kkt);
-  free(pe->row_on);
-  ks_planar_rank_free(&pe->rank);
-  ks_pmodel_free(&pe->p);
-  free(pe->act);
-  free(pe->f);
-  free(pe);
-  *ppe = NULL;
-}
