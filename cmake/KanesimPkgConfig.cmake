@@ -8,12 +8,23 @@
 # lib/CMakeLists.txt), followed through the imported targets as -lNAME; jansson
 # has its own pkg-config file and goes to Requires.private.
 
-# The link name of a library file or name (/usr/lib/libklu.so.1 -> klu, gomp -> gomp).
-function(_kanesim_pc_lib_name item out)
+# The link flags of a library file or name: -lNAME (/usr/lib/libklu.so.1 -> -lklu,
+# gomp -> -lgomp), with -LDIR first when the file is in a folder the linker
+# does not search by itself (clang's libomp in /usr/lib/llvm-14/lib).
+function(_kanesim_pc_lib_flags item out)
   get_filename_component(name "${item}" NAME)
   string(REGEX REPLACE "^lib" "" name "${name}")
   string(REGEX REPLACE "\\.(so|a)(\\..*)?$" "" name "${name}")
-  set(${out} ${name} PARENT_SCOPE)
+  set(flags -l${name})
+  if(IS_ABSOLUTE "${item}")
+    get_filename_component(dir "${item}" DIRECTORY)
+    set(implicit ${CMAKE_C_IMPLICIT_LINK_DIRECTORIES} ${CMAKE_PLATFORM_IMPLICIT_LINK_DIRECTORIES})
+    list(TRANSFORM implicit REPLACE "/$" "")
+    if(NOT dir IN_LIST implicit)
+      set(flags -L${dir} -l${name})
+    endif()
+  endif()
+  set(${out} ${flags} PARENT_SCOPE)
 endfunction()
 
 # Append to the list named by var (not "flags" or "item") the -lNAME flags of
@@ -40,8 +51,8 @@ function(_kanesim_pc_collect item var)
         endif()
       endif()
       if(loc)
-        _kanesim_pc_lib_name("${loc}" name)
-        list(APPEND flags -l${name})
+        _kanesim_pc_lib_flags("${loc}" lib)
+        list(APPEND flags ${lib})
       endif()
     endif()
     get_target_property(links ${item} INTERFACE_LINK_LIBRARIES)
@@ -51,8 +62,8 @@ function(_kanesim_pc_collect item var)
   elseif(item MATCHES "^-")
     list(APPEND flags ${item})
   else()
-    _kanesim_pc_lib_name("${item}" name)
-    list(APPEND flags -l${name})
+    _kanesim_pc_lib_flags("${item}" lib)
+    list(APPEND flags ${lib})
   endif()
   set(${var} ${flags}) # seen by the calls below, which set it here
   foreach(l IN LISTS links)

@@ -4,7 +4,8 @@
 # include/kanesim/*.h and the generated version.h; comments and macros gone).
 # The exported names: nm -D --defined-only. A function declared but hidden (a
 # declaration without KANESIM_API) or exported but not declared (an internal
-# function leaking out) fails the test, named.
+# function leaking out) fails the test, named. Compiler-made OpenMP locks
+# (.gomp_critical_user_*) are not counted.
 foreach(v NM CC LIB INCLUDE)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "check_exports: -D${v}=... missing")
@@ -46,6 +47,12 @@ endif()
 string(REPLACE "\n" ";" lines "${syms}")
 set(exported "")
 foreach(l IN LISTS lines)
+  # (.gomp_critical_user_*: the lock of an OpenMP critical section or
+  # reduction, global by the OpenMP ABI, which clang's libomp lowering exports;
+  # not a C identifier, so never part of an API)
+  if(l MATCHES "^\\.gomp_critical_user_")
+    continue()
+  endif()
   if(l MATCHES "^([^ ]+) ")
     list(APPEND exported ${CMAKE_MATCH_1})
   endif()
