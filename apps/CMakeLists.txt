@@ -15,8 +15,10 @@ target_link_libraries(kanesim_cli PRIVATE kanesim)
 kanesim_warnings(kanesim_cli)
 
 # Installed: the CLI (the library linked in statically, as in the build tree)
-# and the example scenes.
+# and the example scenes, with the scene-format reference in the doc folder.
 include(GNUInstallDirs)
 install(TARGETS kanesim_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 file(GLOB KANESIM_APP_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/*.json)
 install(FILES ${KANESIM_APP_SCENES} DESTINATION ${CMAKE_INSTALL_DATADIR}/kanesim/scenes)
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/scenes/FORMAT.md ${CMAKE_CURRENT_SOURCE_DIR}/scenes/README.md
+  DESTINATION ${CMAKE_INSTALL_DOCDIR})
