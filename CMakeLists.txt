@@ -21,7 +21,7 @@ option(KANESIM_BUILD_BENCH "Build the benchmarks" ON)
 include(KanesimWarnings)
 include(KanesimSanitizers)
 
-find_package(SUNDIALS 6 REQUIRED COMPONENTS ida nvecserial nvecopenmp sunmatrixsparse sunlinsolklu)
+find_package(SUNDIALS 6 REQUIRED COMPONENTS ida arkode nvecserial nvecopenmp sunmatrixsparse sunlinsolklu)
 find_package(SuiteSparse REQUIRED COMPONENTS KLU AMD COLAMD BTF SPQR CHOLMOD)
 find_package(METIS REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS C)

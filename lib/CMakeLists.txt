@@ -18,7 +18,7 @@ file(GLOB KANESIM_PUBLIC_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/i
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/include/kanesim/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/kanesim/version.h @ONLY)
 set(KANESIM_DEPENDENCIES
-  SUNDIALS::ida SUNDIALS::nvecserial SUNDIALS::nvecopenmp SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu
+  SUNDIALS::ida SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::nvecopenmp SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu
   SuiteSparse::KLU SuiteSparse::AMD SuiteSparse::COLAMD SuiteSparse::BTF
   SuiteSparse::SPQR SuiteSparse::CHOLMOD
   METIS::METIS PkgConfig::JANSSON OpenMP::OpenMP_C ${LAPACK_LIBRARIES} m)
