@@ -12,7 +12,8 @@
  * besides: every row on away from the singularity, exactly one row off at
  * 0°, the switch counts (1 off and 1 on per passage) and the return value,
  * the hysteresis band (a state between tau_off and tau_on keeps what it had),
- * and the band of a ks_tuning (tau 0.2 / 0.3: the switches move away from 0°). */
+ * and the band of a ks_tuning (tau 0.2 / 0.3: the switches move away from 0°);
+ * with a hold, a switched row keeps its state for that many checks. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -148,6 +149,8 @@ typedef struct {
   reference R;
   int pieces;
   int *on;           /* the reference's row states (block order) */
+  int *hold;         /* the reference's checks left before a switched row may switch again */
+  int hold_steps;
   double *rho_off, *rho_on;
   long switches;     /* sum of the update's return values */
   int worst_off;     /* most rows off at once */
@@ -166,6 +169,13 @@ static int step(sweep *S, double th, const char *label) {
   for (int i = 0; i < S->R.nr; i++) {
     int want = S->on[i] ? S->rho_off[i] > S->rm.tau_off : S->rho_on[i] > S->rm.tau_on;
     double near = S->on[i] ? fabs(S->rho_off[i] - S->rm.tau_off) : fabs(S->rho_on[i] - S->rm.tau_on);
+    if (S->hold[i] > 0) { /* switched within the last hold_steps checks: keeps its state */
+      S->hold[i]--;
+      want = S->on[i];
+      near = 1;
+    } else if (want != S->on[i]) {
+      S->hold[i] = S->hold_steps;
+    }
     want_sw += want != S->on[i];
     S->on[i] = want;
     int got = S->e.row_on[S->R.rows[i]];
@@ -199,6 +209,8 @@ static int sweep_open(sweep *S, int pieces, const ks_tuning *tu, ks_scene **sc, 
   CHECK(!ks_maximal_init(&S->e, m) && !ks_rank_monitor_init(&S->rm, m, tu), "init");
   ref_init(&S->R, m);
   S->on = malloc(sizeof(int) * (size_t)S->R.nr);
+  S->hold = calloc((size_t)S->R.nr, sizeof(int));
+  S->hold_steps = tu->rank_hold;
   for (int i = 0; i < S->R.nr; i++) S->on[i] = 1;
   S->rho_off = malloc(sizeof(double) * (size_t)S->R.nr);
   S->rho_on = malloc(sizeof(double) * (size_t)S->R.nr);
@@ -216,22 +228,25 @@ static void sweep_close(sweep *S, ks_scene **sc, ks_model **m) {
   ks_maximal_free(&S->e);
   ref_free(&S->R);
   free(S->on);
+  free(S->hold);
   free(S->rho_off);
   free(S->rho_on);
   ks_model_free(m);
   ks_scene_free(sc);
 }
 
-/* 60° -> -60° -> 60° in steps of 0.25°; tau from tu. */
-static void run(int pieces, double tau_off, double tau_on) {
+/* 60° -> -60° -> 60° in steps of 0.25°; the band tau, a switched row held for hold checks. */
+static void run(int pieces, double tau_off, double tau_on, int hold) {
   ks_tuning tu = ks_tuning_from_env();
   tu.tau_off = tau_off;
   tu.tau_on = tau_on;
+  tu.rank_hold = hold;
   ks_scene *sc = NULL;
   ks_model *m = NULL;
   sweep S;
   char label[96];
-  snprintf(label, sizeof label, "%s path, tau %g / %g", pieces > 1 ? "Gram" : "dense", tau_off, tau_on);
+  snprintf(label, sizeof label, "%s path, tau %g / %g, hold %d", pieces > 1 ? "Gram" : "dense", tau_off, tau_on,
+           hold);
   if (sweep_open(&S, pieces, &tu, &sc, &m)) return;
   int ncol = 6 * m->nbody;
   CHECK((pieces > 1) == (S.rm.gram[0].n > 0), "%s: %d x %d block on the wrong path", label, ncol, S.R.nr);
@@ -281,6 +296,12 @@ static void run(int pieces, double tau_off, double tau_on) {
     CHECK(off1 == 0 && off2 == 0, "%s: from 60 deg to %g deg: %d rows off", label, band, off2);
     int off3 = step(&S, 0.0, label), off4 = step(&S, band * DEG, label); /* from singular: stays off */
     CHECK(off3 == 1 && off4 == 1, "%s: from 0 deg to %g deg: %d rows off", label, band, off4);
+    /* the row switched off at 0 deg: held off for hold checks even where it is
+     * independent (hold - 1 of them left after the check at the band angle), on at the next */
+    for (int k = 0; k < hold - 1; k++) {
+      int off = step(&S, 60 * DEG, label);
+      CHECK(off == 1, "%s: at 60 deg %d checks after the switch: %d rows off (held: 1)", label, k + 2, off);
+    }
     int off5 = step(&S, 60 * DEG, label);
     CHECK(off5 == 0, "%s: back at 60 deg: %d rows off", label, off5);
   }
@@ -290,9 +311,11 @@ static void run(int pieces, double tau_off, double tau_on) {
 
 int main(void) {
   ks_tuning d = ks_tuning_from_env();
-  run(1, d.tau_off, d.tau_on);
-  run(3, d.tau_off, d.tau_on);
-  run(1, 0.2, 0.3);
-  run(3, 0.2, 0.3);
+  run(1, d.tau_off, d.tau_on, 0);
+  run(3, d.tau_off, d.tau_on, 0);
+  run(1, 0.2, 0.3, 0);
+  run(3, 0.2, 0.3, 0);
+  run(1, d.tau_off, d.tau_on, d.rank_hold); /* the default hold (30 checks: longer than the 0.25 deg steps' band) */
+  run(3, d.tau_off, d.tau_on, d.rank_hold);
   return tu_result("rank_monitor");
 }

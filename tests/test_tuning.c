@@ -48,7 +48,7 @@ static ks_tuning defaults(void) {
   t.ss_floor = 0.1;
   t.tau_off = 5e-2;
   t.tau_on = 6e-2;
-  t.planar_hold = 30;
+  t.rank_hold = 30;
   t.rank_dense_limit = NAN;
   t.klu_initmem = 3.0;
   t.klu_int32_limit = (int64_t)INT32_MAX - 1;
@@ -82,7 +82,7 @@ static void compare(const char *what, const ks_tuning *g, const ks_tuning *w) {
   CD(ss_floor);
   CD(tau_off);
   CD(tau_on);
-  CI(planar_hold);
+  CI(rank_hold);
   CD(rank_dense_limit);
   CD(klu_initmem);
   CI(klu_int32_limit);
@@ -137,7 +137,7 @@ int main(void) {
   CASE("KS_SS_FLOOR", "0.3", w.ss_floor = 0.3);
   CASE("KS_TAU_OFF", "0.01", w.tau_off = 0.01);
   CASE("KS_TAU_ON", "0.2", w.tau_on = 0.2);
-  CASE("KS_PLANAR_HOLD", "7", w.planar_hold = 7);
+  CASE("KS_RANK_HOLD", "7", w.rank_hold = 7);
   CASE("KS_RANK_DENSE_LIMIT", "1e5", w.rank_dense_limit = 1e5);
   CASE("KS_KLU_INITMEM", "1.5", w.klu_initmem = 1.5);
   CASE("KS_KLU_INT32_LIMIT", "1000", w.klu_int32_limit = 1000);

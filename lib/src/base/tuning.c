@@ -41,7 +41,7 @@ ks_tuning ks_tuning_from_env(void) {
   t.ss_floor = env_double("KS_SS_FLOOR", 0.1);
   t.tau_off = env_double("KS_TAU_OFF", 5e-2);
   t.tau_on = env_double("KS_TAU_ON", 6e-2);
-  t.planar_hold = env_int("KS_PLANAR_HOLD", 30);
+  t.rank_hold = env_int("KS_RANK_HOLD", 30);
   t.rank_dense_limit = env_double("KS_RANK_DENSE_LIMIT", NAN);
   t.klu_initmem = env_double("KS_KLU_INITMEM", 3.0);
   const char *lim = getenv("KS_KLU_INT32_LIMIT");

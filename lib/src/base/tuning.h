@@ -16,7 +16,7 @@
  *   KS_IDA_TEST           ida_test            0         1: IDA's own Newton convergence test (newton_convergence.h)
  *   KS_SS_FLOOR           ss_floor            0.1       the convergence test's floor on its rate estimate
  *   KS_TAU_OFF, KS_TAU_ON tau_off, tau_on     5e-2, 6e-2  the 3-D rank monitor's hysteresis band
- *   KS_PLANAR_HOLD        planar_hold         30        checks a switched planar row keeps its state
+ *   KS_RANK_HOLD          rank_hold           30        checks a switched loop row keeps its state (3-D, planar)
  *   KS_RANK_DENSE_LIMIT   rank_dense_limit    assembly  largest loop block (entries) the compile's dense PUTD takes
  *   KS_KLU_INITMEM        klu_initmem         3         KLU's first L + U allocation in units of nnz(A)
  *   KS_KLU_INT32_LIMIT    klu_int32_limit     2^31 - 2  largest n, nnz or L + U estimate on KLU's 32-bit path
@@ -44,7 +44,7 @@ typedef struct ks_tuning {
   int noscale, ida_test;
   double ss_floor;
   double tau_off, tau_on;
-  int planar_hold;
+  int rank_hold;
   double rank_dense_limit; /* NaN: assembly.c's default */
   double klu_initmem;
   int64_t klu_int32_limit;

@@ -35,8 +35,10 @@ int ks_rank_monitor_init(ks_rank_monitor *rm, const ks_model *m, const ks_tuning
   rm->gram = calloc((size_t)m->nblock, sizeof(ks_rank_gram));
   rm->dep_on = malloc(sizeof(int) * ((size_t)m->nrow_active + 1));
   rm->dep_off = malloc(sizeof(int) * ((size_t)m->nrow_active + 1));
+  rm->hold = calloc((size_t)m->nrow_active + 1, sizeof(int));
+  rm->hold_steps = tu->rank_hold;
   if (!rm->blk_adr || !rm->blk_rows || !rm->blk_ncol || !rm->col_body || !rm->dep_on || !rm->dep_off ||
-      !rm->gram)
+      !rm->gram || !rm->hold)
     return KS_ERR_MEMORY;
   int max_sparse = 0;
   for (int b = 0; b < m->nbody; b++) rm->col_body[b] = -1;
@@ -202,7 +204,12 @@ int ks_rank_monitor_update(ks_rank_monitor *rm, ks_maximal *e, const double *q) 
     for (int i = 0; i < nr; i++) {
       int a = rows[i];
       int want = e->row_on[a] ? !rm->dep_off[a] : !rm->dep_on[a];
+      if (rm->hold[a] > 0) { /* switched within the last hold_steps checks */
+        rm->hold[a]--;
+        continue;
+      }
       if (want != e->row_on[a]) {
+        rm->hold[a] = rm->hold_steps;
         e->row_on[a] = want;
         switched++;
       }
@@ -216,7 +223,7 @@ int ks_rank_monitor_update(ks_rank_monitor *rm, ks_maximal *e, const double *q) 
 /* Free. */
 void ks_rank_monitor_free(ks_rank_monitor *rm) {
   free(rm->blk_adr); free(rm->blk_rows); free(rm->blk_ncol); free(rm->col_body);
-  free(rm->A); free(rm->work); free(rm->iwork); free(rm->dep_on); free(rm->dep_off);
+  free(rm->A); free(rm->work); free(rm->iwork); free(rm->dep_on); free(rm->dep_off); free(rm->hold);
   if (rm->gram)
     for (int k = 0; k < rm->nblock; k++) ks_rank_gram_free(&rm->gram[k]);
   free(rm->gram); free(rm->rowvec); free(rm->gram_dep);

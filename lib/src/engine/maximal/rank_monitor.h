@@ -5,7 +5,9 @@
  * rank-revealing PUTD (ordered: closure rows last) of every loop block at the
  * current configuration and switches off the rows that have become nearly
  * dependent (remaining norm below tau_off of their own), and switches them
- * back on once they are clearly independent again (above tau_on > tau_off).
+ * back on once they are clearly independent again (above tau_on > tau_off);
+ * a switched row keeps its state for the next hold_steps checks (the planar
+ * monitor's policy, planar_rank.h: one hysteresis for both).
  * Blocks too large for the dense kernel get the same ordered decision from the
  * sparse Cholesky factor of their rows' Gram matrix (rank_gram.h). */
 #ifndef KANESIM_RANK_MONITOR_H
@@ -25,6 +27,8 @@ typedef struct {
   int *iwork;
   int *dep_on, *dep_off; /* (nrow_active) scratch */
   double tau_off, tau_on;
+  int *hold;         /* (nrow_active) checks left before a switched row may switch again */
+  int hold_steps;    /* checks a switched row keeps its state (ks_tuning's rank_hold) */
   long checks, switches;
   int unmonitored;   /* blocks not monitored: chains of loops, whose Gram factor is dense */
   ks_rank_gram *gram;/* (nblock) sparse check of the blocks too large for the dense kernel

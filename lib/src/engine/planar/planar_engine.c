@@ -202,7 +202,7 @@ static int rank_decide(ks_planar_engine *pe, const double *q) {
   if (!rc) {
     for (int i = 0; i < p->nrow; i++) all[i] = i, on[i] = 1;
     for (int i = 0; i < p->np; i++) col[i] = -1;
-    rc = ks_planar_rank_init(&pr, p, all, p->nrow, pe->tune.planar_hold);
+    rc = ks_planar_rank_init(&pr, p, all, p->nrow, pe->tune.rank_hold);
   }
   for (int k = 0; k < pr.nblock && !rc; k++) {
     int r0 = pr.adr[k], nr = pr.adr[k + 1] - r0, n = 0;
@@ -630,7 +630,7 @@ int ks_planar_engine_create(const ks_model *m, const ks_plane *pl, ks_maximal *k
     if ((rc = ks_planar_fill_init(&pe->fill, &pe->p, pe->act, pe->na, &pe->A, threads))) goto fail_rc;
   }
   if ((rc = ks_planar_kkt_init(&pe->kkt, &pe->p, pe->act, pe->na))) goto fail_rc;
-  if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na, pe->tune.planar_hold))) goto fail_rc;
+  if ((rc = ks_planar_rank_init(&pe->rank, &pe->p, pe->act, pe->na, pe->tune.rank_hold))) goto fail_rc;
   *out = (ks_engine){.ops = &planar_ops, .data = pe, .m = m, .ny = pe->ny, .off_alg = pe->off_lam,
                      .nlam = pe->na, .monitored = pe->rank.nblock > 0, .newton_test = 1};
   return 0;

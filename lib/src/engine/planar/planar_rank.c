@@ -55,7 +55,7 @@ int ks_planar_rank_init(ks_planar_rank *pr, const ks_pmodel *p, const int *list,
   /* a switched row keeps its state for 30 checks: without it a row of gen
    * fourbars --n 10 near the all-horizontal configuration chattered off / on at
    * every step (the projection on switching on moves its remaining norm across
-   * the band), 2e5 switches in 1.25 s; measured with KS_PLANAR_HOLD (tuning.h): 8 checks
+   * the band), 2e5 switches in 1.25 s; measured with KS_RANK_HOLD (tuning.h): 8 checks
    * leave 1496 switches (fourbars 40 does not finish in 30 s), 30 give 60, 126,
    * 468 switches on fourbars 10, 20, 40 (the 3-D path: 60, 120, -) */
   pr->hold = calloc((size_t)n + 1, sizeof(int));
@@ -123,7 +123,7 @@ int ks_planar_rank_update(ks_planar_rank *pr, const ks_pmodel *p, const int *lis
     for (int i = 0; i < nr; i++) {
       int a = pr->rows[r0 + i];
       int want = row_on[a] ? !pr->dep[i] : !pr->dep[nr + i];
-      if (pr->hold[a] > 0) { /* switched within the last KS_PLANAR_HOLD checks */
+      if (pr->hold[a] > 0) { /* switched within the last KS_RANK_HOLD checks */
         pr->hold[a]--;
         continue;
       }

@@ -27,7 +27,7 @@ typedef struct {
 
 /* Blocks of the rows list[0..n) (indices into p->rows) by the model's loop
  * blocks; a switched row keeps its state for hold_steps checks (ks_tuning's
- * planar_hold, 30). Returns 0 or KS_ERR_MEMORY. */
+ * rank_hold, 30). Returns 0 or KS_ERR_MEMORY. */
 int ks_planar_rank_init(ks_planar_rank *pr, const ks_pmodel *p, const int *list, int n, int hold_steps);
 /* The ordered decision of block k at q and relative tolerance tol: dep[i] = 1
  * for the block's i-th row (pr->rows[adr[k] + i]) when dependent. Returns the rank. */
