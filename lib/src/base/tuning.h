@@ -17,7 +17,7 @@
  *   KS_SS_FLOOR           ss_floor            0.1       the convergence test's floor on its rate estimate
  *   KS_TAU_OFF, KS_TAU_ON tau_off, tau_on     5e-2, 6e-2  the 3-D rank monitor's hysteresis band
  *   KS_RANK_HOLD          rank_hold           30        checks a switched loop row keeps its state (3-D, planar)
- *   KS_RANK_DENSE_LIMIT   rank_dense_limit    assembly  largest loop block (entries) the compile's dense PUTD takes
+ *   KS_RANK_DENSE_LIMIT   rank_dense_limit    4e4       largest loop block (entries) a one-time dense PUTD takes (dense_limits.h)
  *   KS_KLU_INITMEM        klu_initmem         3         KLU's first L + U allocation in units of nnz(A)
  *   KS_KLU_INT32_LIMIT    klu_int32_limit     2^31 - 2  largest n, nnz or L + U estimate on KLU's 32-bit path
  *   KS_SPLIT              split               auto      1 / 0: the split solver always / never
@@ -45,7 +45,7 @@ typedef struct ks_tuning {
   double ss_floor;
   double tau_off, tau_on;
   int rank_hold;
-  double rank_dense_limit; /* NaN: assembly.c's default */
+  double rank_dense_limit; /* NaN: KS_DENSE_ONCE_LIMIT (dense_limits.h) */
   double klu_initmem;
   int64_t klu_int32_limit;
   int split, omp_vectors;  /* -1: by size and threads; 0, 1: forced */

@@ -7,6 +7,7 @@
 
 #include "linalg/block_columns.h"
 #include "linalg/block_rank.h"
+#include "linalg/dense_limits.h"
 #include "model/joint_rows.h"
 #include "kanesim/putd.h"
 #include "model/kinematics.h"
@@ -19,15 +20,10 @@
  * norm falls below this fraction of their own norm are dependent. */
 #define KS_RANK_TOL 1e-8
 
-/* Blocks with more than this many entries (speed columns x rows) are decided
- * by sparse QR (block_rank.c) instead of the dense PUTD; KS_RANK_DENSE_LIMIT
- * (tuning.h) overrides it (tests force either path). */
-#define KS_RANK_DENSE_LIMIT 40000.0
-
-/* The dense/sparse threshold in effect (ks_tuning.rank_dense_limit where set). */
+/* The dense/sparse threshold of the one-time decision (dense_limits.h; ks_tuning.rank_dense_limit where set). */
 static double dense_limit(void) {
   double e = ks_tuning_from_env().rank_dense_limit;
-  return isnan(e) ? KS_RANK_DENSE_LIMIT : e;
+  return isnan(e) ? KS_DENSE_ONCE_LIMIT : e;
 }
 
 /* Dependent rows of block k by sparse QR: A = Bᵀ of the block (n x nr, columns

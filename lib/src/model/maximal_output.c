@@ -7,6 +7,7 @@
 #include "base/spatial.h"
 #include "kanesim/putd.h"
 #include "linalg/block_columns.h"
+#include "linalg/dense_limits.h"
 #include "model/joint_load.h"
 #include "model/joint_rows.h"
 #include "model/kinematics.h"
@@ -48,8 +49,8 @@ static int minnorm_blocks(ks_maximal_output *o) {
     int r0 = m->block_rowadr[k], nr = m->block_rowadr[k + 1] - r0;
     if (m->block_rank[k] == nr) continue;
     /* a block too large for the dense kernel keeps the loads of its dependent
-     * rows at zero (determinate components are unaffected; issue #4 note) */
-    if ((double)nr * 6.0 * nr > 4e6) continue;
+     * rows at zero (determinate components are unaffected; dense_limits.h) */
+    if ((double)nr * 6.0 * nr > KS_DENSE_MINNORM_LIMIT) continue;
     int *col = malloc(sizeof(int) * ((size_t)m->nbody + 1));
     if (!col) return KS_ERR_MEMORY;
     for (int b = 0; b < m->nbody; b++) col[b] = -1;

@@ -7,16 +7,8 @@
 
 #include "model/joint_rows.h"
 #include "kanesim/putd.h"
+#include "linalg/dense_limits.h"
 
-/* Blocks larger than this (speed columns x rows) are checked through their
- * sparse Gram matrix (rank_gram.h): the check runs after every step and the
- * dense kernel costs O(n² m) there. Both give the same decisions (CSV bitwise
- * equal on the shipped scenes and gen fourbars --n 4 / 8 with either); the
- * Gram check was faster from 480 entries up: CPU of a run, rtol 1e-8, 3-D,
- * dense -> sparse: four_bar 0.074 -> 0.067 s, Bricard 0.31 -> 0.11 s, gen
- * fourbars --n 8 1.54 -> 0.53 s (70 % of it had been the dense PUTD); the
- * rhombic linkage (360) 0.042 -> 0.040 s. Was 40000. */
-#define KS_MONITOR_DENSE_LIMIT 400.0
 
 /* Workspaces for the model's loop blocks. */
 int ks_rank_monitor_init(ks_rank_monitor *rm, const ks_model *m, const ks_tuning *tu) {
@@ -66,7 +58,7 @@ int ks_rank_monitor_init(ks_rank_monitor *rm, const ks_model *m, const ks_tuning
     }
     rm->blk_ncol[k] = ncol;
     int nr = n - rm->blk_adr[k];
-    if ((double)ncol * nr > KS_MONITOR_DENSE_LIMIT) { /* too large for the dense kernel */
+    if ((double)ncol * nr > KS_DENSE_STEP_LIMIT) { /* too large for the dense kernel at every step */
       int *rb = malloc(sizeof(int) * 2 * ((size_t)nr + 1));
       if (!rb) return KS_ERR_MEMORY;
       for (int i = 0; i < nr; i++) {

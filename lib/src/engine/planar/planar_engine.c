@@ -11,6 +11,7 @@
 
 #include "kanesim/putd.h"
 #include "linalg/block_rank.h"
+#include "linalg/dense_limits.h"
 #include "integrate/error_weights.h"
 #include "integrate/ida_driver.h"
 #include "solver/klu_solver.h"
@@ -23,8 +24,6 @@
 
 /* Relative rank tolerance of the in-plane loop-block PUTD (as ks_rank_decide's KS_RANK_TOL). */
 #define PLANAR_RANK_TOL 1e-8
-/* Largest dense block (doubles) the rank decision factors; above it every row is kept. */
-#define PLANAR_DENSE_LIMIT 4e6
 
 struct ks_planar_engine {
   const ks_model *m;
@@ -204,6 +203,8 @@ static int rank_decide(ks_planar_engine *pe, const double *q) {
     for (int i = 0; i < p->np; i++) col[i] = -1;
     rc = ks_planar_rank_init(&pr, p, all, p->nrow, pe->tune.rank_hold);
   }
+  /* the one-time decision's dense/sparse threshold (dense_limits.h), as the 3-D compile's */
+  double dense_limit = isnan(pe->tune.rank_dense_limit) ? KS_DENSE_ONCE_LIMIT : pe->tune.rank_dense_limit;
   for (int k = 0; k < pr.nblock && !rc; k++) {
     int r0 = pr.adr[k], nr = pr.adr[k + 1] - r0, n = 0;
     const int *rows = pr.rows + r0;
@@ -212,7 +213,7 @@ static int rank_decide(ks_planar_engine *pe, const double *q) {
         int c = p->rows[rows[i]].loc[z];
         if (c >= 0 && col[c] < 0) col[c] = n++;
       }
-    if (nr > 0 && (double)n * nr > PLANAR_DENSE_LIMIT) {
+    if (nr > 0 && (double)n * nr > dense_limit) {
       rc = rank_decide_sparse(pe, rows, nr, n, col, q, on);
     } else if (nr > 0) {
       double *Bt = calloc((size_t)n * nr + 1, sizeof(double));
