@@ -3,5 +3,5 @@
 #   build/bench/bench_ordering --table bench/results/ordering.md
 # Ladders come from `kanesim gen ladder` (the CLI built here); a case whose
 # model cannot be built within --limit seconds is reported as not measured.
-ks_bench_program(bench_ordering ${CMAKE_CURRENT_SOURCE_DIR}/bench_ordering.c)
+ks_module_study(bench_ordering ${CMAKE_CURRENT_LIST_DIR}/bench_ordering.c)
 target_compile_definitions(bench_ordering PRIVATE KS_CLI_PATH="$<TARGET_FILE:kanesim_cli>")
