@@ -8,7 +8,7 @@
 #include "kanesim/scene.h"
 
 /* The generators, for messages. */
-#define GEN_NAMES "chain, tree, ladder, fourbars, rope"
+#define GEN_NAMES "chain, tree, ladder, fourbars, rope, ropeladder"
 
 static const char gen_usage[] =
     "usage: kanesim gen chain --n N\n"
@@ -16,6 +16,7 @@ static const char gen_usage[] =
     "       kanesim gen ladder --n N\n"
     "       kanesim gen fourbars --n N\n"
     "       kanesim gen rope --n N\n"
+    "       kanesim gen ropeladder --n N\n"
     "Prints a scene (JSON) on stdout. Every rod: 1 kg, 1 m along its body x, inertia\n"
     "[1e-4, 1/12, 1/12]; gravity 9.81 in -y; the initial state closes every loop.\n"
     "  chain     N uniform rods (1 kg, 1 m) pinned end to end about z, the first to\n"
@@ -40,6 +41,12 @@ static const char gen_usage[] =
     "  rope      N rods rod1..rodN on spherical joints ball1..ballN, end to end along\n"
     "            +x from the origin, q0 identity, at rest but for the last rod, flicked\n"
     "            sideways: ballN u0 = [0, 0.5, 0] (its tip starts at 0.5 m/s along -z)\n"
+    "  ropeladder  a twisted rope ladder hanging from a wall at x = 0: ropes\n"
+    "            left1..leftN and right1..rightN of rods on spherical joints (lballK,\n"
+    "            rballK; anchors at (0, 0, -0.5) and (0, 0, 0.5)), joined by rungs\n"
+    "            rung1..rungN with a spherical joint at each end (lendK, rendK); rung K\n"
+    "            is turned 0.2 K rad about x (a helicoid, not flat), at rest: N loops,\n"
+    "            6N dof, it falls in 3-D; N <= 333333\n"
     "  1 <= N, D, B <= 1000000\n";
 
 /* Parse a rod count "N" (a whole decimal number 1..10^6) into *n; 0 or -1. */
@@ -138,15 +145,19 @@ static int gen_tree(int argc, char **argv) {
   return rc ? gen_failed("tree", rc) : 0;
 }
 
-/* `gen ladder|fourbars|rope --n N`. */
+/* `gen ladder|fourbars|rope|ropeladder --n N`. */
 static int gen_sized(int argc, char **argv, int (*write)(FILE *, long)) {
   char usage_line[64];
   snprintf(usage_line, sizeof usage_line, "kanesim gen %s --n N", argv[1]);
   gen_option opt = {"--n", !strcmp(argv[1], "rope") ? "the number of rods" :
-                           !strcmp(argv[1], "ladder") ? "the number of rungs" : "the number of four-bars", NULL};
+                           !strcmp(argv[1], "ladder") || !strcmp(argv[1], "ropeladder") ? "the number of rungs" :
+                           "the number of four-bars", NULL};
   long n = 0;
   int rc = gen_parse(argc, argv, usage_line, &opt, 1, &n);
   if (rc) return rc == 2 ? 0 : 1;
+  if (write == ks_gen_ropeladder_write && n > KS_GEN_MAX / 3)
+    return ks_cli_error("gen: ropeladder --n %ld: at most %ld rungs (3 bodies each, %ld bodies in all)", n,
+                        KS_GEN_MAX / 3, KS_GEN_MAX);
   rc = write(stdout, n);
   return rc ? gen_failed(argv[1], rc) : 0;
 }
@@ -163,5 +174,6 @@ int ks_cmd_gen(int argc, char **argv) {
   if (!strcmp(argv[1], "ladder")) return gen_sized(argc, argv, ks_gen_ladder_write);
   if (!strcmp(argv[1], "fourbars")) return gen_sized(argc, argv, ks_gen_fourbars_write);
   if (!strcmp(argv[1], "rope")) return gen_sized(argc, argv, ks_gen_rope_write);
+  if (!strcmp(argv[1], "ropeladder")) return gen_sized(argc, argv, ks_gen_ropeladder_write);
   return ks_cli_error("gen: unknown generator '%s' (available: " GEN_NAMES ")", argv[1]);
 }

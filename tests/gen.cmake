@@ -50,6 +50,7 @@ foreach(case
     "fourbars_unknown|fourbars --n 3 --m 2|unknown option '--m'"
     "rope_too_large|rope --n 1000001|--n must be"
     "rope_no_value|rope --n|--n needs a value"
+    "ropeladder_too_large|ropeladder --n 333334|at most 333333 rungs"
     "unknown_generator|grid --n 3|unknown generator 'grid'")
   string(REPLACE "|" ";" f "${case}")
   list(GET f 0 name)

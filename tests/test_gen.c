@@ -1,5 +1,5 @@
 /* Tests of the scaling-study generators (gen_scenes.c): tree, ladder,
- * fourbars, rope.
+ * fourbars, rope, ropeladder.
  *
  *   test_gen            every generator's text loads without warnings and
  *                       compiles with the expected bodies, joints, loop blocks,
@@ -82,6 +82,7 @@ static int call_tree(FILE *f, long a, long b) { return ks_gen_tree_write(f, a, b
 static int call_ladder(FILE *f, long a, long b) { (void)b; return ks_gen_ladder_write(f, a); }
 static int call_fourbars(FILE *f, long a, long b) { (void)b; return ks_gen_fourbars_write(f, a); }
 static int call_rope(FILE *f, long a, long b) { (void)b; return ks_gen_rope_write(f, a); }
+static int call_ropeladder(FILE *f, long a, long b) { (void)b; return ks_gen_ropeladder_write(f, a); }
 
 /* Generate into memory; NULL (and a failure) when the writer fails. */
 static char *gen_text(gen_fn fn, long a, long b) {
@@ -192,6 +193,8 @@ static const gen_case cases[] = {
     {"fourbars 20", call_fourbars, 20, 0, 41, 61, 1, 60, 1},
     {"rope 1", call_rope, 1, 0, 1, 1, 0, 0, 3},
     {"rope 6", call_rope, 6, 0, 6, 6, 0, 0, 18},
+    {"ropeladder 1", call_ropeladder, 1, 0, 3, 4, 1, 0, 6},
+    {"ropeladder 7", call_ropeladder, 7, 0, 21, 28, 1, 0, 42},
 };
 #define NCASE (sizeof cases / sizeof cases[0])
 
@@ -324,6 +327,42 @@ static void check_rope(const gen_case *c, const ks_scene *s, const ks_model *m) 
         c->label, vtip[0], vtip[1], vtip[2]);
 }
 
+/* Rope ladder: the ropes' rods join nodes k-1 and k of the helicoid
+ * (k cos(0.1), -/+ 0.5 sin(0.2 k), -/+ 0.5 cos(0.2 k)), rung k joins node k of
+ * the left rope to node k of the right, every joint spherical, all at rest,
+ * and no plane holds it (ks_model_planar). */
+static void check_ropeladder(const gen_case *c, const ks_scene *s, const ks_model *m) {
+  long n = c->a;
+  check_names(c->label, s, 0, 0, "left", 1, n);
+  check_names(c->label, s, 0, (int)n, "right", 1, n);
+  check_names(c->label, s, 0, (int)(2 * n), "rung", 1, n);
+  check_names(c->label, s, 1, 0, "lball", 1, n);
+  check_names(c->label, s, 1, (int)n, "rball", 1, n);
+  check_names(c->label, s, 1, (int)(2 * n), "lend", 1, n);
+  check_names(c->label, s, 1, (int)(3 * n), "rend", 1, n);
+  double e = 0, ev = 0;
+  for (long k = 1; k <= n; k++)
+    for (int side = -1; side <= 1; side += 2) {
+      double a = 0.2 * (double)k, a0 = 0.2 * (double)(k - 1), d = cos(0.1);
+      double node[3] = {(double)k * d, side * 0.5 * sin(a), side * 0.5 * cos(a)};
+      double prev[3] = {(double)(k - 1) * d, side * 0.5 * sin(a0), side * 0.5 * cos(a0)};
+      rod_state r = rod_at(m, (int)((side < 0 ? 0 : n) + k - 1));
+      e = fmax(e, fmax(dist3(r.base, prev), dist3(r.tip, node)));
+      ev = fmax(ev, fmax(dist3(r.v, (double[3]){0, 0, 0}), dist3(r.w, (double[3]){0, 0, 0})));
+      if (side > 0) {
+        double left[3] = {node[0], -node[1], -node[2]};
+        rod_state g = rod_at(m, (int)(2 * n + k - 1));
+        e = fmax(e, fmax(dist3(g.base, left), dist3(g.tip, node)));
+      }
+    }
+  for (int j = 0; j < s->njoint; j++)
+    CHECK(s->joints[j].type == KS_JOINT_SPHERICAL, "%s: joint %s is not spherical", c->label, s->joints[j].name);
+  CHECK(e < 1e-12, "%s: the rods are %g away from the helicoid's nodes", c->label, e);
+  CHECK(ev == 0, "%s: not at rest (%g)", c->label, ev);
+  char why[256];
+  CHECK(!ks_model_planar(m, why, sizeof why), "%s: taken as planar", c->label);
+}
+
 /* Every case: load, compile, counts, guesses, layout. */
 static void test_cases(void) {
   for (size_t i = 0; i < NCASE; i++) {
@@ -338,7 +377,8 @@ static void test_cases(void) {
       if (c->fn == call_tree) check_tree(c, s, m);
       else if (c->fn == call_ladder) check_ladder(c, s, m);
       else if (c->fn == call_fourbars) check_fourbars(c, s, m);
-      else check_rope(c, s, m);
+      else if (c->fn == call_rope) check_rope(c, s, m);
+      else check_ropeladder(c, s, m);
       CHECK(s->gravity[1] == -9.81 && s->gravity[0] == 0 && s->gravity[2] == 0, "%s: gravity is not 9.81 in -y",
             c->label);
     }
@@ -373,11 +413,13 @@ static void test_limits(void) {
   CHECK(ks_gen_tree_write(sink, 20, 2) == KS_ERR_ARGUMENT, "tree 20x2 written");
   CHECK(ks_gen_tree_write(sink, 0, 1) == KS_ERR_ARGUMENT, "tree depth 0 written");
   CHECK(ks_gen_tree_write(NULL, 2, 2) == KS_ERR_ARGUMENT, "tree to NULL written");
-  int (*sized[3])(FILE *, long) = {ks_gen_ladder_write, ks_gen_fourbars_write, ks_gen_rope_write};
-  for (int g = 0; g < 3; g++) {
+  int (*sized[4])(FILE *, long) = {ks_gen_ladder_write, ks_gen_fourbars_write, ks_gen_rope_write,
+                                   ks_gen_ropeladder_write};
+  for (int g = 0; g < 4; g++) {
     CHECK(sized[g](sink, 0) == KS_ERR_ARGUMENT, "generator %d: n = 0 written", g);
     CHECK(sized[g](sink, -5) == KS_ERR_ARGUMENT, "generator %d: n = -5 written", g);
-    CHECK(sized[g](sink, KS_GEN_MAX + 1) == KS_ERR_ARGUMENT, "generator %d: n = 10^6+1 written", g);
+    CHECK(sized[g](sink, g == 3 ? KS_GEN_MAX / 3 + 1 : KS_GEN_MAX + 1) == KS_ERR_ARGUMENT,
+          "generator %d: n over its limit written", g);
     CHECK(sized[g](NULL, 3) == KS_ERR_ARGUMENT, "generator %d: NULL stream written", g);
   }
   fclose(sink);
@@ -385,7 +427,7 @@ static void test_limits(void) {
   CHECK(ro != NULL, "cannot open /dev/null for reading");
   if (!ro) return;
   CHECK(ks_gen_tree_write(ro, 3, 2) == KS_ERR_IO, "tree: a write error not reported");
-  for (int g = 0; g < 3; g++) {
+  for (int g = 0; g < 4; g++) {
     clearerr(ro);
     CHECK(sized[g](ro, 3) == KS_ERR_IO, "generator %d: a write error not reported", g);
   }
@@ -410,6 +452,7 @@ static void test_large(long n, const char *dir) {
       {"ladder", call_ladder, n, 0, (int)(3 * n), (int)(4 * n), 1, (int)(3 * n), (int)n},
       {"fourbars", call_fourbars, n, 0, (int)(2 * n + 1), (int)(3 * n + 1), 1, (int)(3 * n), 1},
       {"rope", call_rope, n, 0, (int)n, (int)n, 0, 0, (int)(3 * n)},
+      {"ropeladder", call_ropeladder, n / 3, 0, (int)(3 * (n / 3)), (int)(4 * (n / 3)), 1, 0, (int)(6 * (n / 3))},
   };
   char path[1024];
   for (size_t i = 0; i < sizeof big / sizeof big[0]; i++) {

@@ -132,11 +132,11 @@ KANESIM_API int ks_gen_chain_write(FILE *f, long n);
  * "<gen chain>". */
 KANESIM_API int ks_gen_chain_scene(long n, ks_scene **out, ks_error *err);
 
-/* Scaling-study scenes (`kanesim gen tree|ladder|fourbars|rope`; layouts in
+/* Scaling-study scenes (`kanesim gen tree|ladder|fourbars|rope|ropeladder`; layouts in
  * gen_scenes.c and `kanesim gen --help`), streamed like ks_gen_chain_write.
  * Each returns 0, KS_ERR_ARGUMENT for a size out of range, KS_ERR_MEMORY
  * (tree only), or KS_ERR_IO on a write error. */
-#define KS_GEN_MAX 1000000L /* largest N of ladder, fourbars, rope; most rods of a tree */
+#define KS_GEN_MAX 1000000L /* largest N of ladder, fourbars, rope; most rods of a tree (ropeladder: KS_GEN_MAX / 3) */
 /* Rods of the full tree (1 + B + ... + B^(depth-1)) in *nrod, saturated at
  * KS_GEN_MAX + 1; KS_ERR_ARGUMENT when depth or branching < 1 or too many rods. */
 KANESIM_API int ks_gen_tree_size(long depth, long branching, long *nrod);
@@ -148,6 +148,9 @@ KANESIM_API int ks_gen_ladder_write(FILE *f, long n);
 KANESIM_API int ks_gen_fourbars_write(FILE *f, long n);
 /* 3-D chain of n rods on spherical joints along +x, the last rod flicked sideways. */
 KANESIM_API int ks_gen_rope_write(FILE *f, long n);
+/* 3-D twisted rope ladder: two ropes of n rods on spherical joints hanging from a
+ * wall, joined by n rungs with a spherical joint at each end (3n bodies, n loops). */
+KANESIM_API int ks_gen_ropeladder_write(FILE *f, long n);
 
 #ifdef __cplusplus
 }

@@ -1,4 +1,4 @@
-/* Scene generators for scaling studies (`kanesim gen tree|ladder|fourbars|rope`),
+/* Scene generators for scaling studies (`kanesim gen tree|ladder|fourbars|rope|ropeladder`),
  * streamed as JSON like ks_gen_chain_write: one body or joint a line, numbers
  * as %.17g, no whole-scene buffer.
  *
@@ -43,12 +43,26 @@
  *              along +x from the origin like the chain, q0 identity; at rest
  *              except the last rod, flicked sideways: ballN's u0 = [0, 0.5, 0]
  *              (rad/s about the rod's body y, vertical at the start), so its tip
- *              starts at 0.5 m/s along -z and the rope moves in 3-D. 3N dof. */
+ *              starts at 0.5 m/s along -z and the rope moves in 3-D. 3N dof.
+ *   ropeladder N  a twisted rope ladder hanging from a wall at x = 0: two ropes
+ *              left1..leftN and right1..rightN of rods on spherical joints,
+ *              joined by N rungs rung1..rungN with a spherical joint at each
+ *              end, at rest. Node k of the left (right) rope is
+ *              (k d, -/+ 0.5 sin(k a), -/+ 0.5 cos(k a)) with a = ROPELADDER_TWIST
+ *              rad a rung and d = cos(a / 2), so every rod (ropes and rungs) is
+ *              1 m long and each rung turns by a about the x axis from the one
+ *              before: a helicoid, never flat (`check` says planar=0), and it
+ *              falls under gravity in 3-D. Joints lball1..N, rball1..N (ropes:
+ *              ground anchors at (0, 0, -+0.5), then end to end), lend1..N
+ *              (left k's tip - rung k's -x end), rend1..N (right k's tip - rung
+ *              k's +x end). N loops in one block, 6N dof (3N of them the rods'
+ *              spins about their own axes). */
 #include "kanesim/scene.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* Constants shared with gen_chain.c (the contract's rod and scene). */
 #define ROD_MASS 1.0
@@ -60,6 +74,8 @@
 
 /* The rope's sideways flick of the last rod (rad/s about its body y). */
 #define ROPE_FLICK 0.5
+/* The rope ladder's twist between consecutive rungs (rad about x). */
+#define ROPELADDER_TWIST 0.2
 /* The fourbars' crank rate (rad/s about z): crank tips at +1 m/s along x. */
 #define FOURBARS_RATE (-1.0)
 
@@ -306,5 +322,113 @@ int ks_gen_rope_write(FILE *f, long n) {
   for (long k = 1; k <= n; k++)
     put_joint(f, "ball", k, "spherical", k > 1 ? body_name(pname, "rod", k - 1) : "ground", body_name(cname, "rod", k),
               k > 1 ? half : 0, 0, -half, "[1, 0, 0, 0]", k == n ? u0 : "[0, 0, 0]", k < n);
+  return put_tail(f);
+}
+
+/* ---- ropeladder ------------------------------------------------------------ */
+
+/* The rope ladder's node k (0: the wall anchor) of the left (side -1) or right (+1) rope. */
+static void ropeladder_node(long k, int side, double p[3]) {
+  double a = ROPELADDER_TWIST * (double)k;
+  p[0] = (double)k * cos(0.5 * ROPELADDER_TWIST) * ROD_LENGTH;
+  p[1] = side * 0.5 * ROD_LENGTH * sin(a);
+  p[2] = side * 0.5 * ROD_LENGTH * cos(a);
+}
+
+/* The rod from a to b (1 m apart): mass centre r, and the quaternion q turning
+ * the body x axis onto b - a by the shortest rotation (b - a never along -x). */
+static void rod_between(const double a[3], const double b[3], double r[3], double q[4]) {
+  double u[3];
+  for (int i = 0; i < 3; i++) u[i] = (b[i] - a[i]) / ROD_LENGTH, r[i] = 0.5 * (a[i] + b[i]);
+  double w[4] = {1 + u[0], 0, -u[2], u[1]}, n = sqrt(w[0] * w[0] + w[2] * w[2] + w[3] * w[3]);
+  for (int i = 0; i < 4; i++) q[i] = w[i] / n;
+}
+
+/* One rod body line at rest with mass centre r and orientation q; more: a comma follows. */
+static void put_rod_q(FILE *f, const char *prefix, long k, const double r[3], const double q[4], int more) {
+  const double mass = ROD_MASS, len = ROD_LENGTH;
+  fprintf(f, "    {\"name\": \"%s%ld\", \"mass\": %.17g, \"inertia\": [%.17g, %.17g, %.17g], "
+             "\"position\": [%.17g, %.17g, %.17g], \"rotation\": [%.17g, %.17g, %.17g, %.17g]}%s\n",
+          prefix, k, mass, 1e-4 * mass * len * len, mass * len * len / 12.0, mass * len * len / 12.0, r[0], r[1],
+          r[2], q[0], q[1], q[2], q[3], more ? "," : "");
+}
+
+/* qc = conj(qa) qb: the rotation of frame b relative to frame a. */
+static void quat_relative(const double qa[4], const double qb[4], double qc[4]) {
+  double w = qa[0], x = -qa[1], y = -qa[2], z = -qa[3];
+  qc[0] = w * qb[0] - x * qb[1] - y * qb[2] - z * qb[3];
+  qc[1] = w * qb[1] + x * qb[0] + y * qb[3] - z * qb[2];
+  qc[2] = w * qb[2] - x * qb[3] + y * qb[0] + z * qb[1];
+  qc[3] = w * qb[3] + x * qb[2] - y * qb[1] + z * qb[0];
+}
+
+/* One spherical joint line: frames along the bodies' axes (parent frame at
+ * pp in the parent's axes, or world for the ground; child frame at cx along
+ * the child's x), q0 the child's orientation relative to the parent's. */
+static void put_ball(FILE *f, const char *name, long k, const char *parent, const char *child, const double pp[3],
+                     double cx, const double q0[4], int more) {
+  fprintf(f, "    {\"name\": \"%s%ld\", \"type\": \"spherical\", \"parent\": \"%s\", \"child\": \"%s\", "
+             "\"parent_frame\": {\"position\": [%.17g, %.17g, %.17g]}, \"child_frame\": {\"position\": [%.17g, 0, 0]}, "
+             "\"q0\": [%.17g, %.17g, %.17g, %.17g], \"u0\": [0, 0, 0]}%s\n",
+          name, k, parent, child, pp[0], pp[1], pp[2], cx, q0[0], q0[1], q0[2], q0[3], more ? "," : "");
+}
+
+/* Write the rope ladder (layout above). 0, KS_ERR_ARGUMENT for n outside
+ * 1..KS_GEN_MAX / 3 (3n bodies), KS_ERR_IO. */
+int ks_gen_ropeladder_write(FILE *f, long n) {
+  if (!f || n < 1 || n > KS_GEN_MAX / 3) return KS_ERR_ARGUMENT;
+  const double half = 0.5 * ROD_LENGTH, identity[4] = {1, 0, 0, 0};
+  char title[64], pname[32], cname[32];
+  snprintf(title, sizeof title, "rope ladder of %ld rungs", n);
+  put_head(f, title);
+  static const char *rope[2] = {"left", "right"};
+  for (int side = 0; side < 2; side++)
+    for (long k = 1; k <= n; k++) {
+      double a[3], b[3], r[3], q[4];
+      ropeladder_node(k - 1, side ? 1 : -1, a);
+      ropeladder_node(k, side ? 1 : -1, b);
+      rod_between(a, b, r, q);
+      put_rod_q(f, rope[side], k, r, q, 1);
+    }
+  for (long k = 1; k <= n; k++) {
+    double a[3], b[3], r[3], q[4];
+    ropeladder_node(k, -1, a);
+    ropeladder_node(k, 1, b);
+    rod_between(a, b, r, q);
+    put_rod_q(f, "rung", k, r, q, k < n);
+  }
+  fputs("  ],\n  \"joints\": [\n", f);
+  static const char *ball[2] = {"lball", "rball"}, *end[2] = {"lend", "rend"};
+  const double tip[3] = {half, 0, 0};
+  for (int side = 0; side < 2; side++)
+    for (long k = 1; k <= n; k++) { /* rope joints: the wall anchor, then tip of rod k-1 to base of rod k */
+      double a[3], b[3], r[3], qp[4], qc[4], q0[4];
+      ropeladder_node(k - 1, side ? 1 : -1, a);
+      ropeladder_node(k, side ? 1 : -1, b);
+      rod_between(a, b, r, qc);
+      if (k > 1) {
+        double a0[3];
+        ropeladder_node(k - 2, side ? 1 : -1, a0);
+        rod_between(a0, a, r, qp);
+      } else {
+        memcpy(qp, identity, sizeof qp);
+      }
+      quat_relative(qp, qc, q0);
+      put_ball(f, ball[side], k, k > 1 ? body_name(pname, rope[side], k - 1) : "ground",
+               body_name(cname, rope[side], k), k > 1 ? tip : a, -half, q0, 1);
+    }
+  for (int side = 0; side < 2; side++)
+    for (long k = 1; k <= n; k++) { /* rung ends: tip of rope rod k to the rung's -x (left) or +x (right) end */
+      double a[3], b[3], l[3], rr[3], r[3], qp[4], qc[4], q0[4];
+      ropeladder_node(k - 1, side ? 1 : -1, a);
+      ropeladder_node(k, side ? 1 : -1, b);
+      rod_between(a, b, r, qp);
+      ropeladder_node(k, -1, l);
+      ropeladder_node(k, 1, rr);
+      rod_between(l, rr, r, qc);
+      quat_relative(qp, qc, q0);
+      put_ball(f, end[side], k, body_name(pname, rope[side], k), body_name(cname, "rung", k), tip,
+               side ? half : -half, q0, side == 0 || k < n);
+    }
   return put_tail(f);
 }
