@@ -17,6 +17,15 @@ typedef enum {
   KS_FORMULATION_JOINT = 2    /* joint coordinates, O(N) recursions */
 } ks_formulation;
 
+/* Integrators (CONTRACT.md --integrator). */
+typedef enum {
+  KS_INTEGRATOR_AUTO = 0, /* erk where the joint-coordinate path runs a scene a stiffness estimate finds
+                             not stiff (ks_integrator_choose), bdf otherwise */
+  KS_INTEGRATOR_BDF = 1,  /* SUNDIALS IDA's variable-order BDF on the index-2 DAE, every path */
+  KS_INTEGRATOR_ERK = 2   /* SUNDIALS ARKODE's explicit Runge-Kutta (ERKStep) on the joint-coordinate
+                             path's ODE, projected onto the loop closures after each step */
+} ks_integrator;
+
 /* Options of a run. */
 typedef struct {
   double rtol;      /* relative tolerance (default 1e-6) */
@@ -32,6 +41,8 @@ typedef struct {
                        measured, bench/results/ordering.md), 1 metis, 2 amd, 3 colamd, 4 natural */
   volatile int *cancel; /* when set and nonzero (e.g. by a signal handler), advance stops */
   int no_planar;    /* 1: never use planar mode (3 coordinates per body) on the maximal path */
+  int integrator;   /* ks_integrator (default auto); erk only on the joint-coordinate path
+                       (ks_sim_create fails with KS_ERR_UNSUPPORTED otherwise) */
 } ks_sim_options;
 
 /* The Newton matrix's direct solver (KLU, or the split solver on two
@@ -56,12 +67,19 @@ typedef struct {
   long long unknowns, newton_nnz; /* the integrated DAE's unknowns; entries of its Newton matrix (0: matrix-free) */
   int ordering;     /* the Newton matrix's KLU ordering (the option's values; -1: none or KLU's own) */
   ks_linsol_stats linsol;
+  int integrator;   /* the one that ran: KS_INTEGRATOR_BDF or KS_INTEGRATOR_ERK */
 } ks_sim_stats;
 
 /* The formulation `auto` picks for model m, and why (one line) into why. */
 KANESIM_API int ks_formulation_choose(const ks_model *m, char *why, int nwhy);
 /* "auto", "maximal", "joint". */
 KANESIM_API const char *ks_formulation_name(int f);
+/* The integrator `auto` picks for model m under options o (its formulation,
+ * rtol and t_stop; NULL: defaults), and why (one line) into why:
+ * KS_INTEGRATOR_BDF or KS_INTEGRATOR_ERK. */
+KANESIM_API int ks_integrator_choose(const ks_model *m, const ks_sim_options *o, char *why, int nwhy);
+/* "auto", "bdf", "erk". */
+KANESIM_API const char *ks_integrator_name(int i);
 /* The ordering option's value for "auto", "metis", "amd", "colamd", "natural"; -1 otherwise. */
 KANESIM_API int ks_ordering_parse_name(const char *name);
 
