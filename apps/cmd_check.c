@@ -23,6 +23,11 @@ static void print_structure(const ks_model *m) {
   int f = ks_formulation_choose(m, why, sizeof why);
   printf("formulation=%s\n", ks_formulation_name(f));
   printf("formulation_reason=%s\n", why);
+  /* the integrator `run --integrator auto` picks at the default tolerances (issue 16) */
+  char iwhy[512];
+  int integ = ks_integrator_choose(m, NULL, iwhy, sizeof iwhy);
+  printf("integrator=%s\n", ks_integrator_name(integ));
+  printf("integrator_reason=%s\n", iwhy);
   /* planar mode: three coordinates per body on the maximal path (issue #4) */
   char pwhy[256];
   int planar = ks_model_planar(m, pwhy, sizeof pwhy);

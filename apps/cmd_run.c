@@ -22,7 +22,7 @@
 
 /* Options of the run command. */
 typedef struct {
-  const char *scene, *output, *formulation, *ordering;
+  const char *scene, *output, *formulation, *ordering, *integrator;
   double t_end, dt_out, rtol, atol;
   int threads, reactions, stats, quiet;
   int no_planar; /* --no-planar: the 3-D maximal path even for a planar scene */
@@ -54,6 +54,7 @@ static int parse_positive(const char *opt, const char *text, double *out) {
 static int parse_args(int argc, char **argv, run_args *a) {
   memset(a, 0, sizeof *a);
   a->formulation = "auto";
+  a->integrator = "auto";
   a->threads = 1;
   for (int i = 1; i < argc; i++) {
     const char *o = argv[i];
@@ -74,6 +75,10 @@ static int parse_args(int argc, char **argv, run_args *a) {
       if (!val || (strcmp(val, "joint") && strcmp(val, "maximal") && strcmp(val, "auto")))
         return ks_cli_error("run: --formulation must be joint, maximal or auto");
       a->formulation = val; i++;
+    } else if (!strcmp(o, "--integrator")) {
+      if (!val || (strcmp(val, "bdf") && strcmp(val, "erk") && strcmp(val, "auto")))
+        return ks_cli_error("run: --integrator must be bdf, erk or auto");
+      a->integrator = val; i++;
     } else if (!strcmp(o, "--ordering")) {
       if (!val || ks_ordering_parse_name(val) < 0)
         return ks_cli_error("run: --ordering must be auto, metis, amd, colamd or natural");
@@ -157,6 +162,7 @@ static void print_stats(const ks_sim *s) {
   fprintf(stderr, "stat.tolerance_relaxations=%ld\n", st.tolerance_relaxations);
   fprintf(stderr, "stat.t_end=%.17g\nstat.formulation=%s\n", st.t, ks_formulation_name(st.formulation));
   fprintf(stderr, "stat.planar=%d\n", st.planar);
+  fprintf(stderr, "stat.integrator=%s\n", ks_integrator_name(st.integrator));
 }
 
 /* Index of column name, -1 if absent. */
@@ -233,6 +239,9 @@ int ks_cmd_run(int argc, char **argv) {
   o.formulation = !strcmp(a.formulation, "joint")     ? KS_FORMULATION_JOINT
                   : !strcmp(a.formulation, "maximal") ? KS_FORMULATION_MAXIMAL
                                                       : KS_FORMULATION_AUTO;
+  o.integrator = !strcmp(a.integrator, "bdf") ? KS_INTEGRATOR_BDF
+                 : !strcmp(a.integrator, "erk") ? KS_INTEGRATOR_ERK
+                                                : KS_INTEGRATOR_AUTO;
   ks_sim *sim = NULL;
   ks_error err = {0};
   int status = 0;

@@ -5,23 +5,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include <ida/ida.h>
 #include <ida/ida_ls.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "integrate/driver_report.h"
 #include "integrate/error_weights.h"
 #include "solver/klu_solver.h"
 #include "solver/newton_sunmatrix.h"
 #include "solver/parallel.h"
-
-/* Monotonic wall clock in seconds. */
-static double wall_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 /* IDA residual callback. */
 static int residual_cb(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *data) {
@@ -84,10 +77,7 @@ static int error_weights_cb(N_Vector y, N_Vector ewt, void *data) {
 }
 
 /* The singular-acceleration-system error at time t. */
-static int singular_error(const ks_ida_driver *d, double t, ks_error *err) {
-  return ks_error_set(err, KS_ERR_SINGULAR, "%s: singular acceleration system at t = %.9g%s (dependent constraints left?)",
-                      d->eng.m->scene->source, t, d->eng.ops->mode_note);
-}
+static int singular_error(const ks_ida_driver *d, double t, ks_error *err) { return ks_driver_singular(&d->eng, t, err); }
 
 /* Create at the model's initial state. */
 int ks_ida_driver_create(const ks_engine *eng, const ks_sim_options *o, ks_ida_driver **out, ks_error *err) {
@@ -170,13 +160,8 @@ static int64_t most_involved(ks_ida_driver *d) {
   if (!ele) return -1;
   long nst = 0; /* before the first step IDA's local-error vector holds no estimate (uninitialised) */
   IDAGetNumSteps(d->ida, &nst);
-  if (nst > 0 && !IDAGetErrWeights(d->ida, d->work) && !IDAGetEstLocalErrors(d->ida, ele)) {
-    const double *w = N_VGetArrayPointer(d->work), *le = N_VGetArrayPointer(ele);
-    for (int64_t i = 0; i < d->eng.ny; i++) {
-      double v = fabs(le[i] * w[i]);
-      if (isfinite(v) && v > worst) { worst = v; best = i; }
-    }
-  }
+  if (nst > 0 && !IDAGetErrWeights(d->ida, d->work) && !IDAGetEstLocalErrors(d->ida, ele))
+    best = ks_driver_most_weighted(N_VGetArrayPointer(ele), N_VGetArrayPointer(d->work), d->eng.ny);
   if (best < 0) { /* no error estimate: take the largest residual */
     d->eng.ops->residual(d->eng.data, d->t_ida, N_VGetArrayPointer(d->yy), N_VGetArrayPointer(d->yp),
                          N_VGetArrayPointer(ele));
@@ -294,13 +279,9 @@ static int failure(ks_ida_driver *d, int flag, ks_error *err) {
     return ks_error_set(err, KS_ERR_MEMORY, "%s: integration failed at t = %.9g%s: out of memory factoring the "
                         "Newton matrix (%lld unknowns, %lld entries)", e->m->scene->source, tcur, e->ops->mode_note,
                         (long long)e->ny, (long long)d->nnz);
-  char who[256] = "";
   int64_t i = most_involved(d);
-  if (i >= 0) e->ops->describe(e->data, i, who, sizeof who);
   char *flagname = IDAGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
-  int rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration failed at t = %.9g%s: %s (%s)%s%s", e->m->scene->source,
-                        tcur, e->ops->mode_note, flagname ? flagname : "?", d->ida_msg,
-                        who[0] ? "; most involved: " : "", who);
+  int rc = ks_driver_failure(e, tcur, flagname, d->ida_msg, i, err);
   free(flagname);
   return rc;
 }
@@ -314,7 +295,7 @@ static int rank_check(ks_ida_driver *d, ks_error *err) {
 /* Integrate to tout. */
 int ks_ida_driver_advance(ks_ida_driver *d, double tout, ks_error *err) {
   const ks_engine *e = &d->eng;
-  double t0 = wall_now();
+  double t0 = ks_driver_wall_now();
   int rc = 0;
   if (!d->ida) { /* nothing moves */
     d->t = tout;
@@ -323,12 +304,11 @@ int ks_ida_driver_advance(ks_ida_driver *d, double tout, ks_error *err) {
   while (d->t_ida < tout * (1 - 1e-15) - 1e-300) {
     realtype tret;
     if (d->opt.cancel && *d->opt.cancel) {
-      rc = ks_error_set(err, KS_ERR_SOLVER, "interrupted at t = %.9g", d->t_ida);
+      rc = ks_driver_interrupted(d->t_ida, err);
       break;
     }
     if (d->opt.max_steps > 0 && steps_so_far(d) >= d->opt.max_steps) {
-      rc = ks_error_set(err, KS_ERR_SOLVER, "%s: integration stopped at t = %.9g: max_steps (%ld) reached",
-                        e->m->scene->source, d->t_ida, d->opt.max_steps);
+      rc = ks_driver_max_steps(e, d->t_ida, d->opt.max_steps, err);
       break;
     }
     IDASetMinStep(d->ida, ks_min_step(d->t_ida, tout));
@@ -370,7 +350,7 @@ int ks_ida_driver_advance(ks_ida_driver *d, double tout, ks_error *err) {
       IDAGetDky(d->ida, tout, 0, d->yout);
     d->t = tout;
   }
-  d->st.wall_s += wall_now() - t0;
+  d->st.wall_s += ks_driver_wall_now() - t0;
   return rc;
 }
 
@@ -420,17 +400,17 @@ void ks_ida_driver_time_evaluations(ks_ida_driver *d, int reps, double *residual
   double *F = N_VGetArrayPointer(d->work);
   const double *y = N_VGetArrayPointer(d->yy), *yp = N_VGetArrayPointer(d->yp);
   for (int i = 0; i < reps; i++) {
-    double t0 = wall_now();
+    double t0 = ks_driver_wall_now();
     d->eng.ops->residual(d->eng.data, d->t_ida, y, yp, F);
-    t[i] = wall_now() - t0;
+    t[i] = ks_driver_wall_now() - t0;
   }
   *residual_s = median(t, reps);
   if (!d->J || !d->eng.ops->newton) return;
   double *val = SUNSparseMatrix_Data(d->J);
   for (int i = 0; i < reps; i++) {
-    double t0 = wall_now();
+    double t0 = ks_driver_wall_now();
     d->eng.ops->newton(d->eng.data, d->t_ida, 100.0, y, yp, F, val);
-    t[i] = wall_now() - t0;
+    t[i] = ks_driver_wall_now() - t0;
   }
   *newton_s = median(t, reps);
 }

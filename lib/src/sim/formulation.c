@@ -1,7 +1,9 @@
-/* Which engine `--formulation auto` takes for a model, and the names of the
- * formulations. */
+/* Which engine `--formulation auto` and which integrator `--integrator auto`
+ * take for a model, and the names of both. */
+#include <math.h>
 #include <stdio.h>
 
+#include "engine/joint/joint_engine.h"
 #include "kanesim/sim.h"
 
 /* Most active loop-closure rows for which auto takes the joint path. Its cost per
@@ -51,4 +53,85 @@ int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
            "the joint-coordinate path applies (%d loop-closure rows <= %d: tree coordinates plus closure rows)", nc,
            cap);
   return KS_FORMULATION_JOINT;
+}
+
+/* "auto", "bdf", "erk". */
+const char *ks_integrator_name(int i) {
+  return i == KS_INTEGRATOR_BDF ? "bdf" : i == KS_INTEGRATOR_ERK ? "erk" : "auto";
+}
+
+/* The explicit methods' stability limit on the negative real axis, in units
+ * of 1/ω_max: 3.31 for Dormand–Prince 5(4), the default table at rtol >= 1e-8
+ * (ks_erk_real_stability: 3.306; Verner 6(5) 4.064, Fehlberg 8(7) 5.007). */
+#define KS_ERK_STABILITY 3.3
+
+/* The slowest rate at which the motion asks for accuracy: the pendulum rate
+ * sqrt(|g| / L) of the length scale L and the initial angular rates and
+ * speeds over L; 0 for a scene at rest without gravity. */
+static double motion_rate(const ks_model *m) {
+  double L = m->length_scale > 0 ? m->length_scale : 1, g = 0, w = 0;
+  for (int a = 0; a < 3; a++) g += m->gravity[a] * m->gravity[a];
+  w = sqrt(sqrt(g) / L);
+  for (int b = 0; b < m->nbody; b++) {
+    const double *v = m->v0 + m->body_vadr[b];
+    w = fmax(w, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / L);
+    if (!m->body_particle[b]) w = fmax(w, sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]));
+  }
+  return w;
+}
+
+/* The integrator auto picks. Explicit only on the joint-coordinate path and
+ * only when its stability bound does not set the step: the step accuracy needs
+ * is estimated as h_acc = rtol^(1/5) / ω_m (DP5's error estimate is O(h⁵) per
+ * step; ω_m the motion's rate, motion_rate, capped at the run's length),
+ * against the explicit stability limit h_stab = 3.3 / ω_max of the fastest
+ * spring-damper mode (ks_joint_engine_fast_rate); bdf when h_stab < h_acc.
+ * Calibration: gen chain --n 100 at rtol 1e-6 gives h_acc = 0.02 s (DP5's mean
+ * step measured 0.0107 s: accuracy sets it, there is nothing stiff); with the
+ * spring to ground of issue 16 (k = 1e6, c = 1e4) ω_max = 3.96e4 1/s, h_stab
+ * 8.3e-5 s, 240 x below h_acc. Loop closures add no stiffness (the explicit
+ * path enforces them at the acceleration level and projects), but auto leaves
+ * scenes with closures on bdf: through the singular configurations of gen
+ * fourbars --n 8 (rtol 1e-11, 1.5 s) the explicit run left the 1-DOF branch
+ * (crank 5.75 rad off) where BDF stays within 1e-7. */
+int ks_integrator_choose(const ks_model *m, const ks_sim_options *o, char *why, int nwhy) {
+  ks_sim_options d;
+  if (!o) {
+    ks_sim_options_default(&d);
+    o = &d;
+  }
+  char fwhy[256];
+  int form = o->formulation == KS_FORMULATION_AUTO ? ks_formulation_choose(m, fwhy, sizeof fwhy) : o->formulation;
+  if (form != KS_FORMULATION_JOINT || !m->joint_path) {
+    snprintf(why, (size_t)nwhy, "the explicit integrator runs on the joint-coordinate path only (formulation %s)",
+             ks_formulation_name(form == KS_FORMULATION_JOINT ? KS_FORMULATION_JOINT : KS_FORMULATION_MAXIMAL));
+    return KS_INTEGRATOR_BDF;
+  }
+  if (m->nclosure_row > 0) {
+    snprintf(why, (size_t)nwhy, "%d loop-closure rows: the explicit path's projection does not pass singular "
+             "configurations of the loops yet (erk by --integrator erk)", m->nclosure_row);
+    return KS_INTEGRATOR_BDF;
+  }
+  double omega = 0;
+  int force = -1;
+  if (ks_joint_engine_fast_rate(m, &omega, &force)) {
+    snprintf(why, (size_t)nwhy, "no stiffness estimate (singular joint-space inertia at the start)");
+    return KS_INTEGRATOR_BDF;
+  }
+  double span = o->t_stop > 0 ? o->t_stop : 1.0, wm = motion_rate(m);
+  double h_acc = wm > 0 ? fmin(span, pow(o->rtol, 0.2) / wm) : span;
+  if (force < 0) {
+    snprintf(why, (size_t)nwhy, "not stiff: no springs or dampers (accuracy sets the step, ~%.2g s at rtol %g)", h_acc,
+             o->rtol);
+    return KS_INTEGRATOR_ERK;
+  }
+  double h_stab = omega > 0 ? KS_ERK_STABILITY / omega : INFINITY;
+  const char *b1 = m->force_body[2 * force] >= 0 ? m->scene->bodies[m->force_body[2 * force]].name : "ground";
+  const char *b2 = m->force_body[2 * force + 1] >= 0 ? m->scene->bodies[m->force_body[2 * force + 1]].name : "ground";
+  int erk = h_stab >= h_acc;
+  snprintf(why, (size_t)nwhy,
+           "%s: fastest spring-damper mode %.3g 1/s (%s-%s), explicit stability step 3.3/omega_max = %.2g s %s the "
+           "accuracy step ~%.2g s at rtol %g", erk ? "not stiff" : "stiff", omega, b1, b2, h_stab,
+           erk ? ">=" : "<", h_acc, o->rtol);
+  return erk ? KS_INTEGRATOR_ERK : KS_INTEGRATOR_BDF;
 }

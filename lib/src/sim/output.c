@@ -108,7 +108,7 @@ void ks_output_frame_row(const ks_model *m, int reactions, const ks_output_frame
 /* The output row at the current state, from the engine's frame there. */
 int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
   ks_output_frame *f = &s->frame;
-  int rc = s->engine.ops->frame(s->engine.data, s->t, N_VGetArrayPointer(s->drv->yout), f, err);
+  int rc = s->engine.ops->frame(s->engine.data, s->t, s->yout, f, err);
   if (!rc) ks_output_frame_row(s->m, s->opt.reactions, f, row);
   return rc;
 }

@@ -1,5 +1,6 @@
-/* The simulation facade: chooses the engine for a model and options, creates
- * it and its integrator (ida_driver.h), and reaches both through the engine
+/* The simulation facade: chooses the engine and the integrator for a model
+ * and options, creates the engine and its driver (ida_driver.h: BDF,
+ * erk_driver.h: explicit Runge–Kutta), and reaches both through the engine
  * interface only (engine.h): time stepping, state, energies, statistics. */
 #include "sim/sim_internal.h"
 
@@ -35,7 +36,9 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   s->m = m;
   if (o) s->opt = *o; else ks_sim_options_default(&s->opt);
   int form = s->opt.formulation;
-  if (form == KS_FORMULATION_AUTO) {
+  if (form == KS_FORMULATION_AUTO && s->opt.integrator == KS_INTEGRATOR_ERK && m->joint_path) {
+    form = KS_FORMULATION_JOINT; /* erk asked for: the path it runs on */
+  } else if (form == KS_FORMULATION_AUTO) {
     char why[256];
     form = ks_formulation_choose(m, why, sizeof why);
   } else if (form == KS_FORMULATION_JOINT && !m->joint_path) { /* the compile's record (model/structure.h) */
@@ -44,6 +47,19 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
                         m->scene->source, m->joint_path_why);
   }
   s->formulation = form;
+  int integ = s->opt.integrator;
+  if (integ == KS_INTEGRATOR_AUTO) {
+    char why[512];
+    ks_sim_options c = s->opt;
+    c.formulation = form;
+    integ = ks_integrator_choose(m, &c, why, sizeof why);
+  } else if (integ == KS_INTEGRATOR_ERK && form != KS_FORMULATION_JOINT) {
+    ks_sim_free(&s);
+    return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: --integrator erk runs on the joint-coordinate path only, and "
+                        "this run takes the maximal one (%s)", m->scene->source,
+                        m->joint_path ? "--formulation maximal" : m->joint_path_why);
+  }
+  s->integrator = s->opt.integrator = integ;
   int rc = ks_maximal_init(&s->eng, m); /* also for energies and the loads of every path */
   if (!rc) rc = ks_sim_columns_init(s) ? KS_ERR_MEMORY : 0;
   if (rc) {
@@ -60,21 +76,25 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
     rc = ks_planar_engine_create(m, &plane, &s->eng, &s->opt, &s->engine, err);
   else
     rc = ks_maximal_engine_create(m, &s->eng, &s->opt, &s->engine, err);
-  if (!rc) rc = ks_ida_driver_create(&s->engine, &s->opt, &s->drv, err);
+  if (!rc && integ == KS_INTEGRATOR_ERK)
+    rc = ks_erk_driver_create(&s->engine, &s->opt, -1, 0, &s->erk, err);
+  else if (!rc)
+    rc = ks_ida_driver_create(&s->engine, &s->opt, &s->drv, err);
   if (rc) {
     ks_sim_free(&s);
     return rc;
   }
-  s->engine.ops->maximal_state(s->engine.data, N_VGetArrayPointer(s->drv->yout), &s->q, &s->v);
+  s->yout = N_VGetArrayPointer(s->erk ? s->erk->yout : s->drv->yout);
+  s->engine.ops->maximal_state(s->engine.data, s->yout, &s->q, &s->v);
   *out = s;
   return 0;
 }
 
 /* Integrate to tout. */
 int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
-  int rc = ks_ida_driver_advance(s->drv, tout, err);
-  s->t = s->drv->t;
-  s->engine.ops->maximal_state(s->engine.data, N_VGetArrayPointer(s->drv->yout), &s->q, &s->v);
+  int rc = s->erk ? ks_erk_driver_advance(s->erk, tout, err) : ks_ida_driver_advance(s->drv, tout, err);
+  s->t = s->erk ? s->erk->t : s->drv->t;
+  s->engine.ops->maximal_state(s->engine.data, s->yout, &s->q, &s->v);
   return rc;
 }
 
@@ -103,14 +123,21 @@ void ks_sim_energy(ks_sim *s, double *kinetic, double *potential) {
 
 /* Statistics so far. */
 void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st) {
-  ks_ida_driver_stats(s->drv, st);
+  if (s->erk)
+    ks_erk_driver_stats(s->erk, st);
+  else
+    ks_ida_driver_stats(s->drv, st);
   st->formulation = s->formulation;
+  st->integrator = s->integrator;
   st->t = s->t;
 }
 
 /* Evaluation timings of the engine in use. */
 int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s, double *newton_s) {
-  ks_ida_driver_time_evaluations(s->drv, reps, residual_s, newton_s);
+  if (s->drv)
+    ks_ida_driver_time_evaluations(s->drv, reps, residual_s, newton_s);
+  else
+    *residual_s = *newton_s = -1;
   return 0;
 }
 
@@ -122,6 +149,7 @@ void ks_sim_free(ks_sim **ps) {
   if (!ps || !*ps) return;
   ks_sim *s = *ps;
   ks_ida_driver_free(&s->drv);
+  ks_erk_driver_free(&s->erk);
   if (s->engine.ops) s->engine.ops->destroy(s->engine.data);
   ks_maximal_free(&s->eng);
   if (s->colname)

@@ -3,6 +3,7 @@
 #define KANESIM_SIM_INTERNAL_H
 
 #include "integrate/engine.h"
+#include "integrate/erk_driver.h"
 #include "integrate/ida_driver.h"
 #include "kanesim/sim.h"
 #include "model/maximal.h"
@@ -13,7 +14,10 @@ struct ks_sim {
   ks_sim_options opt;
   ks_maximal eng;       /* the model's maximal equations: the 3-D engine's, and energies and loads of every path */
   ks_engine engine;     /* the engine in use (engine.h): maximal, planar or joint */
-  ks_ida_driver *drv;   /* its integrator */
+  ks_ida_driver *drv;   /* its integrator: IDA (bdf), or NULL */
+  ks_erk_driver *erk;   /* or ERKStep (erk; the joint path only) */
+  int integrator;       /* the integrator in use (ks_integrator) */
+  double *yout;         /* (engine's ny) the integrator's state at t, the engine's layout */
   const double *q, *v;  /* (nq), (nv) the state at t in maximal coordinates (the engine's) */
   double t;             /* time of the output state */
   int formulation;      /* the formulation in use */

@@ -22,7 +22,15 @@
  * rows' conditioning ρ from the Newton refresh's Schur complement
  * (joint_rank.h) scales λ's weights and sets a noise floor on all of them
  * (error_weights_cb), and a stall there raises the floor and restarts. Before,
- * gen fourbars --n 40 failed at rtol 1e-10 (t = 1.24 s) and 1e-11 (0.71 s). */
+ * gen fourbars --n 40 failed at rtol 1e-10 (t = 1.24 s) and 1e-11 (0.71 s).
+ *
+ * Explicit integration (issue 16; integrate/erk_driver.h): the right-hand side
+ * of the differential unknowns [q | u] alone, q̇ = K(q) u and u̇ from the same
+ * acceleration-level system (the tree's forward dynamics and the closure
+ * rows' Schur complement), and after each accepted step a projection onto the
+ * constraints: quaternions renormalised, positions by Gauss–Newton on the
+ * closure rows in the M⁻¹ metric, speeds onto J_c u = 0 by the M-orthogonal
+ * correction (project). */
 #include "engine/joint/joint_engine.h"
 
 #include <float.h>
@@ -36,6 +44,7 @@
 #include "integrate/ida_driver.h"
 #include "engine/joint/joint_linsol.h"
 #include "engine/joint/joint_loops.h"
+#include "engine/joint/joint_rank.h"
 #include "engine/joint/joint_tree.h"
 #include "model/kinematics.h"
 #include "solver/parallel.h"
@@ -68,6 +77,13 @@ struct ks_joint_engine {
   double noise_k;        /* factor of the noise floor near singular configurations (error_weights_cb) */
   double x_scale;        /* largest |mass-centre coordinate| at the start over the length scale */
   long naccel;           /* forward-dynamics solves for output */
+  /* explicit integration (project) */
+  ks_jrank prk;          /* rank decisions of the projection's Schur complement */
+  double *s0;            /* (nc) free-body mobilities of the rows */
+  double *pdu;           /* (nu) a correction in speed space */
+  double *pdq;           /* (nq) its coordinate increment K(q) δ */
+  double *pb;            /* (nc) right-hand side of the projection's solves */
+  long nproject;         /* projections */
 };
 
 /* ρ_min (joint_rank.h) below which the loops count as at a singular configuration:
@@ -132,20 +148,12 @@ static void initial_state(void *data, double *y) {
   }
 }
 
-/* The acceleration-level system at (t, q, u): u̇ (nu) and the closure loads
- * lam (nc) from [M, −J_cᵀ; J_c, 0] [u̇; λ] = [f − C; −J̇_c u], by the tree's
- * forward dynamics and the Schur complement J_c M⁻¹ J_cᵀ (nc O(N) solves);
- * leaves the tree's accelerations and loads (wsub) of that motion, and the
- * closure rows at q. Returns 0 or KS_ERR_SINGULAR. */
-static int accelerations(ks_joint_engine *je, double t, const double *q, const double *u, double *ud,
-                         double *lam) {
+/* Z = M⁻¹ J_cᵀ (nu x nc) and the Schur complement S = J_c M⁻¹ J_cᵀ (nc x nc)
+ * from the dense J_c (after ks_jloops_jacobian and ks_jtree_factor at the same q). */
+static void closure_schur(ks_joint_engine *je) {
   ks_jtree *T = &je->T;
-  if (ks_jtree_forward_dynamics(T, t, q, u, ud)) return KS_ERR_SINGULAR;
-  int nc = je->nc, one = 1, info = 0;
-  if (!nc) return 0;
+  int nc = je->nc;
   size_t nu = (size_t)T->nu;
-  ks_jloops_accel(&je->L, je->acc);
-  ks_jloops_jacobian(&je->L);
   for (int k = 0; k < nc; k++) {
     double *z = je->Z + nu * (size_t)k;
     memcpy(z, je->L.Jc + nu * (size_t)k, sizeof(double) * nu);
@@ -156,14 +164,39 @@ static int accelerations(ks_joint_engine *je, double t, const double *q, const d
       for (size_t i = 0; i < nu; i++) s += Jr[i] * z[i];
       je->S[(size_t)k * nc + c] = s;
     }
-    lam[k] = -je->acc[k];
   }
+}
+
+/* u̇ (nu) and the closure loads lam (nc) at (t, q, u) from [M, −J_cᵀ; J_c, 0]
+ * [u̇; λ] = [f − C; −J̇_c u], by the tree's forward dynamics and the Schur
+ * complement J_c M⁻¹ J_cᵀ (nc O(N) solves); leaves the closure rows at q.
+ * Returns 0 or KS_ERR_SINGULAR. */
+static int accel_solve(ks_joint_engine *je, double t, const double *q, const double *u, double *ud, double *lam) {
+  ks_jtree *T = &je->T;
+  if (ks_jtree_forward_dynamics(T, t, q, u, ud)) return KS_ERR_SINGULAR;
+  int nc = je->nc, one = 1, info = 0;
+  if (!nc) return 0;
+  size_t nu = (size_t)T->nu;
+  ks_jloops_accel(&je->L, je->acc);
+  ks_jloops_jacobian(&je->L);
+  closure_schur(je);
+  for (int k = 0; k < nc; k++) lam[k] = -je->acc[k];
   dgesv_(&nc, &one, je->S, &nc, je->piv, lam, &nc, &info);
   if (info) return KS_ERR_SINGULAR;
   for (int k = 0; k < nc; k++) {
     const double *z = je->Z + nu * (size_t)k;
     for (size_t i = 0; i < nu; i++) ud[i] += z[i] * lam[k];
   }
+  return 0;
+}
+
+/* The acceleration-level system at (t, q, u) (accel_solve), then the tree's
+ * accelerations and loads (wsub) of that motion. Returns 0 or KS_ERR_SINGULAR. */
+static int accelerations(ks_joint_engine *je, double t, const double *q, const double *u, double *ud,
+                         double *lam) {
+  ks_jtree *T = &je->T;
+  int rc = accel_solve(je, t, q, u, ud, lam);
+  if (rc || !je->nc) return rc;
   ks_jtree_applied(T, t); /* the loads of the constrained motion */
   ks_jloops_add_forces(&je->L, lam);
   ks_jtree_inverse_dynamics(T, q, u, ud, T->tmpu);
@@ -181,6 +214,240 @@ static int consistent_yp(void *data, double t, double *y, double *yp) {
   if (accelerations(je, t, y, y + je->off_u, yp + je->off_u, y + je->off_lam)) return KS_ERR_SINGULAR;
   ks_jtree_qdot(T, y, y + je->off_u, yp);
   return 0;
+}
+
+/* ------------------------------------------------------------ explicit integration */
+
+/* The right-hand side of the differential unknowns [q | u] at (t, y):
+ * q̇ = K(q) u and u̇ from the acceleration-level system (accel_solve; no loads).
+ * 0, or 1 (recoverable: ERKStep retries smaller) when singular or not finite. */
+static int rhs(void *data, double t, const double *y, double *ydot) {
+  ks_joint_engine *je = data;
+  ks_jtree *T = &je->T;
+  if (accel_solve(je, t, y, y + je->off_u, ydot + je->off_u, je->lam)) return 1;
+  ks_jtree_qdot(T, y, y + je->off_u, ydot);
+  for (int k = 0; k < je->off_mu; k++)
+    if (!isfinite(ydot[k])) return 1;
+  return 0;
+}
+
+/* Every quaternion of q (nq) scaled to unit norm. */
+static void normalise_quaternions(const ks_jtree *T, double *q) {
+  for (int k = 0; k < T->nquat; k++) {
+    int i = T->quat_node[k];
+    double *p = q + T->node_qadr[i] + T->node_nlin[i];
+    double n = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
+    if (n > 0)
+      for (int a = 0; a < 4; a++) p[a] /= n;
+  }
+}
+
+/* b <- S⁺ b (nc) on the projection's factors: the ordered LDLᵀ of S that
+ * ks_jrank_update leaves in prk.L (column k below its pivot); a row it finds
+ * dependent on the earlier ones (pivot at or below 1e-14 of its diagonal, its
+ * rule) gets no multiplier, as the rank decisions of the BDF path drop it. */
+static void schur_solve(const ks_joint_engine *je, double *b) {
+  int n = je->nc;
+  const double *A = je->prk.L;
+  for (int k = 0; k < n; k++) { /* L y = b */
+    const double *ck = A + (size_t)k * n;
+    if (!(ck[k] > 1e-14 * fabs(je->S[(size_t)k * n + k]))) { b[k] = 0; continue; }
+    for (int j = k + 1; j < n; j++) b[j] -= ck[j] / ck[k] * b[k];
+  }
+  for (int k = n - 1; k >= 0; k--) { /* D Lᵀ x = y */
+    const double *ck = A + (size_t)k * n;
+    if (!(ck[k] > 1e-14 * fabs(je->S[(size_t)k * n + k]))) { b[k] = 0; continue; }
+    double s = b[k] / ck[k];
+    for (int j = k + 1; j < n; j++) s -= ck[j] / ck[k] * b[j];
+    b[k] = s;
+  }
+}
+
+/* The closure rows, J_c, Z = M⁻¹ J_cᵀ, S and its factors at coordinates q.
+ * Returns 0 or KS_ERR_SINGULAR (no inertia outboard of a joint). */
+static int projection_system(ks_joint_engine *je, const double *q) {
+  ks_jtree *T = &je->T;
+  ks_jtree_positions(T, q);
+  if (ks_jtree_factor(T)) return KS_ERR_SINGULAR;
+  ks_jloops_rows(&je->L);
+  ks_jloops_jacobian(&je->L);
+  closure_schur(je);
+  ks_jloops_free_mobility(&je->L, je->s0);
+  ks_jrank_update(&je->prk, je->S, 1.0, je->s0);
+  return 0;
+}
+
+/* Largest |φ_k| (positions) or |J_c u|_k (speeds, vel != NULL) in lengths
+ * (angular rows times the length scale). */
+static double closure_violation(const ks_joint_engine *je, const double *r) {
+  double v = 0;
+  for (int k = 0; k < je->nc; k++) {
+    double w = je->m->row_kind[je->L.row[k]] == KS_ROW_ANGULAR ? je->m->length_scale : 1.0;
+    v = fmax(v, fabs(r[k]) * w);
+  }
+  return v;
+}
+
+/* Closure velocities J_c u (nc) from the dense J_c. */
+static void closure_rates(const ks_joint_engine *je, const double *u, double *vel) {
+  size_t nu = (size_t)je->T.nu;
+  for (int k = 0; k < je->nc; k++) {
+    const double *Jr = je->L.Jc + nu * (size_t)k;
+    double s = 0;
+    for (size_t i = 0; i < nu; i++) s += Jr[i] * u[i];
+    vel[k] = s;
+  }
+}
+
+/* Most Gauss–Newton iterations of the position projection. From the error of
+ * one step (~rtol) an iteration leaves ~rtol² of curvature: two suffice at
+ * every tolerance, the rest is for the passage of singular configurations. */
+#define KS_JOINT_PROJECT_ITERS 8
+
+/* Project [q | u] (the differential unknowns of y) onto the constraints after
+ * an explicit step: quaternions to unit norm; with closure rows, positions by
+ * Gauss–Newton in the M⁻¹ metric (δ = −Z S⁺ φ, the smallest correction in the
+ * kinetic-energy norm; q += K(q) δ) until |φ| <= max(1e-3 rtol, 1e3 eps) x the
+ * length scale, then speeds by the M-orthogonal u −= Z S⁺ J_c u. The remaining
+ * violations go into the statistics. 0, or 1 (not finite or singular). */
+static int project(void *data, double *y) {
+  ks_joint_engine *je = data;
+  ks_jtree *T = &je->T;
+  double *q = y, *u = y + je->off_u;
+  size_t nu = (size_t)T->nu;
+  je->nproject++;
+  normalise_quaternions(T, q);
+  if (!je->nc) return 0;
+  double tol = fmax(1e-3 * je->opt.rtol, 1e3 * DBL_EPSILON) * je->m->length_scale;
+  for (int it = 0;; it++) {
+    if (projection_system(je, q)) return 1;
+    double viol = closure_violation(je, je->L.phi);
+    if (!isfinite(viol)) return 1;
+    if (viol <= tol || it == KS_JOINT_PROJECT_ITERS) break;
+    for (int k = 0; k < je->nc; k++) je->pb[k] = -je->L.phi[k];
+    schur_solve(je, je->pb);
+    memset(je->pdu, 0, sizeof(double) * nu);
+    for (int k = 0; k < je->nc; k++) {
+      const double *z = je->Z + nu * (size_t)k;
+      for (size_t i = 0; i < nu; i++) je->pdu[i] += z[i] * je->pb[k];
+    }
+    ks_jtree_qdot(T, q, je->pdu, je->pdq);
+    for (int i = 0; i < T->nq; i++) q[i] += je->pdq[i];
+    normalise_quaternions(T, q);
+  }
+  closure_rates(je, u, je->pb);
+  for (int k = 0; k < je->nc; k++) je->pb[k] = -je->pb[k];
+  schur_solve(je, je->pb);
+  for (int k = 0; k < je->nc; k++) {
+    const double *z = je->Z + nu * (size_t)k;
+    for (size_t i = 0; i < nu; i++) u[i] += z[i] * je->pb[k];
+  }
+  closure_rates(je, u, je->pb);
+  double pv = closure_violation(je, je->L.phi), vv = closure_violation(je, je->pb);
+  if (!isfinite(vv)) return 1;
+  je->max_pos = fmax(je->max_pos, pv);
+  je->max_vel = fmax(je->max_vel, vv);
+  ks_jlinsol_invalidate(&je->ls); /* the tree's factorisation now holds the projected state */
+  return 0;
+}
+
+/* Largest eigenvalue of the symmetric positive semi-definite 3x3 G (row-major)
+ * by power iteration from its largest column. */
+static double sym3_max_eig(const double G[9]) {
+  double x[3] = {1, 1, 1}, best = -1, l = 0;
+  for (int c = 0; c < 3; c++) {
+    double n = G[c] * G[c] + G[3 + c] * G[3 + c] + G[6 + c] * G[6 + c];
+    if (n > best) { best = n; x[0] = G[c] + 1e-3; x[1] = G[3 + c] + 2e-3; x[2] = G[6 + c] + 3e-3; }
+  }
+  for (int it = 0; it < 200; it++) {
+    double y[3];
+    ks_mat3_mulvec(y, G, x);
+    double n = sqrt(ks_vec3_dot(y, y));
+    if (!(n > 0)) return 0;
+    l = n / sqrt(ks_vec3_dot(x, x));
+    for (int a = 0; a < 3; a++) x[a] = y[a] / n;
+  }
+  return l;
+}
+
+/* The fastest rate |λ| of m ẍ + c ẋ + k x = 0 with 1/m = s: the larger root
+ * (c s + sqrt(c² s² − 4 k s)) / 2 when overdamped, sqrt(k s) otherwise. */
+static double oscillator_rate(double k, double c, double s) {
+  double disc = c * c * s * s - 4 * k * s;
+  return disc >= 0 ? 0.5 * (c * s + sqrt(disc)) : sqrt(k * s);
+}
+
+/* The fastest rate of the model's spring-dampers on the tree's inertia at the
+ * initial state. */
+int ks_joint_engine_fast_rate(const ks_model *m, double *omega, int *force) {
+  *omega = 0;
+  *force = -1;
+  int nspring = 0;
+  for (int k = 0; k < m->nforce; k++) nspring += m->force_type[k] != KS_FORCE_JOINT_TORQUE;
+  if (!nspring || !m->joint_path) return 0;
+  ks_joint_engine je;
+  memset(&je, 0, sizeof je);
+  je.m = m;
+  ks_jtree *T = &je.T;
+  if (ks_jtree_init(T, m)) {
+    ks_jtree_free(T);
+    return KS_ERR_MEMORY;
+  }
+  je.off_u = T->nq;
+  double *y = calloc((size_t)T->nq + T->nu + 1, sizeof(double)), *tau = calloc((size_t)T->nu + 1, sizeof(double));
+  int rc = !y || !tau ? KS_ERR_MEMORY : 0;
+  if (!rc) {
+    initial_state(&je, y);
+    ks_jtree_positions(T, y);
+    rc = ks_jtree_factor(T);
+  }
+  for (int k = 0; !rc && k < m->nforce; k++) {
+    if (m->force_type[k] == KS_FORCE_JOINT_TORQUE) continue;
+    int b[2] = {m->force_body[2 * k], m->force_body[2 * k + 1]};
+    double x[2][3], G[9], d[3];
+    for (int s = 0; s < 2; s++) {
+      const double *p = m->force_point + 6 * k + 3 * s;
+      if (b[s] < 0) {
+        memcpy(x[s], p, sizeof x[s]);
+        continue;
+      }
+      int i = T->body_node[b[s]];
+      ks_mat3_mulvec(x[s], T->xR + 9 * i, p);
+      for (int a = 0; a < 3; a++) x[s][a] += T->xr[3 * i + a];
+    }
+    for (int c = 0; c < 3; c++) { /* column c of the relative point mobility J M⁻¹ Jᵀ */
+      double F[3] = {0, 0, 0}, nF[3] = {0, 0, 0}, v1[3], v2[3];
+      F[c] = 1;
+      nF[c] = -1;
+      memset(tau, 0, sizeof(double) * (size_t)T->nu);
+      ks_jtree_point_force_f(T, b[1], x[1], F, tau);
+      ks_jtree_point_force_f(T, b[0], x[0], nF, tau);
+      ks_jtree_solve(T, tau, tau);
+      ks_jtree_point_velocity_f(T, b[1], x[1], tau, v2);
+      ks_jtree_point_velocity_f(T, b[0], x[0], tau, v1);
+      for (int a = 0; a < 3; a++) G[3 * a + c] = v2[a] - v1[a];
+    }
+    for (int a = 0; a < 3; a++) d[a] = x[1][a] - x[0][a];
+    double len = sqrt(ks_vec3_dot(d, d)), smax = sym3_max_eig(G), sline = smax;
+    double ks = m->force_spring[3 * k], cs = m->force_spring[3 * k + 1], l0 = m->force_spring[3 * k + 2];
+    if (len > 0) { /* along the line d: dᵀ G d / |d|² */
+      double Gd[3];
+      ks_mat3_mulvec(Gd, G, d);
+      sline = ks_vec3_dot(d, Gd) / (len * len);
+    }
+    /* across the line the tension's geometric stiffness k (1 − l0 / len) (k
+     * itself at rest length 0: the spring is then isotropic) */
+    double klat = l0 <= 0 ? ks : len > 0 ? fmax(ks * (1 - l0 / len), 0) : 0;
+    double w = fmax(oscillator_rate(ks, cs, sline), sqrt(klat * smax));
+    if (w > *omega) {
+      *omega = w;
+      *force = k;
+    }
+  }
+  free(y);
+  free(tau);
+  ks_jtree_free(T);
+  return rc;
 }
 
 /* Absolute tolerances: atol for q and u; μ (zero on the exact solution, out of
@@ -326,23 +593,15 @@ static void maximal_state(void *data, const double *y, const double **q, const d
 static int frame(void *data, double t, const double *y, ks_output_frame *f, ks_error *err);
 static void destroy(void *data);
 
-static const ks_engine_ops joint_ops = {
-    .name = "joint",
-    .mode_note = "",
-    .initial = initial_state,
-    .consistent = consistent_yp,
-    .residual = residual,
-    .linsol = linsol,
-    .alg_tolerances = alg_tolerances,
-    .weights = weights,
-    .stall = stall,
-    .restart = restart,
-    .describe = describe_unknown,
-    .stats = stats,
-    .frame = frame,
-    .maximal_state = maximal_state,
-    .destroy = destroy,
-};
+/* The operations of both integrators; the explicit one's adds the projection
+ * (a BDF restart does not project: IDA's GGL rows hold the constraints). */
+#define JOINT_OPS                                                                                            \
+  .name = "joint", .mode_note = "", .initial = initial_state, .consistent = consistent_yp, .residual = residual, \
+  .linsol = linsol, .alg_tolerances = alg_tolerances, .weights = weights, .stall = stall, .restart = restart,   \
+  .describe = describe_unknown, .stats = stats, .rhs = rhs, .frame = frame, .maximal_state = maximal_state,     \
+  .destroy = destroy
+static const ks_engine_ops joint_ops = {JOINT_OPS};
+static const ks_engine_ops joint_erk_ops = {JOINT_OPS, .project = project};
 
 /* Create at the model's initial state. */
 int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_options *o, ks_engine *out,
@@ -393,7 +652,16 @@ int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_opti
                  "tuning.h's joint_newton values");
   if (je->tune.joint_newton >= 0 && ks_joint_engine_set_newton(je, je->tune.joint_newton)) /* experiments */
     goto nomem;
-  *out = (ks_engine){.ops = &joint_ops, .data = je, .m = m, .ny = je->ny, .off_alg = je->off_mu, .nlam = je->nc,
+  /* explicit runs project after each step where there is something to project */
+  int erk = o && o->integrator == KS_INTEGRATOR_ERK;
+  if (erk && je->nc && ks_jrank_init(&je->prk, je->nc)) goto nomem;
+  je->s0 = calloc(nc1, sizeof(double));
+  je->pb = calloc(nc1, sizeof(double));
+  je->pdu = calloc((size_t)T->nu + 1, sizeof(double));
+  je->pdq = calloc((size_t)T->nq + 1, sizeof(double));
+  if (!je->s0 || !je->pb || !je->pdu || !je->pdq) goto nomem;
+  const ks_engine_ops *ops = erk && (je->nc || T->nquat) ? &joint_erk_ops : &joint_ops;
+  *out = (ks_engine){.ops = ops, .data = je, .m = m, .ny = je->ny, .off_alg = je->off_mu, .nlam = je->nc,
                      .restart_last_step = 1};
   return 0;
 nomem:
@@ -543,6 +811,8 @@ static void destroy(void *data) {
   free(je->qbody);
   free(je->lam); free(je->Z); free(je->S); free(je->piv); free(je->acc); free(je->wu);
   free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev);
+  free(je->s0); free(je->pb); free(je->pdu); free(je->pdq);
+  ks_jrank_free(&je->prk);
   ks_jloops_free(&je->L);
   ks_maximal_output_free(&je->out);
   free(je);

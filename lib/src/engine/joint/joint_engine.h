@@ -34,6 +34,16 @@ int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy);
 int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_options *o, ks_engine *out,
                            ks_error *err);
 
+/* The fastest rate ω_max (1/s) of model m's spring-dampers on the tree's
+ * inertia at the initial state, for the integrator choice (sim/): per spring,
+ * the relative mobility G = J M⁻¹ Jᵀ (3x3) of its two points through the
+ * articulated-body factorisation, the damped oscillator along the line (1/m =
+ * dᵀ G d) and the tension's stiffness across it against G's largest
+ * eigenvalue; loop closures left out (they only take mobility away: an upper
+ * bound). *force: the force element of the fastest (-1: no springs). Returns
+ * 0 or KS_ERR_MEMORY / KS_ERR_SINGULAR. */
+int ks_joint_engine_fast_rate(const ks_model *m, double *omega, int *force);
+
 /* Newton matrix: a ks_jnewton_mode of joint_linsol.h (default KS_JNEWTON_RECURSIVE,
  * the O(N) approximate one; KS_JNEWTON_DENSE_FD the exact dense one, small N only),
  * before the integrator is created. The environment variable
