@@ -101,6 +101,8 @@ KANESIM_API double ks_sim_time(const ks_sim *s);
 /* Number of output columns (t first) and the name of column i. */
 KANESIM_API int ks_sim_ncolumns(const ks_sim *s);
 KANESIM_API const char *ks_sim_column_name(const ks_sim *s, int i);
+/* The index of the column called name (e.g. "pin4.Fy"), -1 if there is none. */
+KANESIM_API int ks_sim_column_index(const ks_sim *s, const char *name);
 
 /* The output row at the current state (ks_sim_ncolumns values). */
 KANESIM_API int ks_sim_output_row(ks_sim *s, double *row, ks_error *err);

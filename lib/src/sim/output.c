@@ -86,6 +86,14 @@ const char *ks_sim_column_name(const ks_sim *s, int i) {
   return i >= 0 && i < s->ncol ? s->colname[i] : "";
 }
 
+/* The index of column name, -1 if absent (or name is NULL). */
+int ks_sim_column_index(const ks_sim *s, const char *name) {
+  if (!name) return -1;
+  for (int i = 0; i < s->ncol; i++)
+    if (!strcmp(s->colname[i], name)) return i;
+  return -1;
+}
+
 /* The row's columns from a frame: t; each joint with coordinates its q.., u..,
  * a..; each body's x, y, z; with reactions each joint's Fx Fy Fz Mx My Mz
  * (the order of the column names above). */
