@@ -32,6 +32,7 @@ find_package(LAPACK REQUIRED)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 add_subdirectory(lib)
+add_subdirectory(lib/python) # the Python module: KANESIM_BUILD_PYTHON, lib/python/CMakeLists.txt
 add_subdirectory(apps)
 if(KANESIM_BUILD_TESTS)
   enable_testing()

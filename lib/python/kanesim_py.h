@@ -1,0 +1,51 @@
+/* The Python module kanesim (CPython C API over the public kanesim API only):
+ * declarations shared by its three files, one per concern:
+ *   module.c      the module, kanesim.Error, load / loads / gen
+ *   model.c       kanesim.Model: a loaded scene and its compiled model
+ *   simulation.c  kanesim.Simulation: options, advance, rows, run, state, stats
+ * Python.h comes first (it sets the feature macros); numpy's C API is
+ * imported once, in module.c, and shared through PY_ARRAY_UNIQUE_SYMBOL. */
+#ifndef KANESIM_PY_H
+#define KANESIM_PY_H
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include "kanesim/model.h"
+#include "kanesim/scene.h"
+#include "kanesim/sim.h"
+#include "kanesim/status.h"
+
+/* kanesim.Model: owns the scene and the model compiled from it (the model
+ * points into the scene, so the scene is freed last). */
+typedef struct {
+  PyObject_HEAD
+  ks_scene *scene;
+  ks_model *model;
+} ksp_model;
+
+extern PyTypeObject ksp_model_type;
+extern PyTypeObject ksp_sim_type;
+
+/* kanesim.Error (a RuntimeError): the library's one-line message, with the
+ * attribute code (a ks_status value). */
+extern PyObject *ksp_error_type;
+
+/* kanesim.SceneWarning (a UserWarning): a scene accepted with a warning. */
+extern PyObject *ksp_warning_type;
+
+/* A new kanesim.Error instance for err (NULL with a Python error set on failure). */
+PyObject *ksp_error_new(const ks_error *err);
+
+/* Raise kanesim.Error for err; returns NULL. */
+PyObject *ksp_raise(const ks_error *err);
+
+/* A str from the library's bytes (file names may not be UTF-8: undecodable
+ * bytes become surrogates, as os.fsdecode does). */
+PyObject *ksp_str(const char *text);
+
+/* The types' set-up, called once by PyInit_kanesim: 0, or -1 with an error set. */
+int ksp_model_ready(PyObject *module);
+int ksp_sim_ready(PyObject *module);
+
+#endif

@@ -1,0 +1,251 @@
+/* kanesim.Model: a scene loaded from a file or a string and the model
+ * compiled from it (kanesim.load / kanesim.loads), with its structure as
+ * `kanesim check` reports it. Immutable; Simulations keep it alive. */
+#include "kanesim_py.h"
+
+#include <stdio.h>
+
+/* ---- loading ---- */
+
+/* The warnings of a loaded model as a list of str: the scene's, then the
+ * assembly's (an initial state moved onto the loop closures, as the CLI
+ * reports it: an adjustment above 1e-10). */
+static PyObject *model_warnings(const ksp_model *self) {
+  const ks_scene *sc = self->scene;
+  const ks_model *m = self->model;
+  PyObject *list = PyList_New(0);
+  for (int i = 0; list && i < sc->nwarning; i++) {
+    PyObject *w = ksp_str(sc->warnings[i]);
+    if (!w || PyList_Append(list, w)) Py_CLEAR(list);
+    Py_XDECREF(w);
+  }
+  if (list && m->adjust_joint >= 0 && m->max_adjustment > 1e-10) {
+    char text[KS_ERROR_TEXT];
+    snprintf(text, sizeof text,
+             "%s: the initial state was not consistent with the loop closures; assembled with the least "
+             "change, largest adjustment %.3g at joint '%s'",
+             sc->source, m->max_adjustment, sc->joints[m->adjust_joint].name);
+    PyObject *w = ksp_str(text);
+    if (!w || PyList_Append(list, w)) Py_CLEAR(list);
+    Py_XDECREF(w);
+  }
+  return list;
+}
+
+/* A Model owning scene and model, after load rc (freed on failure, raising
+ * kanesim.Error); issues the warnings as kanesim.SceneWarning. */
+static PyObject *model_wrap(int rc, ks_scene *scene, ks_model *model, const ks_error *err) {
+  if (rc) {
+    ks_model_free(&model);
+    ks_scene_free(&scene);
+    return ksp_raise(err);
+  }
+  ksp_model *self = (ksp_model *)ksp_model_type.tp_alloc(&ksp_model_type, 0);
+  if (!self) {
+    ks_model_free(&model);
+    ks_scene_free(&scene);
+    return NULL;
+  }
+  self->scene = scene;
+  self->model = model;
+  PyObject *warnings = model_warnings(self);
+  for (Py_ssize_t i = 0; warnings && i < PyList_GET_SIZE(warnings); i++)
+    if (PyErr_WarnEx(ksp_warning_type, PyUnicode_AsUTF8(PyList_GET_ITEM(warnings, i)), 2)) Py_CLEAR(warnings);
+  if (!warnings) {
+    Py_DECREF(self);
+    return NULL;
+  }
+  Py_DECREF(warnings);
+  return (PyObject *)self;
+}
+
+/* kanesim.load(path) */
+PyObject *ksp_load(PyObject *mod, PyObject *args, PyObject *kw);
+PyObject *ksp_load(PyObject *mod, PyObject *args, PyObject *kw) {
+  static char *kwlist[] = {"path", NULL};
+  PyObject *bytes = NULL;
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "O&:load", kwlist, PyUnicode_FSConverter, &bytes)) return NULL;
+  const char *path = PyBytes_AS_STRING(bytes);
+  ks_scene *scene = NULL;
+  ks_model *model = NULL;
+  ks_error err = {0};
+  int rc;
+  Py_BEGIN_ALLOW_THREADS
+  rc = ks_scene_load_file(path, &scene, &err);
+  if (!rc) rc = ks_model_compile(scene, &model, &err);
+  Py_END_ALLOW_THREADS
+  Py_DECREF(bytes);
+  return model_wrap(rc, scene, model, &err);
+}
+
+/* kanesim.loads(text, source="<string>") */
+PyObject *ksp_loads(PyObject *mod, PyObject *args, PyObject *kw);
+PyObject *ksp_loads(PyObject *mod, PyObject *args, PyObject *kw) {
+  static char *kwlist[] = {"text", "source", NULL};
+  const char *text = NULL, *source = "<string>";
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "s|s:loads", kwlist, &text, &source)) return NULL;
+  ks_scene *scene = NULL;
+  ks_model *model = NULL;
+  ks_error err = {0};
+  int rc;
+  Py_BEGIN_ALLOW_THREADS /* text and source stay valid: args hold the str objects */
+  rc = ks_scene_load_string(text, source, &scene, &err);
+  if (!rc) rc = ks_model_compile(scene, &model, &err);
+  Py_END_ALLOW_THREADS
+  return model_wrap(rc, scene, model, &err);
+}
+
+/* ---- the type ---- */
+
+static void model_dealloc(ksp_model *self) {
+  ks_model_free(&self->model); /* the model points into the scene: freed first */
+  ks_scene_free(&self->scene);
+  Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+/* A tuple of n names. */
+static PyObject *names(int n, const char *(*name)(const ks_scene *, int), const ks_scene *sc) {
+  PyObject *t = PyTuple_New(n);
+  for (int i = 0; t && i < n; i++) {
+    PyObject *s = ksp_str(name(sc, i));
+    if (!s) Py_CLEAR(t);
+    else PyTuple_SET_ITEM(t, i, s);
+  }
+  return t;
+}
+static const char *body_name(const ks_scene *sc, int i) { return sc->bodies[i].name; }
+static const char *joint_name(const ks_scene *sc, int i) { return sc->joints[i].name; }
+
+static PyObject *get_bodies(ksp_model *self, void *c) { return names(self->scene->nbody, body_name, self->scene); }
+static PyObject *get_joints(ksp_model *self, void *c) { return names(self->scene->njoint, joint_name, self->scene); }
+static PyObject *get_source(ksp_model *self, void *c) { return ksp_str(self->scene->source); }
+static PyObject *get_name(ksp_model *self, void *c) { return ksp_str(self->scene->name); }
+static PyObject *get_dof(ksp_model *self, void *c) { return PyLong_FromLong(self->model->ndof); }
+static PyObject *get_nq(ksp_model *self, void *c) { return PyLong_FromLong(self->model->nq); }
+static PyObject *get_nv(ksp_model *self, void *c) { return PyLong_FromLong(self->model->nv); }
+static PyObject *get_t_end(ksp_model *self, void *c) { return PyFloat_FromDouble(self->scene->has_t_end ? self->scene->t_end : 1.0); }
+static PyObject *get_dt_out(ksp_model *self, void *c) { return PyFloat_FromDouble(self->scene->has_dt_out ? self->scene->dt_out : 0.01); }
+static PyObject *get_warnings(ksp_model *self, void *c) {
+  PyObject *l = model_warnings(self), *t = l ? PyList_AsTuple(l) : NULL;
+  Py_XDECREF(l);
+  return t;
+}
+static PyObject *get_planar(ksp_model *self, void *c) { return PyBool_FromLong(ks_model_planar(self->model, NULL, 0)); }
+static PyObject *get_planar_reason(ksp_model *self, void *c) {
+  char why[256] = "";
+  if (ks_model_planar(self->model, why, sizeof why)) Py_RETURN_NONE;
+  return ksp_str(why);
+}
+static PyObject *get_formulation(ksp_model *self, void *c) {
+  char why[256];
+  return ksp_str(ks_formulation_name(ks_formulation_choose(self->model, why, sizeof why)));
+}
+static PyObject *get_formulation_reason(ksp_model *self, void *c) {
+  char why[256] = "";
+  ks_formulation_choose(self->model, why, sizeof why);
+  return ksp_str(why);
+}
+
+static PyGetSetDef model_getset[] = {
+    {"source", (getter)get_source, NULL, "The file the scene came from (loads: its source argument).", NULL},
+    {"name", (getter)get_name, NULL, "The scene's \"name\" (\"\" if absent).", NULL},
+    {"bodies", (getter)get_bodies, NULL, "The bodies' names (a tuple, the scene's order; the ground is not a body).", NULL},
+    {"joints", (getter)get_joints, NULL, "The joints' names (a tuple, the scene's order).", NULL},
+    {"dof", (getter)get_dof, NULL, "Degrees of freedom (mobility, dependent loop rows removed).", NULL},
+    {"nq", (getter)get_nq, NULL, "Maximal position coordinates: 7 per rigid body (r, quaternion w x y z), 3 per particle.", NULL},
+    {"nv", (getter)get_nv, NULL, "Maximal speeds: 6 per rigid body (v world, omega body axes), 3 per particle.", NULL},
+    {"planar", (getter)get_planar, NULL, "True when every joint, body, force and the initial state keep all motion in parallel planes (planar mode).", NULL},
+    {"planar_reason", (getter)get_planar_reason, NULL, "When not planar: one line saying what breaks it; None when planar.", NULL},
+    {"formulation", (getter)get_formulation, NULL, "The formulation formulation=\"auto\" picks: \"joint\" or \"maximal\".", NULL},
+    {"formulation_reason", (getter)get_formulation_reason, NULL, "Why auto picks it (one line).", NULL},
+    {"t_end", (getter)get_t_end, NULL, "The scene's end time (default 1.0 s): Simulation.run's default.", NULL},
+    {"dt_out", (getter)get_dt_out, NULL, "The scene's output interval (default 0.01 s): Simulation.run's default.", NULL},
+    {"warnings", (getter)get_warnings, NULL, "The warnings of loading and assembly (a tuple of str), also issued as kanesim.SceneWarning.", NULL},
+    {NULL, NULL, NULL, NULL, NULL}};
+
+/* Set d[key] = v and drop v; -1 when v is NULL or on failure. */
+static int put(PyObject *d, const char *key, PyObject *v) {
+  int rc = v ? PyDict_SetItemString(d, key, v) : -1;
+  Py_XDECREF(v);
+  return rc;
+}
+
+/* Model.check() -> dict */
+static PyObject *model_check(ksp_model *self, PyObject *unused) {
+  const ks_model *m = self->model;
+  const ks_scene *sc = self->scene;
+  int closures = 0;
+  for (int j = 0; j < m->njoint; j++) closures += !m->joint_in_tree[j];
+  char fwhy[256] = "", iwhy[512] = "", pwhy[256] = "";
+  int f = ks_formulation_choose(m, fwhy, sizeof fwhy);
+  int integ = ks_integrator_choose(m, NULL, iwhy, sizeof iwhy);
+  int planar = ks_model_planar(m, pwhy, sizeof pwhy);
+  PyObject *d = PyDict_New();
+  if (!d) return NULL;
+  PyObject *rows = PyList_New(0);
+  for (int r = 0; rows && r < m->nrow; r++)
+    if (m->row_active[r] < 0) {
+      char text[600];
+      snprintf(text, sizeof text, "%s.%s", sc->joints[m->row_joint[r]].name, ks_comp_name(m->row_comp[r]));
+      PyObject *s = ksp_str(text);
+      if (!s || PyList_Append(rows, s)) Py_CLEAR(rows);
+      Py_XDECREF(s);
+    }
+  if (put(d, "bodies", PyLong_FromLong(m->nbody)) || put(d, "joints", PyLong_FromLong(m->njoint)) ||
+      put(d, "coordinates", PyLong_FromLong(m->nv)) || put(d, "constraints", PyLong_FromLong(m->nrow)) ||
+      put(d, "redundant", PyLong_FromLong(m->nrow - m->nrow_active)) || put(d, "dof", PyLong_FromLong(m->ndof)) ||
+      put(d, "loop_blocks", PyLong_FromLong(m->nblock)) || put(d, "loop_closures", PyLong_FromLong(closures)) ||
+      put(d, "formulation", ksp_str(ks_formulation_name(f))) || put(d, "formulation_reason", ksp_str(fwhy)) ||
+      put(d, "integrator", ksp_str(ks_integrator_name(integ))) || put(d, "integrator_reason", ksp_str(iwhy)) ||
+      put(d, "planar", PyBool_FromLong(planar)) ||
+      put(d, "planar_reason", planar ? Py_NewRef(Py_None) : ksp_str(pwhy)) || put(d, "redundant_rows", rows)) {
+    Py_DECREF(d);
+    return NULL;
+  }
+  return d;
+}
+
+static PyObject *model_repr(ksp_model *self) {
+  PyObject *name = get_name(self, NULL), *source = get_source(self, NULL), *r = NULL;
+  if (name && source)
+    r = PyUnicode_FromFormat("<kanesim.Model %R from %R: %d bodies, %d joints, %d dof>", name, source,
+                             self->model->nbody, self->model->njoint, self->model->ndof);
+  Py_XDECREF(name);
+  Py_XDECREF(source);
+  return r;
+}
+
+static PyMethodDef model_methods[] = {
+    {"check", (PyCFunction)model_check, METH_NOARGS,
+     "check() -> dict\n\n"
+     "The structure `kanesim check` prints, with the same keys: bodies, joints (counts),\n"
+     "coordinates (maximal speeds), constraints (joint rows), redundant (dependent rows),\n"
+     "dof, loop_blocks, loop_closures, formulation and formulation_reason (what auto\n"
+     "picks), integrator and integrator_reason (what auto picks at the default\n"
+     "tolerances), planar (bool), planar_reason (None when planar), redundant_rows\n"
+     "(\"joint.fx\" .. \"joint.mz\" of each dependent row)."},
+    {NULL, NULL, 0, NULL}};
+
+PyDoc_STRVAR(model_doc,
+             "A scene and the model compiled from it (made by kanesim.load, kanesim.loads).\n\n"
+             "Immutable. Properties: source, name, bodies, joints, dof, nq, nv, planar,\n"
+             "planar_reason, formulation, formulation_reason, t_end, dt_out, warnings;\n"
+             "check() gives the structure report of `kanesim check` as a dict. A Simulation\n"
+             "keeps its Model alive.");
+
+PyTypeObject ksp_model_type = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "kanesim.Model",
+    .tp_basicsize = sizeof(ksp_model),
+    .tp_dealloc = (destructor)model_dealloc,
+    .tp_repr = (reprfunc)model_repr,
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = model_doc,
+    .tp_methods = model_methods,
+    .tp_getset = model_getset,
+};
+
+/* Ready the type and add it to the module. */
+int ksp_model_ready(PyObject *module) {
+  if (PyType_Ready(&ksp_model_type)) return -1;
+  return PyModule_AddObjectRef(module, "Model", (PyObject *)&ksp_model_type);
+}
