@@ -73,3 +73,11 @@ add_test(NAME gen_help
   COMMAND sh -c "h=$(\"$0\" gen --help) && u=$(\"$0\" --help) && for g in 'gen tree --depth D --branching B' 'gen ladder --n N' 'gen fourbars --n N' 'gen rope --n N' 'gen chain --n N'; do printf '%s\\n' \"$h\" | grep -qF \"$g\" && printf '%s\\n' \"$u\" | grep -qF \"$g\" || { echo \"missing: $g\"; exit 1; }; done"
           ${KANESIM_CLI})
 set_tests_properties(gen_help PROPERTIES LABELS unit)
+
+# A mechanism that reaches far from the origin assembles: the rope ladder of
+# 2000 rungs reaches x = 2000 m, where the closure rows' round-off (2e-13 m)
+# is above 1e-13 of the length scale (projection.c's attainable violation).
+add_test(NAME gen_check_far_from_origin
+  COMMAND sh -c "\"$0\" gen ropeladder --n 2000 > \"$1/ropeladder2000.json\" && \"$0\" check \"$1/ropeladder2000.json\" | grep -qx 'dof=12000'"
+          ${KANESIM_CLI} ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(gen_check_far_from_origin PROPERTIES LABELS scene)

@@ -1,6 +1,7 @@
 /* Projection of a state onto the enforced constraints. */
 #include "model/projection.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -41,10 +42,21 @@ static double row_velocity(const ks_maximal *e, int a, const double *v) {
   return jv;
 }
 
+/* The attainable |φ|: 1e-13 of the length scale, or where the mechanism
+ * reaches far from the origin, 8 ulps of its largest mass-centre coordinate
+ * (a rope ladder of 2000 rungs reaches x = 2000 m: φ's round-off there is
+ * 2e-13 m, and Gauss-Newton never reached 1e-13). */
+static double attainable(const ks_model *m, const double *q) {
+  double X = 0;
+  for (int b = 0; b < m->nbody; b++)
+    for (int c = 0; c < 3; c++) X = fmax(X, fabs(q[m->body_qadr[b] + c]));
+  return fmax(1e-13 * m->length_scale, 8 * DBL_EPSILON * X);
+}
+
 /* Project q and v onto the enforced rows. */
 int ks_project_state(ks_maximal *e, double *q, double *v) {
   const ks_model *m = e->m;
-  const double tol = 1e-13 * m->length_scale;
+  const double tol = attainable(m, q);
   int converged = 0;
   for (int it = 0; it < 30; it++) {
     ks_maximal_kinematics(e, q, NULL);
