@@ -166,8 +166,18 @@ static int64_t most_involved(ks_erk_driver *d) {
 static int failure(ks_erk_driver *d, int flag, ks_error *err) {
   realtype tcur = d->t_ark;
   ERKStepGetCurrentTime(d->ark, &tcur);
-  if (d->project_failed)
+  if (d->project_failed) {
     snprintf(d->msg, sizeof d->msg, "the state could not be projected back onto its constraints");
+  } else if (!d->msg[0]) { /* ERKStep 6.4 returns some flags without a message */
+    realtype h = 0;
+    ERKStepGetCurrentStep(d->ark, &h);
+    snprintf(d->msg, sizeof d->msg, "At t = %.9g and h = %.3g, %s", tcur, h,
+             flag == ARK_ERR_FAILURE ? "the error test failed repeatedly or with |h| = hmin."
+             : flag == ARK_TOO_CLOSE ? "tout is too close to t to start."
+             : flag == ARK_RHSFUNC_FAIL || flag == ARK_UNREC_RHSFUNC_ERR ? "the right-hand side failed."
+             : flag == ARK_REPTD_RHSFUNC_ERR ? "the right-hand side failed recoverably, repeatedly."
+                                             : "the step failed.");
+  }
   int64_t i = most_involved(d);
   char *flagname = ERKStepGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
   int rc = ks_driver_failure(&d->eng, tcur, flagname, d->msg, i, err);
@@ -197,6 +207,7 @@ int ks_erk_driver_advance(ks_erk_driver *d, double tout, ks_error *err) {
     }
     ERKStepSetMinStep(d->ark, ks_min_step(d->t_ark, tout));
     realtype tret = d->t_ark;
+    d->msg[0] = 0;
     int flag = ERKStepEvolve(d->ark, tout, d->y, &tret, ARK_ONE_STEP);
     if (flag < 0) {
       rc = failure(d, flag, err);

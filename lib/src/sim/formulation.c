@@ -86,10 +86,16 @@ static double motion_rate(const ks_model *m) {
  * step; ω_m the motion's rate, motion_rate, capped at the run's length),
  * against the explicit stability limit h_stab = 3.3 / ω_max of the fastest
  * spring-damper mode (ks_joint_engine_fast_rate); bdf when h_stab < h_acc.
- * Calibration: gen chain --n 100 at rtol 1e-6 gives h_acc = 0.02 s (DP5's mean
- * step measured 0.0107 s: accuracy sets it, there is nothing stiff); with the
- * spring to ground of issue 16 (k = 1e6, c = 1e4) ω_max = 3.96e4 1/s, h_stab
- * 8.3e-5 s, 240 x below h_acc. Loop closures add no stiffness (the explicit
+ * Calibration: gen chain --n 100 at rtol 1e-6 gives h_acc = 0.014 s (DP5's
+ * mean step measured 4.9e-3 s, 203 steps in 1 s: accuracy sets it, nothing is
+ * stiff); with the spring to ground of issue 16 (k = 1e6, c = 1e4, rest length
+ * 0) ω_max = 3.45e4 1/s (the overdamped mode c/m_eff), h_stab 9.6e-5 s, 146 x
+ * below h_acc; forced to erk it takes 2421 steps against BDF's 4932 but 15253
+ * right-hand sides, 1.4x BDF's time. The flyball governor (4.8e3 1/s) and the
+ * stiff-spring stress scene (6.3e4 1/s) stay on bdf too. Not in the estimate:
+ * the stiffness of gravity's tension in a long hanging chain (zero at the
+ * horizontal start): gen chain --n 1000 is stability-limited on DP5 (101
+ * steps at rtol 1e-2) though explicit still. Loop closures add no stiffness (the explicit
  * path enforces them at the acceleration level and projects), but auto leaves
  * scenes with closures on bdf: through the singular configurations of gen
  * fourbars --n 8 (rtol 1e-11, 1.5 s) the explicit run left the 1-DOF branch
