@@ -154,7 +154,7 @@ TU_FN int tu_model_open(const char *text_or_path, int is_path, ks_scene **sc, ks
 }
 
 /* The text of a scene generator (kanesim gen KIND: chain, tree (a depth, b
- * branching), ladder, fourbars, rope; a = n otherwise), malloc'd; NULL on failure. */
+ * branching), ladder, fourbars, rope, ropeladder; a = n otherwise), malloc'd; NULL on failure. */
 TU_FN char *tu_gen_text(const char *kind, long a, long b) {
   FILE *f = tmpfile();
   if (!f) return NULL;
@@ -163,6 +163,7 @@ TU_FN char *tu_gen_text(const char *kind, long a, long b) {
            : !strcmp(kind, "ladder")   ? ks_gen_ladder_write(f, a)
            : !strcmp(kind, "fourbars") ? ks_gen_fourbars_write(f, a)
            : !strcmp(kind, "rope")     ? ks_gen_rope_write(f, a)
+           : !strcmp(kind, "ropeladder") ? ks_gen_ropeladder_write(f, a)
                                        : -1;
   long n = rc ? -1 : ftell(f);
   char *buf = n >= 0 ? malloc((size_t)n + 1) : NULL;
