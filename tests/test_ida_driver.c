@@ -15,8 +15,10 @@
  * unknown, states before it are right, no relaxation), a Newton stall (a
  * wrong Newton matrix beyond t = 0.6: λ's tolerance relaxed 100-fold up to
  * the force scale, five restarts, then the line with IDA's time), max_steps,
- * cancel, a singular start; and an engine with no
- * unknowns. */
+ * cancel, a singular start; the engine's hooks in a stall (its own stall
+ * answers, the attainable-accuracy floor 1e3 .. 1e6 eps after λ's
+ * relaxations, a projection before every restart, a projection that fails);
+ * and an engine with no unknowns. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,6 +45,10 @@ typedef struct {
   double t_wrong;    /* a wrong Newton matrix beyond this time (0: never) */
   double switch_after; /* rank_update switches once at the first step past this time (0: never) */
   long n_consistent, n_restart, n_after, n_rank, n_res;
+  int stall_own;     /* the stall hook answers this many stalls itself (then the driver's policy) */
+  int project_fail;  /* project() fails */
+  long n_stall, n_project, n_floor;
+  double floor_k[16];/* k of each floor() call (steps x eps) */
 } circle;
 
 static void initial(void *e, double *y) {
@@ -154,6 +160,34 @@ static void stats(const void *e, ks_sim_stats *st) {
   st->colours = 77; /* the engine's own statistics come after the driver's */
 }
 
+/* The floor: k x each unknown's scale (R, R ω, none for the multipliers). */
+static void floor_op(void *e, const double *y, double k, double *f) {
+  circle *c = e;
+  (void)y;
+  if (c->n_floor < 16) c->floor_k[c->n_floor] = k;
+  c->n_floor++;
+  for (int i = 0; i < 6; i++) f[i] = i < 2 ? k * RAD : i < 4 ? k * RAD * OMEGA : 0;
+}
+
+/* A stall answered by the engine (its own settings changed) stall_own times. */
+static int stall_op(void *e, int flag) {
+  circle *c = e;
+  (void)flag;
+  c->n_stall++;
+  return c->n_stall <= c->stall_own;
+}
+
+/* Projection onto the circle and its tangent (or a failure). */
+static int project_op(void *e, double *y) {
+  circle *c = e;
+  c->n_project++;
+  if (c->project_fail) return 1;
+  double r = sqrt(y[0] * y[0] + y[1] * y[1]), vr = (y[0] * y[2] + y[1] * y[3]) / r;
+  y[0] *= RAD / r, y[1] *= RAD / r;
+  y[2] -= vr * y[0] / RAD, y[3] -= vr * y[1] / RAD;
+  return 0;
+}
+
 static const ks_engine_ops circle_ops = {
   .mode_note = " (circle)",
   .initial = initial,
@@ -164,6 +198,26 @@ static const ks_engine_ops circle_ops = {
   .linsol = linsol,
   .alg_tolerances = alg_tolerances,
   .restart = restart,
+  .rank_update = rank_update,
+  .after_step = after_step,
+  .describe = describe,
+  .stats = stats,
+};
+
+/* The same engine with a floor, a stall hook and a projection. */
+static const ks_engine_ops circle_full_ops = {
+  .mode_note = " (circle)",
+  .initial = initial,
+  .consistent = consistent,
+  .residual = residual,
+  .pattern = pattern,
+  .newton = newton,
+  .linsol = linsol,
+  .alg_tolerances = alg_tolerances,
+  .floor = floor_op,
+  .stall = stall_op,
+  .restart = restart,
+  .project = project_op,
   .rank_update = rank_update,
   .after_step = after_step,
   .describe = describe,
@@ -430,6 +484,60 @@ static void check_failures(void) {
 }
 
 /* An engine without unknowns: no integrator, the output time advances. */
+/* A Newton stall (wrong Newton matrix beyond t = 0.6) with the engine's
+ * hooks: the stall hook answers the first two stalls itself (restarts with
+ * lam_relax unchanged), then the driver relaxes λ 100-fold five times (1e2 ..
+ * 1e10 at rtol 1e-9), then raises the floor 1e3, 1e4, 1e5, 1e6 eps (the
+ * floor op called with those k), projecting before each of the 11 restarts;
+ * then the failure line. A projection that fails stops the run at the first
+ * stall with its own line. */
+static void check_hooks(void) {
+  ks_sim_options o = options();
+  ks_error err = {0};
+  circle c;
+  memset(&c, 0, sizeof c);
+  ks_engine e = engine(&c, 1, 0);
+  e.ops = &circle_full_ops;
+  c.t_wrong = 0.6;
+  c.stall_own = 2;
+  ks_ida_driver *d = NULL;
+  int rc = ks_ida_driver_create(&e, &o, &d, &err);
+  CHECK(!rc && d, "hooks: create: %s", err.text);
+  if (!d) return;
+  rc = ks_ida_driver_advance(d, 1.0, &err);
+  ks_sim_stats st;
+  ks_ida_driver_stats(d, &st);
+  printf("ida_driver: hooks: %ld stalls, %ld relaxations, lam_relax %g, floors %ld (k %g .. %g), %ld projections: %s\n",
+         c.n_stall, st.tolerance_relaxations, d->lam_relax, c.n_floor, c.floor_k[0], c.floor_k[c.n_floor > 0 ? c.n_floor - 1 : 0],
+         c.n_project, err.text);
+  CHECK(rc == KS_ERR_SOLVER && strstr(err.text, "IDA_CONV_FAIL"), "hooks: '%s'", err.text);
+  CHECK(st.tolerance_relaxations == 11 && d->lam_relax == 1e10, "hooks: %ld relaxations, lam_relax %g (2 own + 5 + 4)",
+        st.tolerance_relaxations, d->lam_relax);
+  CHECK(c.n_project == 11 && c.n_consistent == 12, "hooks: %ld projections, %ld consistent starts (11, 12)", c.n_project,
+        c.n_consistent);
+  const double eps = 2.220446049250313e-16, want[4] = {1e3 * eps, 1e4 * eps, 1e5 * eps, 1e6 * eps};
+  int floors_ok = c.n_floor == 4;
+  for (int i = 0; i < 4 && floors_ok; i++) floors_ok = fabs(c.floor_k[i] - want[i]) <= 1e-12 * want[i];
+  CHECK(floors_ok, "hooks: floor raised %ld times (k[0] %g), expected 1e3 .. 1e6 eps", c.n_floor, c.floor_k[0]);
+  CHECK(c.n_stall >= 3, "hooks: the stall hook asked %ld times", c.n_stall);
+  finish(&d, &c);
+
+  memset(&c, 0, sizeof c);
+  e = engine(&c, 1, 0);
+  e.ops = &circle_full_ops;
+  c.t_wrong = 0.6;
+  c.project_fail = 1;
+  rc = ks_ida_driver_create(&e, &o, &d, &err);
+  CHECK(!rc && d, "hooks: create: %s", err.text);
+  if (!d) return;
+  rc = ks_ida_driver_advance(d, 1.0, &err);
+  printf("ida_driver: projection fails: %s\n", err.text);
+  CHECK(rc == KS_ERR_SOLVER && strstr(err.text, "could not be projected back onto its constraints") &&
+            strstr(err.text, "(circle)") && c.n_project == 1,
+        "projection failure: %d '%s', %ld projections", rc, err.text, c.n_project);
+  finish(&d, &c);
+}
+
 static void check_empty(void) {
   circle c;
   memset(&c, 0, sizeof c);
@@ -458,6 +566,7 @@ int main(void) {
   check_restart();
   check_switch_at_output();
   check_failures();
+  check_hooks();
   check_empty();
   ks_model_free(&g_model);
   ks_scene_free(&g_scene);

@@ -322,11 +322,14 @@ int ks_ida_driver_advance(ks_ida_driver *d, double tout, ks_error *err) {
     /* up to λ's tolerance at the force scale (lam_relax x rtol = 1): the 1e6 cap
      * stopped gen fourbars --n 40 at rtol 1e-8 at its first singular passage
      * (t = 0.707 s); with four relaxations it runs the 20 s */
-    if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && e->ops->stall && e->ops->stall(e->data, flag)) {
-      if (!retry_looser(d, 0, err)) continue;
-    } else if (flag == IDA_CONV_FAIL && can_relax(d) && !retry_looser(d, 1, err)) {
-      continue;
-    }
+    /* a retry looser, or its own error (a projection or restart that fails), which stops the run */
+    int retried = 0;
+    if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && e->ops->stall && e->ops->stall(e->data, flag))
+      retried = 1, rc = retry_looser(d, 0, err);
+    else if (flag == IDA_CONV_FAIL && can_relax(d))
+      retried = 1, rc = retry_looser(d, 1, err);
+    if (retried && !rc) continue;
+    if (rc) break;
     if (flag < 0) {
       rc = failure(d, flag, err);
       break;
