@@ -25,7 +25,8 @@
  * loops     the loop scenes at rtol 1e-10, atol 1e-12 on ERK over 1 s: the
  *           closure violations after every step's projection and at every
  *           output row (the engine's statistics) <= 1e-10 in lengths.
- * auto      auto picks erk for gen chain --n 100 and bdf for it with a spring
+ * auto      auto says gen chain --n 100 is not stiff and the chain with a spring
+ *           stiff, and runs bdf on both (the explicit path is not faster yet)
  *           (k 1e6 N/m, c 1e4 N s/m, rest length 0) from rod100's tip to the
  *           ground point [100, 0, 0], and bdf for the flyball governor, the
  *           stiff-spring stress scene and the loop scenes; the statistics say
@@ -179,7 +180,7 @@ static void case_loops(const char *dir) {
 }
 
 /* The integrator auto picks for a scene (text or file), as check prints it and as ks_sim runs it. */
-static void auto_one(const char *label, const char *src, int is_path, int want) {
+static void auto_one(const char *label, const char *src, int is_path, int want, const char *reason) {
   ks_scene *sc;
   ks_model *m;
   if (tu_model_open(src, is_path, &sc, &m)) return;
@@ -187,6 +188,7 @@ static void auto_one(const char *label, const char *src, int is_path, int want) 
   int got = ks_integrator_choose(m, NULL, why, sizeof why);
   printf("%-24s %s: %s\n", label, ks_integrator_name(got), why);
   CHECK(got == want, "%s: auto picks %s, expected %s", label, ks_integrator_name(got), ks_integrator_name(want));
+  CHECK(strstr(why, reason) == why, "%s: reason '%s', expected '%s...'", label, why, reason);
   ks_sim_options o;
   ks_sim_options_default(&o);
   ks_sim *s = NULL;
@@ -224,21 +226,21 @@ static void case_auto(const char *dir) {
   char *c = tu_gen_text("chain", 100, 0), *cs = chain_with_spring();
   CHECK(cs != NULL, "no \"forces\": [] in gen chain's scene");
   if (!cs) cs = tu_strf("{}");
-  auto_one("gen chain 100", c, 0, KS_INTEGRATOR_ERK);
-  auto_one("gen chain 100 + spring", cs, 0, KS_INTEGRATOR_BDF);
+  auto_one("gen chain 100", c, 0, KS_INTEGRATOR_BDF, "not stiff");
+  auto_one("gen chain 100 + spring", cs, 0, KS_INTEGRATOR_BDF, "stiff");
   free(c);
   free(cs);
   char *p = tu_strf("%s/iftomm_flyball_governor.json", dir);
-  auto_one("flyball governor", p, 1, KS_INTEGRATOR_BDF);
+  auto_one("flyball governor", p, 1, KS_INTEGRATOR_BDF, "stiff");
   free(p);
   p = tu_strf("%s/../../tests/scenes/stress/stiff_spring.json", dir);
-  auto_one("stiff spring (stress)", p, 1, KS_INTEGRATOR_BDF);
+  auto_one("stiff spring (stress)", p, 1, KS_INTEGRATOR_BDF, "stiff");
   free(p);
   p = tu_strf("%s/rhombic_linkage.json", dir);
-  auto_one("rhombic linkage", p, 1, KS_INTEGRATOR_BDF);
+  auto_one("rhombic linkage", p, 1, KS_INTEGRATOR_BDF, "2 loop-closure rows");
   free(p);
   p = tu_strf("%s/double_pendulum.json", dir);
-  auto_one("double pendulum", p, 1, KS_INTEGRATOR_ERK);
+  auto_one("double pendulum", p, 1, KS_INTEGRATOR_BDF, "not stiff");
   free(p);
 }
 

@@ -100,6 +100,17 @@ static double motion_rate(const ks_model *m) {
  * scenes with closures on bdf: through the singular configurations of gen
  * fourbars --n 8 (rtol 1e-11, 1.5 s) the explicit run left the 1-DOF branch
  * (crank 5.75 rad off) where BDF stays within 1e-7. */
+/* Why auto keeps a scene the explicit integrator could take on bdf: measured
+ * on gen chain --n 1000 / 10^4, whole process at the fastest rtol with tip
+ * error <= 1e-6 (bench/results/erk.md), erk was 1.3x / 1.19x slower than bdf
+ * (DP5 takes 3.4-3.7x fewer steps but 7 right-hand sides a step at 0.2 us a
+ * rod each, bdf one residual and one articulated solve a step at 0.3 us a
+ * rod), and on gen chain --n 100 at the default rtol 1e-6 0.027 s against
+ * 0.016 s. Until the explicit path is faster, auto runs bdf everywhere and
+ * says whether the scene is stiff. */
+#define KS_AUTO_BDF_FASTER "bdf: the explicit path is not faster yet (gen chain 10^3 / 10^4: 1.3x / 1.19x " \
+                           "slower at equal error); erk by --integrator erk"
+
 int ks_integrator_choose(const ks_model *m, const ks_sim_options *o, char *why, int nwhy) {
   ks_sim_options d;
   if (!o) {
@@ -127,9 +138,9 @@ int ks_integrator_choose(const ks_model *m, const ks_sim_options *o, char *why, 
   double span = o->t_stop > 0 ? o->t_stop : 1.0, wm = motion_rate(m);
   double h_acc = wm > 0 ? fmin(span, pow(o->rtol, 0.2) / wm) : span;
   if (force < 0) {
-    snprintf(why, (size_t)nwhy, "not stiff: no springs or dampers (accuracy sets the step, ~%.2g s at rtol %g)", h_acc,
-             o->rtol);
-    return KS_INTEGRATOR_ERK;
+    snprintf(why, (size_t)nwhy, "not stiff: no springs or dampers (accuracy sets the step, ~%.2g s at rtol %g); %s",
+             h_acc, o->rtol, KS_AUTO_BDF_FASTER);
+    return KS_INTEGRATOR_BDF;
   }
   double h_stab = omega > 0 ? KS_ERK_STABILITY / omega : INFINITY;
   const char *b1 = m->force_body[2 * force] >= 0 ? m->scene->bodies[m->force_body[2 * force]].name : "ground";
@@ -137,7 +148,7 @@ int ks_integrator_choose(const ks_model *m, const ks_sim_options *o, char *why, 
   int erk = h_stab >= h_acc;
   snprintf(why, (size_t)nwhy,
            "%s: fastest spring-damper mode %.3g 1/s (%s-%s), explicit stability step 3.3/omega_max = %.2g s %s the "
-           "accuracy step ~%.2g s at rtol %g", erk ? "not stiff" : "stiff", omega, b1, b2, h_stab,
-           erk ? ">=" : "<", h_acc, o->rtol);
-  return erk ? KS_INTEGRATOR_ERK : KS_INTEGRATOR_BDF;
+           "accuracy step ~%.2g s at rtol %g%s%s", erk ? "not stiff" : "stiff", omega, b1, b2, h_stab,
+           erk ? ">=" : "<", h_acc, o->rtol, erk ? "; " : "", erk ? KS_AUTO_BDF_FASTER : "");
+  return KS_INTEGRATOR_BDF;
 }
