@@ -28,6 +28,7 @@ find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 find_package(LAPACK REQUIRED)
+find_package(EXPAT REQUIRED) # URDF / MJCF import (lib/src/scene/xml_model.c); Debian libexpat1-dev
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
