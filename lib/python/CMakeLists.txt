@@ -1,6 +1,6 @@
 # The Python module kanesim (module.c, model.c, simulation.c: the CPython C
 # API over the public kanesim API only, numpy arrays), built when
-# KANESIM_BUILD_PYTHON is ON. That defaults to ON when a Python 3 interpreter
+# KANESIM_BUILD_PYTHON is ON, or AUTO (the default) and a Python 3 interpreter
 # with its development files and NumPy is found; Debian's own /usr/bin/python3
 # is the one looked at first (python3-dev, python3-numpy belong to it; another
 # python3 earlier on PATH, e.g. pyenv's, may lack numpy):
@@ -13,25 +13,26 @@
 # cmake --install puts it in KANESIM_PYTHON_INSTALL_DIR, relative to the prefix:
 # lib/python3.X/dist-packages for Debian's python3 (which searches it under
 # /usr/local), lib/python3.X/site-packages for other interpreters.
+set(KANESIM_BUILD_PYTHON AUTO CACHE STRING
+    "Build the Python module kanesim (lib/python): ON, OFF, or AUTO (ON when Python 3 with its headers and NumPy is found)")
+set_property(CACHE KANESIM_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
+if(NOT KANESIM_BUILD_PYTHON) # OFF (AUTO is not a false constant)
+  message(STATUS "kanesim: the Python module is not built: KANESIM_BUILD_PYTHON=${KANESIM_BUILD_PYTHON}")
+  return()
+endif()
+# AUTO is decided again at each configure, so installing python3-numpy later
+# is enough (an option() would keep its first OFF in the cache)
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter of the kanesim module")
 endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
-set(_ks_python_why "")
 if(NOT Python3_FOUND)
   set(_ks_python_why "no Python 3 with its headers and NumPy (${Python3_EXECUTABLE}; Debian: python3-dev python3-numpy)")
-endif()
-if(_ks_python_why STREQUAL "")
-  option(KANESIM_BUILD_PYTHON "Build the Python module kanesim (lib/python)" ON)
-else()
-  option(KANESIM_BUILD_PYTHON "Build the Python module kanesim (lib/python)" OFF)
-  message(STATUS "kanesim: the Python module is not built: ${_ks_python_why}")
-endif()
-if(NOT KANESIM_BUILD_PYTHON)
-  return()
-endif()
-if(NOT _ks_python_why STREQUAL "")
-  message(FATAL_ERROR "KANESIM_BUILD_PYTHON=ON needs ${_ks_python_why}")
+  if(KANESIM_BUILD_PYTHON STREQUAL "AUTO")
+    message(STATUS "kanesim: the Python module is not built: ${_ks_python_why}")
+    return()
+  endif()
+  message(FATAL_ERROR "KANESIM_BUILD_PYTHON=${KANESIM_BUILD_PYTHON} needs ${_ks_python_why}")
 endif()
 message(STATUS "kanesim: the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}, NumPy ${Python3_NumPy_VERSION})")
 # for tests/python.cmake (the directory scope of find_package ends here)

@@ -44,8 +44,8 @@ PyObject *ksp_raise(const ks_error *err);
  * bytes become surrogates, as os.fsdecode does). */
 PyObject *ksp_str(const char *text);
 
-/* The types' set-up, called once by PyInit_kanesim: 0, or -1 with an error set. */
-int ksp_model_ready(PyObject *module);
-int ksp_sim_ready(PyObject *module);
+/* Set d[key] = v and drop the reference v: 0, or -1 when v is NULL (an error
+ * already set) or on failure. */
+int ksp_dict_put(PyObject *d, const char *key, PyObject *v);
 
 #endif

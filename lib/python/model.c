@@ -117,20 +117,28 @@ static const char *body_name(const ks_scene *sc, int i) { return sc->bodies[i].n
 static const char *joint_name(const ks_scene *sc, int i) { return sc->joints[i].name; }
 
 static PyObject *get_bodies(ksp_model *self, void *c) { return names(self->scene->nbody, body_name, self->scene); }
-static PyObject *get_joints(ksp_model *self, void *c) { return names(self->scene->njoint, joint_name, self->scene); }
+static PyObject *get_joints(ksp_model *self, void *c) {
+  return names(self->scene->njoint, joint_name, self->scene);
+}
 static PyObject *get_source(ksp_model *self, void *c) { return ksp_str(self->scene->source); }
 static PyObject *get_name(ksp_model *self, void *c) { return ksp_str(self->scene->name); }
 static PyObject *get_dof(ksp_model *self, void *c) { return PyLong_FromLong(self->model->ndof); }
 static PyObject *get_nq(ksp_model *self, void *c) { return PyLong_FromLong(self->model->nq); }
 static PyObject *get_nv(ksp_model *self, void *c) { return PyLong_FromLong(self->model->nv); }
-static PyObject *get_t_end(ksp_model *self, void *c) { return PyFloat_FromDouble(self->scene->has_t_end ? self->scene->t_end : 1.0); }
-static PyObject *get_dt_out(ksp_model *self, void *c) { return PyFloat_FromDouble(self->scene->has_dt_out ? self->scene->dt_out : 0.01); }
+static PyObject *get_t_end(ksp_model *self, void *c) {
+  return PyFloat_FromDouble(self->scene->has_t_end ? self->scene->t_end : 1.0);
+}
+static PyObject *get_dt_out(ksp_model *self, void *c) {
+  return PyFloat_FromDouble(self->scene->has_dt_out ? self->scene->dt_out : 0.01);
+}
 static PyObject *get_warnings(ksp_model *self, void *c) {
   PyObject *l = model_warnings(self), *t = l ? PyList_AsTuple(l) : NULL;
   Py_XDECREF(l);
   return t;
 }
-static PyObject *get_planar(ksp_model *self, void *c) { return PyBool_FromLong(ks_model_planar(self->model, NULL, 0)); }
+static PyObject *get_planar(ksp_model *self, void *c) {
+  return PyBool_FromLong(ks_model_planar(self->model, NULL, 0));
+}
 static PyObject *get_planar_reason(ksp_model *self, void *c) {
   char why[256] = "";
   if (ks_model_planar(self->model, why, sizeof why)) Py_RETURN_NONE;
@@ -149,26 +157,28 @@ static PyObject *get_formulation_reason(ksp_model *self, void *c) {
 static PyGetSetDef model_getset[] = {
     {"source", (getter)get_source, NULL, "The file the scene came from (loads: its source argument).", NULL},
     {"name", (getter)get_name, NULL, "The scene's \"name\" (\"\" if absent).", NULL},
-    {"bodies", (getter)get_bodies, NULL, "The bodies' names (a tuple, the scene's order; the ground is not a body).", NULL},
+    {"bodies", (getter)get_bodies, NULL,
+     "The bodies' names (a tuple, the scene's order; the ground is not a body).", NULL},
     {"joints", (getter)get_joints, NULL, "The joints' names (a tuple, the scene's order).", NULL},
     {"dof", (getter)get_dof, NULL, "Degrees of freedom (mobility, dependent loop rows removed).", NULL},
-    {"nq", (getter)get_nq, NULL, "Maximal position coordinates: 7 per rigid body (r, quaternion w x y z), 3 per particle.", NULL},
-    {"nv", (getter)get_nv, NULL, "Maximal speeds: 6 per rigid body (v world, omega body axes), 3 per particle.", NULL},
-    {"planar", (getter)get_planar, NULL, "True when every joint, body, force and the initial state keep all motion in parallel planes (planar mode).", NULL},
-    {"planar_reason", (getter)get_planar_reason, NULL, "When not planar: one line saying what breaks it; None when planar.", NULL},
-    {"formulation", (getter)get_formulation, NULL, "The formulation formulation=\"auto\" picks: \"joint\" or \"maximal\".", NULL},
+    {"nq", (getter)get_nq, NULL,
+     "Maximal position coordinates: 7 per rigid body (r, quaternion w x y z), 3 per particle.", NULL},
+    {"nv", (getter)get_nv, NULL, "Maximal speeds: 6 per rigid body (v world, omega body axes), 3 per particle.",
+     NULL},
+    {"planar", (getter)get_planar, NULL,
+     "True when every joint, body, force and the initial state keep all motion in parallel planes (planar mode).",
+     NULL},
+    {"planar_reason", (getter)get_planar_reason, NULL,
+     "When not planar: one line saying what breaks it; None when planar.", NULL},
+    {"formulation", (getter)get_formulation, NULL,
+     "The formulation formulation=\"auto\" picks: \"joint\" or \"maximal\".", NULL},
     {"formulation_reason", (getter)get_formulation_reason, NULL, "Why auto picks it (one line).", NULL},
     {"t_end", (getter)get_t_end, NULL, "The scene's end time (default 1.0 s): Simulation.run's default.", NULL},
-    {"dt_out", (getter)get_dt_out, NULL, "The scene's output interval (default 0.01 s): Simulation.run's default.", NULL},
-    {"warnings", (getter)get_warnings, NULL, "The warnings of loading and assembly (a tuple of str), also issued as kanesim.SceneWarning.", NULL},
+    {"dt_out", (getter)get_dt_out, NULL, "The scene's output interval (default 0.01 s): Simulation.run's default.",
+     NULL},
+    {"warnings", (getter)get_warnings, NULL,
+     "The warnings of loading and assembly (a tuple of str), also issued as kanesim.SceneWarning.", NULL},
     {NULL, NULL, NULL, NULL, NULL}};
-
-/* Set d[key] = v and drop v; -1 when v is NULL or on failure. */
-static int put(PyObject *d, const char *key, PyObject *v) {
-  int rc = v ? PyDict_SetItemString(d, key, v) : -1;
-  Py_XDECREF(v);
-  return rc;
-}
 
 /* Model.check() -> dict */
 static PyObject *model_check(ksp_model *self, PyObject *unused) {
@@ -191,14 +201,20 @@ static PyObject *model_check(ksp_model *self, PyObject *unused) {
       if (!s || PyList_Append(rows, s)) Py_CLEAR(rows);
       Py_XDECREF(s);
     }
-  if (put(d, "bodies", PyLong_FromLong(m->nbody)) || put(d, "joints", PyLong_FromLong(m->njoint)) ||
-      put(d, "coordinates", PyLong_FromLong(m->nv)) || put(d, "constraints", PyLong_FromLong(m->nrow)) ||
-      put(d, "redundant", PyLong_FromLong(m->nrow - m->nrow_active)) || put(d, "dof", PyLong_FromLong(m->ndof)) ||
-      put(d, "loop_blocks", PyLong_FromLong(m->nblock)) || put(d, "loop_closures", PyLong_FromLong(closures)) ||
-      put(d, "formulation", ksp_str(ks_formulation_name(f))) || put(d, "formulation_reason", ksp_str(fwhy)) ||
-      put(d, "integrator", ksp_str(ks_integrator_name(integ))) || put(d, "integrator_reason", ksp_str(iwhy)) ||
-      put(d, "planar", PyBool_FromLong(planar)) ||
-      put(d, "planar_reason", planar ? Py_NewRef(Py_None) : ksp_str(pwhy)) || put(d, "redundant_rows", rows)) {
+  if (ksp_dict_put(d, "bodies", PyLong_FromLong(m->nbody)) ||
+      ksp_dict_put(d, "joints", PyLong_FromLong(m->njoint)) ||
+      ksp_dict_put(d, "coordinates", PyLong_FromLong(m->nv)) ||
+      ksp_dict_put(d, "constraints", PyLong_FromLong(m->nrow)) ||
+      ksp_dict_put(d, "redundant", PyLong_FromLong(m->nrow - m->nrow_active)) ||
+      ksp_dict_put(d, "dof", PyLong_FromLong(m->ndof)) ||
+      ksp_dict_put(d, "loop_blocks", PyLong_FromLong(m->nblock)) ||
+      ksp_dict_put(d, "loop_closures", PyLong_FromLong(closures)) ||
+      ksp_dict_put(d, "formulation", ksp_str(ks_formulation_name(f))) ||
+      ksp_dict_put(d, "formulation_reason", ksp_str(fwhy)) ||
+      ksp_dict_put(d, "integrator", ksp_str(ks_integrator_name(integ))) ||
+      ksp_dict_put(d, "integrator_reason", ksp_str(iwhy)) || ksp_dict_put(d, "planar", PyBool_FromLong(planar)) ||
+      ksp_dict_put(d, "planar_reason", planar ? Py_NewRef(Py_None) : ksp_str(pwhy)) ||
+      ksp_dict_put(d, "redundant_rows", rows)) {
     Py_DECREF(d);
     return NULL;
   }
@@ -243,9 +259,3 @@ PyTypeObject ksp_model_type = {
     .tp_methods = model_methods,
     .tp_getset = model_getset,
 };
-
-/* Ready the type and add it to the module. */
-int ksp_model_ready(PyObject *module) {
-  if (PyType_Ready(&ksp_model_type)) return -1;
-  return PyModule_AddObjectRef(module, "Model", (PyObject *)&ksp_model_type);
-}

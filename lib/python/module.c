@@ -41,6 +41,13 @@ PyObject *ksp_error_new(const ks_error *err) {
   return exc;
 }
 
+/* Set d[key] = v and drop v. */
+int ksp_dict_put(PyObject *d, const char *key, PyObject *v) {
+  int rc = v ? PyDict_SetItemString(d, key, v) : -1;
+  Py_XDECREF(v);
+  return rc;
+}
+
 /* Raise kanesim.Error for err. */
 PyObject *ksp_raise(const ks_error *err) {
   PyObject *exc = ksp_error_new(err);
@@ -60,8 +67,8 @@ typedef struct {
 } gen_sized;
 
 static const gen_sized gen_table[] = {
-    {"chain", ks_gen_chain_write},   {"ladder", ks_gen_ladder_write}, {"fourbars", ks_gen_fourbars_write},
-    {"rope", ks_gen_rope_write},     {"ropeladder", ks_gen_ropeladder_write},
+    {"chain", ks_gen_chain_write}, {"ladder", ks_gen_ladder_write},         {"fourbars", ks_gen_fourbars_write},
+    {"rope", ks_gen_rope_write},   {"ropeladder", ks_gen_ropeladder_write},
 };
 #define GEN_NAMES "chain, tree, ladder, fourbars, rope, ropeladder"
 
@@ -117,12 +124,9 @@ static PyObject *ksp_gen(PyObject *self, PyObject *args, PyObject *kw) {
   if (fclose(f) && !rc) rc = KS_ERR_MEMORY;
   Py_END_ALLOW_THREADS
   PyObject *text = NULL;
-  if (rc == KS_ERR_ARGUMENT)
-    PyErr_Format(PyExc_ValueError, "gen: %s: size out of range", kind);
-  else if (rc)
-    PyErr_NoMemory(); /* the only write errors of a memory stream */
-  else
-    text = PyUnicode_FromStringAndSize(buf, (Py_ssize_t)len);
+  if (rc == KS_ERR_ARGUMENT) PyErr_Format(PyExc_ValueError, "gen: %s: size out of range", kind);
+  else if (rc) PyErr_NoMemory(); /* the only write errors of a memory stream */
+  else text = PyUnicode_FromStringAndSize(buf, (Py_ssize_t)len);
   free(buf);
   return text;
 }
@@ -173,8 +177,8 @@ PyDoc_STRVAR(module_doc,
              "kanesim.Error with the library's message. The rows of Simulation.run are those\n"
              "`kanesim run -o` writes.");
 
-static struct PyModuleDef ksp_module = {PyModuleDef_HEAD_INIT, "kanesim", module_doc, -1, ksp_methods,
-                                        NULL, NULL, NULL, NULL};
+static struct PyModuleDef ksp_module = {
+    PyModuleDef_HEAD_INIT, "kanesim", module_doc, -1, ksp_methods, NULL, NULL, NULL, NULL};
 
 PyDoc_STRVAR(error_doc,
              "A kanesim library error: str(e) is the library's one-line message (it names the\n"
@@ -182,8 +186,14 @@ PyDoc_STRVAR(error_doc,
              "failure). Attributes: code (the ks_status value, e.g. -3 invalid scene),\n"
              "status (that code's text). Errors of Simulation.run also carry columns, rows\n"
              "(the rows computed before the failure, a 2-D numpy array) and time.");
-PyDoc_STRVAR(warning_doc, "A scene accepted with a warning (an unknown key, an initial state assembled onto "
-                          "the loop closures, ...): the library's one-line text.");
+PyDoc_STRVAR(warning_doc,
+             "A scene accepted with a warning (an unknown key, an initial state assembled onto "
+             "the loop closures, ...): the library's one-line text.");
+
+/* Ready type and add it to module as name: 0, or -1 with an error set. */
+static int add_type(PyObject *module, PyTypeObject *type, const char *name) {
+  return PyType_Ready(type) ? -1 : PyModule_AddObjectRef(module, name, (PyObject *)type);
+}
 
 PyMODINIT_FUNC PyInit_kanesim(void);
 PyMODINIT_FUNC PyInit_kanesim(void) {
@@ -193,7 +203,8 @@ PyMODINIT_FUNC PyInit_kanesim(void) {
   ksp_error_type = PyErr_NewExceptionWithDoc("kanesim.Error", error_doc, PyExc_RuntimeError, NULL);
   ksp_warning_type = PyErr_NewExceptionWithDoc("kanesim.SceneWarning", warning_doc, PyExc_UserWarning, NULL);
   if (!ksp_error_type || !ksp_warning_type || PyModule_AddObjectRef(m, "Error", ksp_error_type) ||
-      PyModule_AddObjectRef(m, "SceneWarning", ksp_warning_type) || ksp_model_ready(m) || ksp_sim_ready(m) ||
+      PyModule_AddObjectRef(m, "SceneWarning", ksp_warning_type) || add_type(m, &ksp_model_type, "Model") ||
+      add_type(m, &ksp_sim_type, "Simulation") ||
       PyModule_AddStringConstant(m, "__version__", KANESIM_VERSION_STRING)) {
     Py_DECREF(m);
     return NULL;

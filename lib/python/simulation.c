@@ -18,12 +18,12 @@
 
 typedef struct {
   PyObject_HEAD
-  ksp_model *model;     /* strong reference: the ks_sim reads its model */
-  ks_sim *sim;          /* never NULL once made */
-  ks_sim_options opt;   /* as given to ks_sim_create */
-  int t_stop_given;     /* 1: the caller chose t_stop (run() never changes it then) */
-  int advanced;         /* 1: advanced once (run() no longer re-creates the ks_sim) */
-  int busy;             /* 1: a call is integrating with the GIL released */
+  ksp_model *model;   /* strong reference: the ks_sim reads its model */
+  ks_sim *sim;        /* never NULL once made */
+  ks_sim_options opt; /* as given to ks_sim_create */
+  int t_stop_given;   /* 1: the caller chose t_stop (run() never changes it then) */
+  int advanced;       /* 1: advanced once (run() no longer re-creates the ks_sim) */
+  int busy;           /* 1: a call is integrating with the GIL released */
 } ksp_sim;
 
 /* ---- helpers ---- */
@@ -115,15 +115,18 @@ static PyObject *vector(const double *x, int n) {
   return a;
 }
 
-/* Create the ks_sim of self->opt with the GIL released: 0, or -1 with kanesim.Error. */
+/* Create the ks_sim of self->opt with the GIL released (the Simulation marked
+ * busy meanwhile): 0, or -1 with kanesim.Error. */
 static int create(ksp_sim *self, ks_sim **out) {
   ks_error err = {0};
   int rc;
   const ks_model *m = self->model->model;
   const ks_sim_options *o = &self->opt;
+  self->busy = 1;
   Py_BEGIN_ALLOW_THREADS
   rc = ks_sim_create(m, o, out, &err);
   Py_END_ALLOW_THREADS
+  self->busy = 0;
   if (rc) ksp_raise(&err);
   return rc ? -1 : 0;
 }
@@ -149,13 +152,17 @@ static int check_target(const ksp_sim *self, double t, const char *what) {
     return -1;
   }
   if (t < now) {
-    value_error("%s: t = %.17g is before the current time %.17g (a Simulation only goes forward; make a new "
-                "one to start again)", what, t, now);
+    value_error(
+        "%s: t = %.17g is before the current time %.17g (a Simulation only goes forward; make a new "
+        "one to start again)",
+        what, t, now);
     return -1;
   }
   if (self->opt.t_stop > 0 && t > self->opt.t_stop) {
-    value_error("%s: t = %.17g is past t_stop = %.17g, where the integrator stops (make the Simulation with a "
-                "larger t_stop)", what, t, self->opt.t_stop);
+    value_error(
+        "%s: t = %.17g is past t_stop = %.17g, where the integrator stops (make the Simulation with a "
+        "larger t_stop)",
+        what, t, self->opt.t_stop);
     return -1;
   }
   return 0;
@@ -164,8 +171,9 @@ static int check_target(const ksp_sim *self, double t, const char *what) {
 /* ---- construction ---- */
 
 static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
-  static char *kwlist[] = {"model", "rtol", "atol", "threads", "reactions", "fd_jacobian", "max_steps", "t_stop",
-                           "formulation", "ordering", "no_planar", "integrator", NULL};
+  static char *kwlist[] = {"model",       "rtol",       "atol",   "threads",     "reactions",
+                           "fd_jacobian", "max_steps",  "t_stop", "formulation", "ordering",
+                           "no_planar",   "integrator", NULL};
   PyObject *model = NULL, *o_rtol = NULL, *o_atol = NULL, *o_threads = NULL, *o_reactions = NULL, *o_fd = NULL,
            *o_max_steps = NULL, *o_t_stop = NULL, *o_form = NULL, *o_ordering = NULL, *o_no_planar = NULL,
            *o_integ = NULL;
@@ -446,7 +454,9 @@ done:
 
 /* ---- properties ---- */
 
-static PyObject *get_time(ksp_sim *self, void *c) { return sim_busy(self) ? NULL : PyFloat_FromDouble(ks_sim_time(self->sim)); }
+static PyObject *get_time(ksp_sim *self, void *c) {
+  return sim_busy(self) ? NULL : PyFloat_FromDouble(ks_sim_time(self->sim));
+}
 
 static PyObject *get_columns(ksp_sim *self, void *c) {
   if (sim_busy(self)) return NULL;
@@ -460,29 +470,30 @@ static PyObject *get_columns(ksp_sim *self, void *c) {
   return l;
 }
 
-static PyObject *get_q(ksp_sim *self, void *c) { return sim_busy(self) ? NULL : vector(ks_sim_q(self->sim), self->model->model->nq); }
-static PyObject *get_v(ksp_sim *self, void *c) { return sim_busy(self) ? NULL : vector(ks_sim_v(self->sim), self->model->model->nv); }
-static PyObject *get_model(ksp_sim *self, void *c) { return Py_NewRef((PyObject *)self->model); }
-
-/* Set d[key] = v and drop v; -1 when v is NULL or on failure. */
-static int put(PyObject *d, const char *key, PyObject *v) {
-  int rc = v ? PyDict_SetItemString(d, key, v) : -1;
-  Py_XDECREF(v);
-  return rc;
+static PyObject *get_q(ksp_sim *self, void *c) {
+  return sim_busy(self) ? NULL : vector(ks_sim_q(self->sim), self->model->model->nq);
 }
+static PyObject *get_v(ksp_sim *self, void *c) {
+  return sim_busy(self) ? NULL : vector(ks_sim_v(self->sim), self->model->model->nv);
+}
+static PyObject *get_model(ksp_sim *self, void *c) { return Py_NewRef((PyObject *)self->model); }
 
 static PyObject *get_options(ksp_sim *self, void *c) {
   const ks_sim_options *o = &self->opt;
   PyObject *d = PyDict_New();
   if (!d) return NULL;
-  if (put(d, "rtol", PyFloat_FromDouble(o->rtol)) || put(d, "atol", PyFloat_FromDouble(o->atol)) ||
-      put(d, "threads", PyLong_FromLong(o->threads)) || put(d, "reactions", PyBool_FromLong(o->reactions)) ||
-      put(d, "fd_jacobian", PyBool_FromLong(o->fd_jacobian)) || put(d, "max_steps", PyLong_FromLong(o->max_steps)) ||
-      put(d, "t_stop", o->t_stop > 0 ? PyFloat_FromDouble(o->t_stop) : Py_NewRef(Py_None)) ||
-      put(d, "formulation", ksp_str(ks_formulation_name(o->formulation))) ||
-      put(d, "ordering", ksp_str(ordering_names[o->ordering >= 0 && o->ordering < 5 ? o->ordering : 0])) ||
-      put(d, "no_planar", PyBool_FromLong(o->no_planar)) ||
-      put(d, "integrator", ksp_str(ks_integrator_name(o->integrator)))) {
+  if (ksp_dict_put(d, "rtol", PyFloat_FromDouble(o->rtol)) ||
+      ksp_dict_put(d, "atol", PyFloat_FromDouble(o->atol)) ||
+      ksp_dict_put(d, "threads", PyLong_FromLong(o->threads)) ||
+      ksp_dict_put(d, "reactions", PyBool_FromLong(o->reactions)) ||
+      ksp_dict_put(d, "fd_jacobian", PyBool_FromLong(o->fd_jacobian)) ||
+      ksp_dict_put(d, "max_steps", PyLong_FromLong(o->max_steps)) ||
+      ksp_dict_put(d, "t_stop", o->t_stop > 0 ? PyFloat_FromDouble(o->t_stop) : Py_NewRef(Py_None)) ||
+      ksp_dict_put(d, "formulation", ksp_str(ks_formulation_name(o->formulation))) ||
+      ksp_dict_put(d, "ordering",
+                   ksp_str(ordering_names[o->ordering >= 0 && o->ordering < 5 ? o->ordering : 0])) ||
+      ksp_dict_put(d, "no_planar", PyBool_FromLong(o->no_planar)) ||
+      ksp_dict_put(d, "integrator", ksp_str(ks_integrator_name(o->integrator)))) {
     Py_DECREF(d);
     return NULL;
   }
@@ -496,28 +507,39 @@ static PyObject *sim_stats(ksp_sim *self, PyObject *unused) {
   ks_sim_get_stats(self->sim, &st);
   const ks_linsol_stats *l = &st.linsol;
   PyObject *d = PyDict_New(), *ls = PyDict_New();
-  if (!d || !ls || put(ls, "analyses", PyLong_FromLong(l->analyses)) || put(ls, "factors", PyLong_FromLong(l->factors)) ||
-      put(ls, "refactors", PyLong_FromLong(l->refactors)) || put(ls, "rejected", PyLong_FromLong(l->rejected)) ||
-      put(ls, "solves", PyLong_FromLong(l->solves)) || put(ls, "analyse_s", PyFloat_FromDouble(l->analyse_s)) ||
-      put(ls, "factor_s", PyFloat_FromDouble(l->factor_s)) || put(ls, "refactor_s", PyFloat_FromDouble(l->refactor_s)) ||
-      put(ls, "solve_s", PyFloat_FromDouble(l->solve_s)) || put(ls, "lu_nnz", PyLong_FromLongLong(l->lu_nnz)) ||
-      put(d, "steps", PyLong_FromLong(st.steps)) || put(d, "res_evals", PyLong_FromLong(st.res_evals)) ||
-      put(d, "jac_evals", PyLong_FromLong(st.jac_evals)) || put(d, "lin_setups", PyLong_FromLong(st.lin_setups)) ||
-      put(d, "newton_iters", PyLong_FromLong(st.newton_iters)) ||
-      put(d, "newton_fails", PyLong_FromLong(st.newton_fails)) ||
-      put(d, "error_test_fails", PyLong_FromLong(st.error_test_fails)) ||
-      put(d, "accel_solves", PyLong_FromLong(st.accel_solves)) || put(d, "colours", PyLong_FromLong(st.colours)) ||
-      put(d, "rank_checks", PyLong_FromLong(st.rank_checks)) ||
-      put(d, "rank_switches", PyLong_FromLong(st.rank_switches)) ||
-      put(d, "tolerance_relaxations", PyLong_FromLong(st.tolerance_relaxations)) ||
-      put(d, "wall_s", PyFloat_FromDouble(st.wall_s)) ||
-      put(d, "max_position_violation", PyFloat_FromDouble(st.max_position_violation)) ||
-      put(d, "max_velocity_violation", PyFloat_FromDouble(st.max_velocity_violation)) ||
-      put(d, "t", PyFloat_FromDouble(st.t)) || put(d, "formulation", ksp_str(ks_formulation_name(st.formulation))) ||
-      put(d, "planar", PyBool_FromLong(st.planar)) || put(d, "unknowns", PyLong_FromLongLong(st.unknowns)) ||
-      put(d, "newton_nnz", PyLong_FromLongLong(st.newton_nnz)) ||
-      put(d, "ordering", ksp_str(ks_ordering_option_name(st.ordering))) ||
-      put(d, "integrator", ksp_str(ks_integrator_name(st.integrator))) || PyDict_SetItemString(d, "linsol", ls)) {
+  if (!d || !ls || ksp_dict_put(ls, "analyses", PyLong_FromLong(l->analyses)) ||
+      ksp_dict_put(ls, "factors", PyLong_FromLong(l->factors)) ||
+      ksp_dict_put(ls, "refactors", PyLong_FromLong(l->refactors)) ||
+      ksp_dict_put(ls, "rejected", PyLong_FromLong(l->rejected)) ||
+      ksp_dict_put(ls, "solves", PyLong_FromLong(l->solves)) ||
+      ksp_dict_put(ls, "analyse_s", PyFloat_FromDouble(l->analyse_s)) ||
+      ksp_dict_put(ls, "factor_s", PyFloat_FromDouble(l->factor_s)) ||
+      ksp_dict_put(ls, "refactor_s", PyFloat_FromDouble(l->refactor_s)) ||
+      ksp_dict_put(ls, "solve_s", PyFloat_FromDouble(l->solve_s)) ||
+      ksp_dict_put(ls, "lu_nnz", PyLong_FromLongLong(l->lu_nnz)) ||
+      ksp_dict_put(d, "steps", PyLong_FromLong(st.steps)) ||
+      ksp_dict_put(d, "res_evals", PyLong_FromLong(st.res_evals)) ||
+      ksp_dict_put(d, "jac_evals", PyLong_FromLong(st.jac_evals)) ||
+      ksp_dict_put(d, "lin_setups", PyLong_FromLong(st.lin_setups)) ||
+      ksp_dict_put(d, "newton_iters", PyLong_FromLong(st.newton_iters)) ||
+      ksp_dict_put(d, "newton_fails", PyLong_FromLong(st.newton_fails)) ||
+      ksp_dict_put(d, "error_test_fails", PyLong_FromLong(st.error_test_fails)) ||
+      ksp_dict_put(d, "accel_solves", PyLong_FromLong(st.accel_solves)) ||
+      ksp_dict_put(d, "colours", PyLong_FromLong(st.colours)) ||
+      ksp_dict_put(d, "rank_checks", PyLong_FromLong(st.rank_checks)) ||
+      ksp_dict_put(d, "rank_switches", PyLong_FromLong(st.rank_switches)) ||
+      ksp_dict_put(d, "tolerance_relaxations", PyLong_FromLong(st.tolerance_relaxations)) ||
+      ksp_dict_put(d, "wall_s", PyFloat_FromDouble(st.wall_s)) ||
+      ksp_dict_put(d, "max_position_violation", PyFloat_FromDouble(st.max_position_violation)) ||
+      ksp_dict_put(d, "max_velocity_violation", PyFloat_FromDouble(st.max_velocity_violation)) ||
+      ksp_dict_put(d, "t", PyFloat_FromDouble(st.t)) ||
+      ksp_dict_put(d, "formulation", ksp_str(ks_formulation_name(st.formulation))) ||
+      ksp_dict_put(d, "planar", PyBool_FromLong(st.planar)) ||
+      ksp_dict_put(d, "unknowns", PyLong_FromLongLong(st.unknowns)) ||
+      ksp_dict_put(d, "newton_nnz", PyLong_FromLongLong(st.newton_nnz)) ||
+      ksp_dict_put(d, "ordering", ksp_str(ks_ordering_option_name(st.ordering))) ||
+      ksp_dict_put(d, "integrator", ksp_str(ks_integrator_name(st.integrator))) ||
+      PyDict_SetItemString(d, "linsol", ls)) {
     Py_XDECREF(d);
     Py_XDECREF(ls);
     return NULL;
@@ -538,10 +560,17 @@ static PyGetSetDef sim_getset[] = {
      "The output columns' names (a list): t; each joint's q, u, a (q1.. u1.. a1.. when it has several); each "
      "body's x, y, z; with reactions=True each joint's Fx Fy Fz Mx My Mz. The CSV header of `kanesim run`.",
      NULL},
-    {"q", (getter)get_q, NULL, "The maximal coordinates now (a numpy copy, Model.nq): per rigid body r (world) and its quaternion w x y z, per particle r.", NULL},
-    {"v", (getter)get_v, NULL, "The maximal speeds now (a numpy copy, Model.nv): per rigid body v (world) and omega (body axes), per particle v.", NULL},
+    {"q", (getter)get_q, NULL,
+     "The maximal coordinates now (a numpy copy, Model.nq): per rigid body r (world) and its quaternion w x y z, "
+     "per particle r.",
+     NULL},
+    {"v", (getter)get_v, NULL,
+     "The maximal speeds now (a numpy copy, Model.nv): per rigid body v (world) and omega (body axes), per "
+     "particle v.",
+     NULL},
     {"model", (getter)get_model, NULL, "The Model simulated (kept alive by the Simulation).", NULL},
-    {"options", (getter)get_options, NULL, "The options in use (a dict of the constructor's keywords; t_stop as run() may have set it).", NULL},
+    {"options", (getter)get_options, NULL,
+     "The options in use (a dict of the constructor's keywords; t_stop as run() may have set it).", NULL},
     {NULL, NULL, NULL, NULL, NULL}};
 
 static PyMethodDef sim_methods[] = {
@@ -554,9 +583,11 @@ static PyMethodDef sim_methods[] = {
     {"row", (PyCFunction)sim_row, METH_NOARGS,
      "row() -> numpy.ndarray\n\nThe output row at the current state (float64, len(columns) values)."},
     {"column", (PyCFunction)sim_column, METH_O,
-     "column(name) -> int\n\nThe index of the column called name in columns and rows (KeyError if there is none)."},
+     "column(name) -> int\n\nThe index of the column called name in columns and rows (KeyError if there is "
+     "none)."},
     {"energy", (PyCFunction)sim_energy, METH_NOARGS,
-     "energy() -> (kinetic, potential)\n\nKinetic and potential (gravity, springs) energy at the current state (J)."},
+     "energy() -> (kinetic, potential)\n\nKinetic and potential (gravity, springs) energy at the current state "
+     "(J)."},
     {"stats", (PyCFunction)sim_stats, METH_NOARGS,
      "stats() -> dict\n\n"
      "The integrator's statistics so far (ks_sim_stats): steps, res_evals, jac_evals, lin_setups,\n"
@@ -612,9 +643,3 @@ PyTypeObject ksp_sim_type = {
     .tp_getset = sim_getset,
     .tp_new = sim_new,
 };
-
-/* Ready the type and add it to the module. */
-int ksp_sim_ready(PyObject *module) {
-  if (PyType_Ready(&ksp_sim_type)) return -1;
-  return PyModule_AddObjectRef(module, "Simulation", (PyObject *)&ksp_sim_type);
-}
