@@ -91,8 +91,9 @@ KANESIM_API void ks_sim_options_default(ks_sim_options *o);
 /* Create a simulation at the model's consistent initial state (t = 0). */
 KANESIM_API int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_error *err);
 
-/* Integrate to tout (> current time) and put the state there. On failure the
- * error names the time, the IDA flag in words and the body or joint most involved. */
+/* Integrate to tout (>= the current time, <= options.t_stop when set: else
+ * KS_ERR_ARGUMENT) and put the state there. On failure the error names the
+ * time, the integrator's flag in words and the body or joint most involved. */
 KANESIM_API int ks_sim_advance(ks_sim *s, double tout, ks_error *err);
 
 /* Current time. */

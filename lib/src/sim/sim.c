@@ -90,8 +90,16 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   return 0;
 }
 
-/* Integrate to tout. */
+/* Integrate to tout: not before the current time, not past the stop time
+ * (IDA and ERKStep stop there and their interpolant does not reach beyond). */
 int ks_sim_advance(ks_sim *s, double tout, ks_error *err) {
+  if (!(tout >= s->t))
+    return ks_error_set(err, KS_ERR_ARGUMENT, "%s: cannot advance to t = %.17g: the simulation is at t = %.17g",
+                        s->m->scene->source, tout, s->t);
+  double stop = s->opt.t_stop;
+  if (stop > 0 && tout > stop * (1 + 1e-12) + 1e-300)
+    return ks_error_set(err, KS_ERR_ARGUMENT, "%s: cannot advance to t = %.17g past the stop time t_stop = %.17g",
+                        s->m->scene->source, tout, stop);
   int rc = s->erk ? ks_erk_driver_advance(s->erk, tout, err) : ks_ida_driver_advance(s->drv, tout, err);
   s->t = s->erk ? s->erk->t : s->drv->t;
   s->engine.ops->maximal_state(s->engine.data, s->yout, &s->q, &s->v);
