@@ -3,9 +3,12 @@
  * rhombic linkage with and without joint loads and of a rope of spherical
  * joints (columns q1.. u1.. a1..), and -1 for a name that is no column: a
  * prefix, a name with a space or another case, a joint that does not exist,
- * a load column without reactions, "" and NULL.
+ * a load column without reactions, "" and NULL. The row, pose and load
+ * accessors against the row (check_accessors).
  *
  *   test_output SCENE_DIR */
+#include <math.h>
+
 #include "testutil.h"
 
 /* Every column's name gives back its index; the names no column has give -1. */
@@ -43,6 +46,74 @@ static void check_scene(const char *what, const char *text, int is_path, int rea
   tu_close(&r);
 }
 
+/* The accessors against the row (rhombic linkage with reactions, at t = 0.3):
+ * ks_sim_joint_load equals the joint's Fx..Mz columns bit for bit,
+ * ks_sim_body_pose the body's x, y, z columns and a unit quaternion that
+ * turns the body's x axis where the body's two pins say (pin k at -h, pin k+1
+ * at +h along it); ks_sim_output_row_n refuses a short buffer and fills an
+ * exact one; loads without reactions and joint indices out of range are
+ * KS_ERR_ARGUMENT. */
+static void check_accessors(const char *dir) {
+  char *path = tu_strf("%s/rhombic_linkage.json", dir);
+  ks_sim_options o;
+  ks_sim_options_default(&o);
+  o.reactions = 1;
+  tu_run r;
+  if (tu_open(&r, path, 1, &o)) {
+    free(path);
+    return;
+  }
+  ks_error err = {0};
+  CHECK(!ks_sim_advance(r.sim, 0.3, &err), "advance: %s", err.text);
+  int n = ks_sim_ncolumns(r.sim);
+  double *row = calloc((size_t)n + 1, sizeof(double));
+  CHECK(ks_sim_output_row_n(r.sim, row, n - 1, &err) == KS_ERR_ARGUMENT && row[0] == 0, "short buffer accepted");
+  CHECK(!ks_sim_output_row_n(r.sim, row, n, &err) && row[0] == 0.3, "row: %s", err.text);
+  const ks_scene *sc = r.scene;
+  static const char *lc[6] = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
+  for (int j = 0; j < sc->njoint; j++) {
+    double F[3], M[3];
+    CHECK(!ks_sim_joint_load(r.sim, j, F, M, &err), "load %d: %s", j, err.text);
+    for (int k = 0; k < 6; k++) {
+      char name[300];
+      snprintf(name, sizeof name, "%s.%s", sc->joints[j].name, lc[k]);
+      double v = k < 3 ? F[k] : M[k - 3], c = row[ks_sim_column_index(r.sim, name)];
+      CHECK(v == c, "%s: accessor %.17g, column %.17g", name, v, c);
+    }
+  }
+  for (int b = 0; b < sc->nbody; b++) {
+    double x[3], q[4];
+    ks_sim_body_pose(r.sim, b, x, q);
+    static const char *ax[3] = {"x", "y", "z"};
+    for (int k = 0; k < 3; k++) {
+      char name[300];
+      snprintf(name, sizeof name, "%s.%s", sc->bodies[b].name, ax[k]);
+      CHECK(x[k] == row[ks_sim_column_index(r.sim, name)], "%s: pose %.17g, column differs", name, x[k]);
+    }
+    double nq = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    /* the body x axis in world: first column of R(q) */
+    double ex[3] = {1 - 2 * (q[2] * q[2] + q[3] * q[3]), 2 * (q[1] * q[2] + q[0] * q[3]), 2 * (q[1] * q[3] - q[0] * q[2])};
+    double off[3] = {0.5 * 0.5, 0, 0}, tip[3];
+    ks_sim_body_point(r.sim, b, off, tip);
+    double e = 0;
+    for (int k = 0; k < 3; k++) e = fmax(e, fabs(tip[k] - (x[k] + 0.25 * ex[k])));
+    CHECK(fabs(nq - 1) < 1e-12 && e < 1e-12, "%s: |q| - 1 = %g, the x axis from q off by %g", sc->bodies[b].name, nq - 1, e);
+  }
+  double F[3], M[3];
+  CHECK(ks_sim_joint_load(r.sim, -1, F, M, &err) == KS_ERR_ARGUMENT &&
+            ks_sim_joint_load(r.sim, sc->njoint, F, M, &err) == KS_ERR_ARGUMENT,
+        "joint index out of range accepted");
+  tu_close(&r);
+  o.reactions = 0;
+  if (!tu_open(&r, path, 1, &o)) {
+    int rc = ks_sim_joint_load(r.sim, 0, F, M, &err);
+    CHECK(rc == KS_ERR_ARGUMENT && strstr(err.text, "reactions"), "load without reactions: %d '%s'", rc, err.text);
+    tu_close(&r);
+  }
+  free(row);
+  free(path);
+}
+
 int main(int argc, char **argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: test_output SCENE_DIR\n");
@@ -58,5 +129,6 @@ int main(int argc, char **argv) {
   }
   free(rope);
   free(rhombic);
+  check_accessors(argv[1]);
   return tu_result(argv[0]);
 }

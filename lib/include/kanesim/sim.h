@@ -107,6 +107,21 @@ KANESIM_API int ks_sim_column_index(const ks_sim *s, const char *name);
 
 /* The output row at the current state (ks_sim_ncolumns values). */
 KANESIM_API int ks_sim_output_row(ks_sim *s, double *row, ks_error *err);
+/* The same into a caller buffer of n values: KS_ERR_ARGUMENT (row untouched)
+ * when n < ks_sim_ncolumns. */
+KANESIM_API int ks_sim_output_row_n(ks_sim *s, double *row, int n, ks_error *err);
+
+/* Body b's pose at the current state: mass-centre position x (world, m) and
+ * orientation quat = [w, x, y, z] (body axes -> world; [1, 0, 0, 0] for a
+ * particle). b from ks_scene_body_index. */
+KANESIM_API void ks_sim_body_pose(const ks_sim *s, int b, double x[3], double quat[4]);
+
+/* Joint j's load at the current state, as its Fx..Mz columns report it: the
+ * force F (N) and moment M (N m, about the child joint-frame origin) the
+ * parent exerts on the child, world axes. Needs options.reactions (else
+ * KS_ERR_ARGUMENT); j from ks_scene_joint_index; KS_ERR_ARGUMENT when out of
+ * range; the errors of ks_sim_output_row otherwise. */
+KANESIM_API int ks_sim_joint_load(ks_sim *s, int j, double F[3], double M[3], ks_error *err);
 
 /* Maximal state at the current time: q (nq), v (nv). */
 KANESIM_API const double *ks_sim_q(const ks_sim *s);

@@ -113,6 +113,33 @@ void ks_output_frame_row(const ks_model *m, int reactions, const ks_output_frame
     for (int k = 0; k < 6 * m->njoint; k++) row[c++] = f->load[k];
 }
 
+/* The engine's frame at the current state. */
+static int current_frame(ks_sim *s, ks_error *err) {
+  return s->engine.ops->frame(s->engine.data, s->t, s->yout, &s->frame, err);
+}
+
+/* The output row into a buffer of n values. */
+int ks_sim_output_row_n(ks_sim *s, double *row, int n, ks_error *err) {
+  if (n < s->ncol)
+    return ks_error_set(err, KS_ERR_ARGUMENT, "%s: the output row has %d columns, the buffer %d",
+                        s->m->scene->source, s->ncol, n);
+  return ks_sim_output_row(s, row, err);
+}
+
+/* A joint's load from the frame at the current state. */
+int ks_sim_joint_load(ks_sim *s, int j, double F[3], double M[3], ks_error *err) {
+  if (!s->opt.reactions)
+    return ks_error_set(err, KS_ERR_ARGUMENT, "%s: joint loads need the reactions option", s->m->scene->source);
+  if (j < 0 || j >= s->m->njoint)
+    return ks_error_set(err, KS_ERR_ARGUMENT, "%s: no joint %d (the scene has %d)", s->m->scene->source, j,
+                        s->m->njoint);
+  int rc = current_frame(s, err);
+  if (rc) return rc;
+  memcpy(F, s->frame.load + 6 * j, 3 * sizeof(double));
+  memcpy(M, s->frame.load + 6 * j + 3, 3 * sizeof(double));
+  return 0;
+}
+
 /* The output row at the current state, from the engine's frame there. */
 int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
   ks_output_frame *f = &s->frame;

@@ -124,6 +124,17 @@ void ks_sim_body_point(const ks_sim *s, int b, const double offset[3], double x[
   for (int k = 0; k < 3; k++) x[k] = q[k] + r[k];
 }
 
+/* A body's mass-centre position and orientation. */
+void ks_sim_body_pose(const ks_sim *s, int b, double x[3], double quat[4]) {
+  const double *q = s->q + s->m->body_qadr[b];
+  memcpy(x, q, 3 * sizeof(double));
+  if (s->m->body_particle[b]) {
+    quat[0] = 1, quat[1] = quat[2] = quat[3] = 0;
+  } else {
+    memcpy(quat, q + 3, 4 * sizeof(double));
+  }
+}
+
 /* Kinetic and potential energy at the current state. */
 void ks_sim_energy(ks_sim *s, double *kinetic, double *potential) {
   ks_maximal_energy(&s->eng, ks_sim_q(s), ks_sim_v(s), kinetic, potential);
