@@ -3,6 +3,8 @@
 #ifndef KANESIM_SIM_H
 #define KANESIM_SIM_H
 
+#include <stdio.h>
+
 #include "kanesim/export.h"
 #include "kanesim/model.h"
 
@@ -143,6 +145,14 @@ KANESIM_API void ks_sim_get_stats(const ks_sim *s, ks_sim_stats *st);
  * path's matrix-free Newton). Uses the integrator's own work vectors, so it
  * allocates nothing; call it between advances. Returns 0. */
 KANESIM_API int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s, double *newton_s);
+
+/* The structure report `kanesim check` prints, as key=value lines to f:
+ * bodies, joints, coordinates, constraints, redundant, dof, loop_blocks,
+ * loop_closures, formulation and formulation_reason (auto's choice),
+ * integrator and integrator_reason (auto's at the default tolerances), planar
+ * (and planar_reason when 0), one redundant_row=JOINT.COMPONENT per dependent
+ * row. Returns 0 or KS_ERR_IO on a write error. */
+KANESIM_API int ks_model_report(const ks_model *m, FILE *f);
 
 /* The name of an ordering option value ("auto", "metis", ...; "-" for -1). */
 KANESIM_API const char *ks_ordering_option_name(int ordering);

@@ -1,0 +1,30 @@
+/* The structure report of a model (`kanesim check`'s lines), public. */
+#include <stdio.h>
+
+#include "kanesim/sim.h"
+
+/* Write the report's key=value lines to f. */
+int ks_model_report(const ks_model *m, FILE *f) {
+  fprintf(f, "bodies=%d\n", m->nbody);
+  fprintf(f, "joints=%d\n", m->njoint);
+  fprintf(f, "coordinates=%d\n", m->nv);
+  fprintf(f, "constraints=%d\n", m->nrow);
+  fprintf(f, "redundant=%d\n", m->nrow - m->nrow_active);
+  fprintf(f, "dof=%d\n", m->ndof);
+  fprintf(f, "loop_blocks=%d\n", m->nblock);
+  int closures = 0;
+  for (int j = 0; j < m->njoint; j++) closures += !m->joint_in_tree[j];
+  fprintf(f, "loop_closures=%d\n", closures);
+  char why[512];
+  int form = ks_formulation_choose(m, why, sizeof why);
+  fprintf(f, "formulation=%s\nformulation_reason=%s\n", ks_formulation_name(form), why);
+  int integ = ks_integrator_choose(m, NULL, why, sizeof why); /* at the default tolerances */
+  fprintf(f, "integrator=%s\nintegrator_reason=%s\n", ks_integrator_name(integ), why);
+  int planar = ks_model_planar(m, why, sizeof why);
+  fprintf(f, "planar=%d\n", planar);
+  if (!planar) fprintf(f, "planar_reason=%s\n", why);
+  for (int r = 0; r < m->nrow; r++)
+    if (m->row_active[r] < 0)
+      fprintf(f, "redundant_row=%s.%s\n", m->scene->joints[m->row_joint[r]].name, ks_comp_name(m->row_comp[r]));
+  return fflush(f) != 0 || ferror(f) ? KS_ERR_IO : 0;
+}

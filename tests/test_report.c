@@ -1,0 +1,68 @@
+/* The public structure report (sim/report.c, ks_model_report) is what
+ * `kanesim check` prints: for every app scene and four generators the
+ * report's text equals the CLI's stdout byte for byte; a write error (a
+ * read-only stream) is KS_ERR_IO.
+ *
+ *   test_report KANESIM_CLI SCENE_DIR TMPDIR */
+#include <dirent.h>
+
+#include "testutil.h"
+
+#include "kanesim/sim.h"
+
+/* The report of the scene at path against `cli check path`. */
+static void compare(const char *cli, const char *path, const char *tmp) {
+  ks_scene *sc;
+  ks_model *m;
+  if (tu_model_open(path, 1, &sc, &m)) return;
+  char *mine = tu_strf("%s/report_lib.txt", tmp), *theirs = tu_strf("%s/report_cli.txt", tmp);
+  FILE *f = fopen(mine, "w");
+  CHECK(f && ks_model_report(m, f) == 0, "%s: report failed", path);
+  if (f) fclose(f);
+  char *cmd = tu_strf("'%s' check '%s' > '%s' 2>/dev/null", cli, path, theirs);
+  CHECK(system(cmd) == 0, "%s: check failed", path);
+  char *a = tu_slurp(mine), *b = tu_slurp(theirs);
+  CHECK(a && b && !strcmp(a, b), "%s: the report differs from check's output:\n%s---\n%s", path, a ? a : "(none)",
+        b ? b : "(none)");
+  free(a); free(b); free(cmd); free(mine); free(theirs);
+  ks_model_free(&m);
+  ks_scene_free(&sc);
+}
+
+int main(int argc, char **argv) {
+  if (argc < 4) return 2;
+  const char *cli = argv[1], *dir = argv[2], *tmp = argv[3];
+  DIR *d = opendir(dir);
+  int n = 0;
+  for (struct dirent *e; d && (e = readdir(d));) {
+    size_t len = strlen(e->d_name);
+    if (len < 6 || strcmp(e->d_name + len - 5, ".json")) continue;
+    char *p = tu_strf("%s/%s", dir, e->d_name);
+    compare(cli, p, tmp);
+    free(p);
+    n++;
+  }
+  if (d) closedir(d);
+  CHECK(n >= 8, "%d app scenes", n);
+  static const char *gens[4][2] = {{"chain", "5"}, {"fourbars", "13"}, {"rope", "3"}, {"ropeladder", "2"}};
+  for (int g = 0; g < 4; g++) {
+    char *p = tu_strf("%s/report_gen_%s.json", tmp, gens[g][0]);
+    char *cmd = tu_strf("'%s' gen %s --n %s > '%s'", cli, gens[g][0], gens[g][1], p);
+    CHECK(system(cmd) == 0, "gen %s failed", gens[g][0]);
+    compare(cli, p, tmp);
+    free(cmd);
+    free(p);
+  }
+  ks_scene *sc;
+  ks_model *m;
+  char *p = tu_strf("%s/rhombic_linkage.json", dir);
+  if (!tu_model_open(p, 1, &sc, &m)) {
+    FILE *ro = fopen("/dev/null", "r");
+    CHECK(ro && ks_model_report(m, ro) == KS_ERR_IO, "a write error not reported");
+    if (ro) fclose(ro);
+    ks_model_free(&m);
+    ks_scene_free(&sc);
+  }
+  free(p);
+  return tu_result("report");
+}
