@@ -14,6 +14,7 @@ static const char usage[] =
     "\n"
     "commands:\n"
     "  run [SCENE.json] [options]   simulate; without SCENE the embedded rhombic linkage\n"
+    "                               (SCENE: a JSON scene, a URDF .urdf or an MJCF .xml model)\n"
     "      --t-end T                end time (default: the scene's, else 1.0)\n"
     "      --rtol R --atol A        integrator tolerances (defaults 1e-6, 1e-8)\n"
     "      --dt-out D               output interval (default: the scene's, else 0.01)\n"
@@ -36,6 +37,7 @@ static const char usage[] =
     "  gen fourbars --n N           a row of N four-bars sharing cranks, standing as squares\n"
     "  gen rope --n N               a 3-D chain of N rods on spherical joints\n"
     "                               (layouts: kanesim gen --help)\n"
+    "  convert MODEL -o SCENE.json  a URDF (.urdf) or MJCF (.xml) model as a JSON scene\n"
     "  putd --matrix \"a,b;c,d\" [--variant seed|stable] [--pivot none|norm|ordered]\n"
     "                               pseudo-uptriangular decomposition of a constraint matrix\n"
     "  --help                       this text\n"
@@ -84,6 +86,7 @@ static int dispatch(int argc, char **argv) {
   if (!strcmp(cmd, "check")) return ks_cmd_check(argc - 1, argv + 1);
   if (!strcmp(cmd, "putd")) return ks_cmd_putd(argc - 1, argv + 1);
   if (!strcmp(cmd, "gen")) return ks_cmd_gen(argc - 1, argv + 1);
+  if (!strcmp(cmd, "convert")) return ks_cmd_convert(argc - 1, argv + 1);
   return ks_cli_error("unknown command '%s' (try 'kanesim --help')", cmd);
 }
 

@@ -103,11 +103,18 @@ typedef struct {
 
 /* Parse and validate a scene file. On failure *out is NULL and err->text is
  * one line "FILE: JSON.PATH: what is wrong" (or "FILE:LINE:COL: ..." for
- * malformed JSON). */
+ * malformed JSON). A file named *.urdf, *.xml or *.mjcf, or whose text
+ * starts with '<', is an XML model: URDF by its root <robot>, MJCF by
+ * <mujoco> (FORMAT.md, "URDF and MJCF models"); its errors and warnings are
+ * "FILE:LINE:COL: ELEMENT/PATH: ...". */
 KANESIM_API int ks_scene_load_file(const char *path, ks_scene **out, ks_error *err);
 
-/* The same from text in memory; source names it in messages. */
+/* The same from text in memory (XML when it starts with '<'); source names it in messages. */
 KANESIM_API int ks_scene_load_string(const char *text, const char *source, ks_scene **out, ks_error *err);
+
+/* Write scene s as kanesim JSON text to f, every number as %.17g: loading
+ * the text gives the same scene. Returns 0, or KS_ERR_IO on a write error. */
+KANESIM_API int ks_scene_write_json(FILE *f, const ks_scene *s);
 
 /* Free a scene and set the pointer to NULL. */
 KANESIM_API void ks_scene_free(ks_scene **scene);

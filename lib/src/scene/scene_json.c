@@ -20,6 +20,7 @@
 
 #include "base/text.h"
 #include "scene/scene_check.h"
+#include "scene/xml_model.h"
 
 #define PATH_LEN KS_PATH_LEN
 
@@ -811,7 +812,8 @@ int ks_scene_load_file(const char *path, ks_scene **out, ks_error *err) {
   else if (ferror(fp))
     rc = ks_error_set(err, KS_ERR_IO, "%s: cannot read: %s", path, strerror(errno));
   fclose(fp);
-  if (!rc) rc = load_buffer(buf, len, path, out, err);
+  if (!rc && ks_scene_is_xml(path, buf, len)) rc = ks_scene_load_xml(buf, len, path, out, err); /* URDF, MJCF */
+  else if (!rc) rc = load_buffer(buf, len, path, out, err);
   free(buf);
   return rc;
 }
@@ -823,7 +825,9 @@ int ks_scene_load_string(const char *text, const char *source, ks_scene **out, k
     *out = NULL;
     return ks_error_set(err, KS_ERR_ARGUMENT, "%s: no scene text", source);
   }
-  return load_buffer(text, strlen(text), source, out, err);
+  size_t len = strlen(text);
+  if (ks_scene_is_xml(NULL, text, len)) return ks_scene_load_xml(text, len, source, out, err); /* URDF, MJCF */
+  return load_buffer(text, len, source, out, err);
 }
 
 /* Free a scene and set the pointer to NULL. */
