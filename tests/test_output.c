@@ -114,6 +114,79 @@ static void check_accessors(const char *dir) {
   free(path);
 }
 
+/* --poses and --energy (options poses, energy): BODY.qw .. BODY.qz right
+ * after each BODY.z, T and V last (after the loads); their values are
+ * ks_sim_body_pose's quaternion and ks_sim_energy's energies at that state,
+ * every other column is the row without them bit for bit, and T + V of the
+ * frictionless rhombic linkage stays within 1e-6 of its start over 1 s
+ * (rtol 1e-8: the integration's energy error is ~1e-8 of T). */
+static void check_extras(const char *dir) {
+  char *path = tu_strf("%s/rhombic_linkage.json", dir);
+  ks_sim_options o;
+  ks_sim_options_default(&o);
+  o.rtol = 1e-8, o.atol = 1e-10, o.reactions = 1, o.t_stop = 1.0;
+  tu_run plain, r;
+  if (tu_open(&plain, path, 1, &o)) {
+    free(path);
+    return;
+  }
+  o.poses = o.energy = 1;
+  if (tu_open(&r, path, 1, &o)) {
+    tu_close(&plain);
+    free(path);
+    return;
+  }
+  const ks_scene *sc = r.scene;
+  int n = ks_sim_ncolumns(r.sim), np = ks_sim_ncolumns(plain.sim);
+  CHECK(n == np + 4 * sc->nbody + 2, "%d columns with poses and energy, %d without", n, np);
+  CHECK(!strcmp(ks_sim_column_name(r.sim, n - 2), "T") && !strcmp(ks_sim_column_name(r.sim, n - 1), "V"),
+        "last columns '%s', '%s'", ks_sim_column_name(r.sim, n - 2), ks_sim_column_name(r.sim, n - 1));
+  for (int b = 0; b < sc->nbody; b++) {
+    char z[300], qw[300];
+    snprintf(z, sizeof z, "%s.z", sc->bodies[b].name);
+    snprintf(qw, sizeof qw, "%s.qw", sc->bodies[b].name);
+    CHECK(ks_sim_column_index(r.sim, qw) == ks_sim_column_index(r.sim, z) + 1, "%s not right after %s", qw, z);
+  }
+  double *row = calloc((size_t)n, sizeof(double)), *prow = calloc((size_t)np, sizeof(double)), E0 = 0, drift = 0;
+  ks_error err = {0};
+  for (int k = 0; k <= 10; k++) {
+    double t = 0.1 * k;
+    if (k > 0 && (ks_sim_advance(r.sim, t, &err) || ks_sim_advance(plain.sim, t, &err))) {
+      CHECK(0, "advance: %s", err.text);
+      break;
+    }
+    if (ks_sim_output_row(r.sim, row, &err) || ks_sim_output_row(plain.sim, prow, &err)) {
+      CHECK(0, "row: %s", err.text);
+      break;
+    }
+    int same = 1;
+    for (int c = 0; c < np; c++) same &= prow[c] == row[ks_sim_column_index(r.sim, ks_sim_column_name(plain.sim, c))];
+    CHECK(same, "t = %g: a column differs from the row without poses and energy", t);
+    double T, V;
+    ks_sim_energy(r.sim, &T, &V);
+    CHECK(row[n - 2] == T && row[n - 1] == V, "t = %g: T, V columns %.17g %.17g, ks_sim_energy %.17g %.17g", t,
+          row[n - 2], row[n - 1], T, V);
+    if (k == 0) E0 = T + V;
+    drift = fmax(drift, fabs(T + V - E0));
+    for (int b = 0; b < sc->nbody; b++) {
+      double x[3], q[4];
+      char qw[300];
+      ks_sim_body_pose(r.sim, b, x, q);
+      snprintf(qw, sizeof qw, "%s.qw", sc->bodies[b].name);
+      int i = ks_sim_column_index(r.sim, qw);
+      CHECK(i > 0 && row[i] == q[0] && row[i + 1] == q[1] && row[i + 2] == q[2] && row[i + 3] == q[3],
+            "t = %g: %s's quaternion columns differ from its pose", t, sc->bodies[b].name);
+    }
+  }
+  printf("rhombic: |T + V - E0| <= %.3g J over 1 s\n", drift);
+  CHECK(drift < 1e-6, "energy drift %.3g J", drift);
+  free(row);
+  free(prow);
+  tu_close(&r);
+  tu_close(&plain);
+  free(path);
+}
+
 int main(int argc, char **argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: test_output SCENE_DIR\n");
@@ -130,5 +203,6 @@ int main(int argc, char **argv) {
   free(rope);
   free(rhombic);
   check_accessors(argv[1]);
+  check_extras(argv[1]);
   return tu_result(argv[0]);
 }

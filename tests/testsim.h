@@ -99,9 +99,10 @@ TU_FN void tu_joint_free(tu_joint *J) {
 TU_FN int tu_joint_row(tu_joint *J, int reactions, double *row, ks_error *err) {
   const ks_model *m = J->e.m;
   ks_output_frame f;
-  if (ks_output_frame_init(&f, m, reactions)) return KS_ERR_MEMORY;
+  ks_output_columns cols = {reactions, 0, 0};
+  if (ks_output_frame_init(&f, m, &cols)) return KS_ERR_MEMORY;
   int rc = J->e.ops->frame(J->je, J->drv->t, N_VGetArrayPointer(J->drv->yout), &f, err);
-  if (!rc) ks_output_frame_row(m, reactions, &f, row);
+  if (!rc) ks_output_frame_row(m, &cols, &f, row);
   ks_output_frame_free(&f);
   return rc;
 }

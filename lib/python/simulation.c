@@ -173,13 +173,13 @@ static int check_target(const ksp_sim *self, double t, const char *what) {
 static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
   static char *kwlist[] = {"model",       "rtol",       "atol",   "threads",     "reactions",
                            "fd_jacobian", "max_steps",  "t_stop", "formulation", "ordering",
-                           "no_planar",   "integrator", NULL};
+                           "no_planar",   "integrator", "poses",  "energy",      NULL};
   PyObject *model = NULL, *o_rtol = NULL, *o_atol = NULL, *o_threads = NULL, *o_reactions = NULL, *o_fd = NULL,
            *o_max_steps = NULL, *o_t_stop = NULL, *o_form = NULL, *o_ordering = NULL, *o_no_planar = NULL,
-           *o_integ = NULL;
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "O!|$OOOOOOOOOOO:Simulation", kwlist, &ksp_model_type, &model,
+           *o_integ = NULL, *o_poses = NULL, *o_energy = NULL;
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "O!|$OOOOOOOOOOOOO:Simulation", kwlist, &ksp_model_type, &model,
                                    &o_rtol, &o_atol, &o_threads, &o_reactions, &o_fd, &o_max_steps, &o_t_stop,
-                                   &o_form, &o_ordering, &o_no_planar, &o_integ))
+                                   &o_form, &o_ordering, &o_no_planar, &o_integ, &o_poses, &o_energy))
     return NULL;
   ks_sim_options o;
   ks_sim_options_default(&o);
@@ -208,6 +208,14 @@ static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
   if (o_no_planar) {
     if ((truth = PyObject_IsTrue(o_no_planar)) < 0) return NULL;
     o.no_planar = truth;
+  }
+  if (o_poses) {
+    if ((truth = PyObject_IsTrue(o_poses)) < 0) return NULL;
+    o.poses = truth;
+  }
+  if (o_energy) {
+    if ((truth = PyObject_IsTrue(o_energy)) < 0) return NULL;
+    o.energy = truth;
   }
   if ((o_form && choice(o_form, "formulation", formulation_names, 3, &o.formulation)) ||
       (o_integ && choice(o_integ, "integrator", integrator_names, 3, &o.integrator)) ||
@@ -493,7 +501,9 @@ static PyObject *get_options(ksp_sim *self, void *c) {
       ksp_dict_put(d, "ordering",
                    ksp_str(ordering_names[o->ordering >= 0 && o->ordering < 5 ? o->ordering : 0])) ||
       ksp_dict_put(d, "no_planar", PyBool_FromLong(o->no_planar)) ||
-      ksp_dict_put(d, "integrator", ksp_str(ks_integrator_name(o->integrator)))) {
+      ksp_dict_put(d, "integrator", ksp_str(ks_integrator_name(o->integrator))) ||
+      ksp_dict_put(d, "poses", PyBool_FromLong(o->poses)) ||
+      ksp_dict_put(d, "energy", PyBool_FromLong(o->energy))) {
     Py_DECREF(d);
     return NULL;
   }
@@ -617,7 +627,7 @@ static PyMethodDef sim_methods[] = {
 PyDoc_STRVAR(sim_doc,
              "Simulation(model, *, rtol=1e-6, atol=1e-8, threads=1, reactions=False, fd_jacobian=False,\n"
              "           max_steps=0, t_stop=None, formulation=\"auto\", ordering=\"auto\",\n"
-             "           no_planar=False, integrator=\"auto\")\n\n"
+             "           no_planar=False, integrator=\"auto\", poses=False, energy=False)\n\n"
              "A simulation of a Model from its consistent initial state at t = 0. The keywords are\n"
              "ks_sim_options' fields (`kanesim run`'s options): rtol, atol the tolerances\n"
              "(coordinates and speeds); threads (1..1024) OpenMP threads; reactions: rows carry each\n"
@@ -627,7 +637,8 @@ PyDoc_STRVAR(sim_doc,
              "never steps past it (see run()); formulation \"auto\", \"joint\" or \"maximal\";\n"
              "ordering (maximal path's KLU ordering) \"auto\", \"metis\", \"amd\", \"colamd\",\n"
              "\"natural\"; no_planar: never planar mode; integrator \"auto\", \"bdf\" or \"erk\"\n"
-             "(erk only on the joint path). Wrong types raise TypeError, bad values ValueError,\n"
+             "(erk only on the joint path); poses: rows carry each body's orientation BODY.qw ..\n"
+             "BODY.qz after BODY.z; energy: rows end with T, V. Wrong types raise TypeError, bad values ValueError,\n"
              "options the model cannot run with kanesim.Error.\n\n"
              "One call at a time per Simulation (from another thread meanwhile: RuntimeError);\n"
              "separate Simulations, of the same Model too, run in parallel threads.");

@@ -118,11 +118,13 @@ class TestLifetime(unittest.TestCase):
             kanesim.Simulation(model, formulation="maximal", integrator="erk")
         self.assertEqual(cm.exception.code, -9)  # KS_ERR_UNSUPPORTED
         sim = kanesim.Simulation(model, rtol=1e-7, atol=1e-9, reactions=1, max_steps=10**6, formulation="joint",
-                                 ordering="amd", no_planar=True, integrator="bdf", fd_jacobian=False)
+                                 ordering="amd", no_planar=True, integrator="bdf", fd_jacobian=False, poses=True)
         self.assertEqual(sim.options, {"rtol": 1e-7, "atol": 1e-9, "threads": 1, "reactions": True,
                                        "fd_jacobian": False, "max_steps": 10**6, "t_stop": None,
                                        "formulation": "joint", "ordering": "amd", "no_planar": True,
-                                       "integrator": "bdf"})
+                                       "integrator": "bdf", "poses": True, "energy": False})
+        self.assertEqual(sim.columns[sim.column("rod1.z") + 1:sim.column("rod1.z") + 5],
+                         ["rod1.qw", "rod1.qx", "rod1.qy", "rod1.qz"])
         sim.run(t_end=0.1)
         self.assertEqual(sim.options["t_stop"], 0.1)  # run() set it, as the CLI does
         with self.assertRaises(AttributeError):

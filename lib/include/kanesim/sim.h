@@ -45,6 +45,8 @@ typedef struct {
   int no_planar;    /* 1: never use planar mode (3 coordinates per body) on the maximal path */
   int integrator;   /* ks_integrator (default auto); erk only on the joint-coordinate path
                        (ks_sim_create fails with KS_ERR_UNSUPPORTED otherwise) */
+  int poses;        /* 1: output rows carry each body's orientation BODY.qw .. BODY.qz after BODY.z */
+  int energy;       /* 1: output rows end with the kinetic and potential energy T, V */
 } ks_sim_options;
 
 /* The Newton matrix's direct solver (KLU, or the split solver on two

@@ -53,6 +53,12 @@ static int columns(ks_sim *s, int *count) {
     rc |= add_col(s, &n, nm, ".x", 0);
     rc |= add_col(s, &n, nm, ".y", 0);
     rc |= add_col(s, &n, nm, ".z", 0);
+    if (s->opt.poses) {
+      rc |= add_col(s, &n, nm, ".qw", 0);
+      rc |= add_col(s, &n, nm, ".qx", 0);
+      rc |= add_col(s, &n, nm, ".qy", 0);
+      rc |= add_col(s, &n, nm, ".qz", 0);
+    }
   }
   if (s->opt.reactions) {
     static const char *lc[6] = {"Fx", "Fy", "Fz", "Mx", "My", "Mz"};
@@ -62,6 +68,10 @@ static int columns(ks_sim *s, int *count) {
         snprintf(f, sizeof f, ".%s", lc[k]);
         rc |= add_col(s, &n, sc->joints[j].name, f, 0);
       }
+  }
+  if (s->opt.energy) {
+    rc |= add_col(s, &n, "T", "", 0);
+    rc |= add_col(s, &n, "V", "", 0);
   }
   *count = n;
   return rc;
@@ -75,7 +85,8 @@ int ks_sim_columns_init(ks_sim *s) {
   if (!s->colname) return KS_ERR_MEMORY;
   s->ncol = n;
   if (columns(s, &n)) return KS_ERR_MEMORY;
-  return ks_output_frame_init(&s->frame, s->m, s->opt.reactions);
+  s->cols = (ks_output_columns){s->opt.reactions, s->opt.poses, s->opt.energy};
+  return ks_output_frame_init(&s->frame, s->m, &s->cols);
 }
 
 /* Number of output columns. */
@@ -95,9 +106,9 @@ int ks_sim_column_index(const ks_sim *s, const char *name) {
 }
 
 /* The row's columns from a frame: t; each joint with coordinates its q.., u..,
- * a..; each body's x, y, z; with reactions each joint's Fx Fy Fz Mx My Mz
- * (the order of the column names above). */
-void ks_output_frame_row(const ks_model *m, int reactions, const ks_output_frame *f, double *row) {
+ * a..; each body's x, y, z (with poses qw qx qy qz); with loads each joint's
+ * Fx Fy Fz Mx My Mz; with energy T, V (the order of the column names above). */
+void ks_output_frame_row(const ks_model *m, const ks_output_columns *cols, const ks_output_frame *f, double *row) {
   int c = 0;
   row[c++] = f->t;
   for (int j = 0; j < m->njoint; j++) {
@@ -107,10 +118,27 @@ void ks_output_frame_row(const ks_model *m, int reactions, const ks_output_frame
     for (int k = 0; k < nu; k++) row[c++] = f->joint_u[6 * j + k];
     for (int k = 0; k < nu; k++) row[c++] = f->joint_a[6 * j + k];
   }
-  for (int b = 0; b < m->nbody; b++)
+  for (int b = 0; b < m->nbody; b++) {
     for (int k = 0; k < 3; k++) row[c++] = f->body_x[3 * b + k];
-  if (reactions)
+    if (cols->poses)
+      for (int k = 0; k < 4; k++) row[c++] = f->body_q[4 * b + k];
+  }
+  if (cols->loads)
     for (int k = 0; k < 6 * m->njoint; k++) row[c++] = f->load[k];
+  if (cols->energy) {
+    row[c++] = f->energy[0];
+    row[c++] = f->energy[1];
+  }
+}
+
+/* The facade's part of a frame: orientations from the maximal state, energies. */
+static void frame_extras(ks_sim *s, ks_output_frame *f) {
+  if (f->body_q)
+    for (int b = 0; b < s->m->nbody; b++) {
+      double x[3];
+      ks_sim_body_pose(s, b, x, f->body_q + 4 * b);
+    }
+  if (s->cols.energy) ks_sim_energy(s, &f->energy[0], &f->energy[1]);
 }
 
 /* The engine's frame at the current state. */
@@ -144,6 +172,8 @@ int ks_sim_joint_load(ks_sim *s, int j, double F[3], double M[3], ks_error *err)
 int ks_sim_output_row(ks_sim *s, double *row, ks_error *err) {
   ks_output_frame *f = &s->frame;
   int rc = s->engine.ops->frame(s->engine.data, s->t, s->yout, f, err);
-  if (!rc) ks_output_frame_row(s->m, s->opt.reactions, f, row);
-  return rc;
+  if (rc) return rc;
+  frame_extras(s, f);
+  ks_output_frame_row(s->m, &s->cols, f, row);
+  return 0;
 }

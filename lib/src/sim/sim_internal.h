@@ -24,6 +24,7 @@ struct ks_sim {
   /* output */
   int ncol;
   char **colname;       /* (ncol) */
+  ks_output_columns cols;  /* the optional column groups of a row */
   ks_output_frame frame;/* the output quantities of the current row */
 };
 
@@ -31,6 +32,6 @@ struct ks_sim {
 int ks_sim_columns_init(ks_sim *s);
 
 /* The output row (ks_sim's columns for model m, loads when reactions) of frame f. */
-void ks_output_frame_row(const ks_model *m, int reactions, const ks_output_frame *f, double *row);
+void ks_output_frame_row(const ks_model *m, const ks_output_columns *cols, const ks_output_frame *f, double *row);
 
 #endif
