@@ -17,7 +17,9 @@
  *   dynamics (accelerations from differences of the twists, the joint loads
  *   of ks_jtree_joint_load, gravity, torque, springs);
  * and a single pendulum against its closed form (M = I + m d²,
- * θ̈ = (τ - m g d cos θ) / M, the pin load m (a - g) with no moment). */
+ * θ̈ = (τ - m g d cos θ) / M, the pin load m (a - g) with no moment), on the
+ * planar recursions and on the 3-D ones (the planar against the 3-D on every
+ * planar scene: test_joint_planar.c). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -234,6 +236,7 @@ static void newton_euler(ks_jtree *T, const double *q, const double *u, const do
   double *F = calloc(6 * (size_t)nb, sizeof(double)); /* per body: moment about its centre, force */
   double *qs = malloc(sizeof(double) * T->nq), *us = malloc(sizeof(double) * T->nu), dummy[64];
   CHECK(!ks_jtree_forward_dynamics(T, 0.0, q, u, dummy), "forward dynamics");
+  ks_jtree_loads(T);
   /* joint loads, gravity, torque and springs at the poses of q */
   for (int j = 0; j < m->njoint; j++) {
     if (T->joint_node[j] < 0) continue;
@@ -490,8 +493,10 @@ static void check_pendulum(void) {
   if (open_tree(&f, text)) return;
   ks_jtree *T = &f.T;
   CHECK(T->nu == 1 && T->nq == 1, "pendulum: %d speeds", T->nu);
-  for (int k = 0; k < 7; k++) {
-    double th = -3 + k, w = 0.5 * k - 1.2, ud, zero = 0, M, tau0;
+  CHECK(T->planar, "pendulum: not on the planar recursions");
+  for (int k = 0; k < 14; k++) {
+    if (k == 7) ks_jtree_set_planar(T, 0); /* then the 3-D recursions */
+    double th = -3 + k % 7, w = 0.5 * (k % 7) - 1.2, ud, zero = 0, M, tau0;
     inverse(T, &th, &w, &zero, &tau0);
     double one = 1, tau1;
     inverse(T, &th, &w, &one, &tau1);
@@ -502,6 +507,7 @@ static void check_pendulum(void) {
     CHECK(fabs(ud - udx) <= 1e-13 * (fabs(udx) + 1), "pendulum θ %g: θ̈ %.17g, expected %.17g", th, ud, udx);
     /* the pin's load on the rod after forward dynamics: m (a - g), no moment */
     double F[3], Mo[3], c = cos(th), s = sin(th);
+    ks_jtree_loads(T);
     ks_jtree_joint_load(T, 0, F, Mo);
     double a[3] = {-udx * d * s - w * w * d * c, udx * d * c - w * w * d * s, 0};
     double Fx[3] = {mass * a[0], mass * (a[1] + g), 0};

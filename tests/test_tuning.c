@@ -61,6 +61,7 @@ static ks_tuning defaults(void) {
   t.joint_rho_lam = 2.5e-3;
   t.joint_springs = 1;
   t.joint_hfull = 0;
+  t.joint_planar = 1;
   return t;
 }
 
@@ -95,6 +96,7 @@ static void compare(const char *what, const ks_tuning *g, const ks_tuning *w) {
   CD(joint_rho_lam);
   CI(joint_springs);
   CI(joint_hfull);
+  CI(joint_planar);
   CHECK(!strcmp(g->joint_dense_drop, w->joint_dense_drop), "%s: joint_dense_drop '%s', expected '%s'", what,
         g->joint_dense_drop, w->joint_dense_drop);
 #undef CI
@@ -163,6 +165,8 @@ int main(void) {
   CASE("KS_JOINT_SPRINGS", "1", (void)0);
   CASE("KS_JOINT_HFULL", "1", w.joint_hfull = 1);
   CASE("KS_JOINT_HFULL", "0", (void)0);
+  CASE("KS_JOINT_PLANAR", "0", w.joint_planar = 0);
+  CASE("KS_JOINT_PLANAR", "1", (void)0);
   CASE("KS_JOINT_DENSE_DROP", "lam_q,u_q", strcpy(w.joint_dense_drop, "lam_q,u_q"));
   /* longer than the 64-byte buffer: cut to 63 characters */
   static const char long_drop[] = "lam_q,u_q,q_q,u_u,lam_q,u_q,q_q,u_u,lam_q,u_q,q_q,u_u,lam_q,u_q,q_q,u_u";

@@ -60,5 +60,6 @@ ks_tuning ks_tuning_from_env(void) {
   t.joint_hfull = hf && atoi(hf);
   const char *drop = getenv("KS_JOINT_DENSE_DROP");
   if (drop) snprintf(t.joint_dense_drop, sizeof t.joint_dense_drop, "%s", drop);
+  t.joint_planar = env_int("KS_JOINT_PLANAR", 1) != 0;
   return t;
 }

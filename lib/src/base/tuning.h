@@ -30,6 +30,7 @@
  *   KS_JOINT_SPRINGS      joint_springs       1         0: the joint Newton matrix leaves springs out
  *   KS_JOINT_HFULL        joint_hfull         0         1: the closure rows' full Hessian terms in Newton
  *   KS_JOINT_DENSE_DROP   joint_dense_drop    ""        blocks (lam_q, u_q, q_q, u_u) zeroed in the dense matrix
+ *   KS_JOINT_PLANAR       joint_planar        1         0: the 3-D tree recursions on planar models too (joint_tree.h)
  */
 #ifndef KANESIM_TUNING_H
 #define KANESIM_TUNING_H
@@ -54,6 +55,7 @@ typedef struct ks_tuning {
   double joint_atol_lam, joint_noise_k, joint_rho_lam;
   int joint_springs, joint_hfull;
   char joint_dense_drop[64];
+  int joint_planar;        /* 0: planar models on the 3-D recursions */
 } ks_tuning;
 
 /* The knobs: defaults, replaced by the KS_* variables set in the environment now. */

@@ -393,6 +393,7 @@ int ks_joint_engine_fast_rate(const ks_model *m, double *omega, int *force) {
     ks_jtree_free(T);
     return KS_ERR_MEMORY;
   }
+  if (!ks_tuning_from_env().joint_planar) ks_jtree_set_planar(T, 0); /* experiments: the 3-D recursions */
   je.off_u = T->nq;
   double *y = calloc((size_t)T->nq + T->nu + 1, sizeof(double)), *tau = calloc((size_t)T->nu + 1, sizeof(double));
   int rc = !y || !tau ? KS_ERR_MEMORY : 0;
@@ -617,6 +618,7 @@ int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_opti
   je->tune = ks_tuning_from_env();
   if (ks_jtree_init(&je->T, m) || ks_maximal_output_init(&je->out, kin)) goto nomem;
   ks_jtree *T = &je->T;
+  if (!je->tune.joint_planar) ks_jtree_set_planar(T, 0); /* experiments: the 3-D recursions */
   je->off_u = T->nq;
   je->off_mu = T->nq + T->nu;
   if (ks_jloops_init(&je->L, T)) goto nomem;
@@ -710,7 +712,7 @@ static void maximal_state(void *data, const double *y, const double **qout, cons
   }
 }
 
-/* Forward dynamics at the output state (t, y) into je->ud (and the loads into T->wsub). */
+/* Forward dynamics at the output state (t, y) into je->ud (the loads: ks_jtree_loads). */
 static int output_dynamics(ks_joint_engine *je, double t, const double *y, ks_error *err) {
   int rc = accelerations(je, t, y, y + je->off_u, je->ud, je->lam);
   if (!rc && je->nc) { /* closure violations at this output state */
@@ -734,7 +736,7 @@ static int output_dynamics(ks_joint_engine *je, double t, const double *y, ks_er
 /* The output frame at (t, y) from the tree's forward dynamics. */
 static int tree_frame(ks_joint_engine *je, double t, const double *y, ks_output_frame *f, ks_error *err) {
   const ks_model *m = je->m;
-  const ks_jtree *T = &je->T;
+  ks_jtree *T = &je->T;
   int rc = output_dynamics(je, t, y, err);
   if (rc) return rc;
   const double *u = y + je->off_u;
@@ -773,6 +775,7 @@ static int tree_frame(ks_joint_engine *je, double t, const double *y, ks_output_
     for (int k = 0; k < nu; k++) aj[k] = je->ud[T->node_uadr[i] + k];
   }
   for (int b = 0; b < m->nbody; b++) memcpy(f->body_x + 3 * b, T->xr + 3 * T->body_node[b], 3 * sizeof(double));
+  if (f->load) ks_jtree_loads(T); /* the tree joints' subtree wrenches (planar mode: now) */
   if (f->load)
     for (int j = 0; j < m->njoint; j++) {
       double *F = f->load + 6 * j;

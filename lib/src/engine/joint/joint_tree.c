@@ -92,10 +92,85 @@ static int *ialloc(size_t n, int *fail) {
 }
 
 static void joint_subspace(int type, int nu, const double *qj, const double R_rel[9], double Sw[18], double Sv[18]);
+static void planar_positions(ks_jtree *T);
 
 /* Whether a joint type's subspace (Sw, Sv) depends on its coordinates. */
 static int subspace_varies(int type) {
   return type == KS_JOINT_SPHERICAL || type == KS_JOINT_UNIVERSAL || type == KS_JOINT_FREE;
+}
+
+/* Whether node type t keeps its body in the plane of its axis (revolute, planar
+ * about n; prismatic along the plane; fixed). */
+static int planar_type(int t) {
+  return t == KS_JOINT_REVOLUTE || t == KS_JOINT_PRISMATIC || t == KS_JOINT_PLANAR || t == KS_JOINT_FIXED;
+}
+
+/* |a − (a·n) n| for the unit vector n. */
+static double off_axis(const double a[3], const double n[3]) {
+  double c[3];
+  v3_cross(c, a, n);
+  return sqrt(v3_dot(c, c));
+}
+
+/* Planar mode's arrays and eligibility: the model planar, every node's type
+ * planar, and at q = 0 each subspace column's ω along n and v across it to
+ * 1e-12 (then at every q: rotations about n keep both); I_nn = n_bᵀ I n_b with
+ * n_b = Rᵀ n, constant. Turns planar mode on when eligible. */
+static int planar_init(ks_jtree *T) {
+  const ks_model *m = T->m;
+  int n = T->n, fail = 0;
+  if (!m->planar || T->nquat || T->nq != T->nu || n == 0) return 0;
+  for (int i = 0; i < n; i++)
+    if (T->node_joint[i] < 0 || !planar_type(T->node_type[i])) return 0;
+  memcpy(T->pl.n, m->plane, 3 * sizeof(double));
+  memcpy(T->pl.e1, m->plane + 3, 3 * sizeof(double));
+  memcpy(T->pl.e2, m->plane + 6, 3 * sizeof(double));
+  ks_jtree_positions(T, T->qpos); /* qpos: zeros from dalloc */
+  T->have_pos = 0;
+  const double *nn = T->pl.n, L = m->length_scale > 0 ? m->length_scale : 1.0, tol = 1e-12;
+  for (int i = 0; i < n; i++)
+    for (int k = 0; k < T->node_nu[i]; k++) {
+      const double *w = T->S + 36 * i + 6 * k, *v = w + 3;
+      double sw = sqrt(v3_dot(w, w)), sv = sqrt(v3_dot(v, v));
+      if (off_axis(w, nn) > tol * sw || fabs(v3_dot(v, nn)) > tol * (sv + sw * L)) return 0;
+    }
+  size_t N = (size_t)n;
+  T->pl.Inn = dalloc(N, &fail);
+  T->pl.S = dalloc(9 * N, &fail);
+  T->pl.Sf = dalloc(9 * N, &fail);
+  T->pl.r = dalloc(2 * N, &fail);
+  T->pl.rf = dalloc(2 * N, &fail);
+  T->pl.arm = dalloc(2 * N, &fail);
+  T->pl.w = dalloc(N, &fail);
+  T->pl.v = dalloc(2 * N, &fail);
+  T->pl.rel = dalloc(3 * N, &fail);
+  T->pl.al = dalloc(N, &fail);
+  T->pl.a = dalloc(2 * N, &fail);
+  T->pl.W = dalloc(3 * N, &fail);
+  T->pl.IA = dalloc(9 * N, &fail);
+  T->pl.U = dalloc(9 * N, &fail);
+  T->pl.Dinv = dalloc(9 * N, &fail);
+  T->pl.dpar = dalloc(2 * N, &fail);
+  T->pl.pb = dalloc(3 * N, &fail);
+  T->pl.acc = dalloc(3 * N, &fail);
+  if (fail) return KS_ERR_MEMORY;
+  for (int i = 0; i < n; i++) {
+    const double *Ib = m->body_inertia + 9 * T->node_body[i];
+    double nb[3], Inb[3];
+    m3_tmulv(nb, T->xR + 9 * i, nn);
+    m3_mulv(Inb, Ib, nb);
+    T->pl.Inn[i] = v3_dot(nb, Inb);
+  }
+  T->planar_ok = T->planar = 1;
+  return 0;
+}
+
+/* Planar mode on (when eligible) or off. */
+int ks_jtree_set_planar(ks_jtree *T, int on) {
+  T->planar = on && T->planar_ok;
+  T->have_pos = T->have_vel = 0;
+  T->wsub_stale = 0;
+  return T->planar;
 }
 
 /* Build the tree layout. */
@@ -194,7 +269,7 @@ int ks_jtree_init(ks_jtree *T, const ks_model *m) {
   for (int i = 0; i < n; i++) /* subspaces that do not turn with q: once here */
     if (T->node_joint[i] >= 0 && !subspace_varies(T->node_type[i]))
       joint_subspace(T->node_type[i], T->node_nu[i], NULL, I3, T->Sw + 18 * i, T->Sv + 18 * i);
-  return 0;
+  return planar_init(T);
 }
 
 /* Free the layout and workspaces. */
@@ -203,7 +278,9 @@ void ks_jtree_free(ks_jtree *T) {
                T->node_uadr, T->node_nq, T->node_nu, T->node_nlin, T->node_quat, T->body_node, T->joint_node,
                T->node_frame_id, T->node_idiag, T->quat_node, T->qpos, T->xR, T->xr, T->FP, T->oC, T->dPC, T->Sw, T->Sv, T->S, T->xw, T->xv,
                T->ww, T->pw, T->xal, T->xa, T->fext, T->wsub, T->IA, T->U, T->Dinv, T->Sf, T->dpar,
-               T->xrf, T->pb, T->acc, T->tmpu, T->uvel};
+               T->xrf, T->pb, T->acc, T->tmpu, T->uvel, T->pl.Inn, T->pl.S, T->pl.Sf, T->pl.r, T->pl.rf,
+               T->pl.arm, T->pl.w, T->pl.v, T->pl.rel, T->pl.al, T->pl.a, T->pl.W, T->pl.IA, T->pl.U,
+               T->pl.Dinv, T->pl.dpar, T->pl.pb, T->pl.acc};
   for (size_t k = 0; k < sizeof p / sizeof p[0]; k++) free(p[k]);
   memset(T, 0, sizeof *T);
 }
@@ -351,6 +428,28 @@ void ks_jtree_positions(ks_jtree *T, const double *q) {
       }
     }
   }
+  if (T->planar) planar_positions(T);
+}
+
+/* Planar mode's share of the position stage: mass centres, arms r − oC and
+ * the subspace columns in the plane's axes, from the 3-D poses and S. */
+static void planar_positions(ks_jtree *T) {
+  const double *e1 = T->pl.e1, *e2 = T->pl.e2, *nn = T->pl.n;
+  for (int i = 0; i < T->n; i++) {
+    const double *r = T->xr + 3 * i, *oC = T->oC + 3 * i, *S = T->S + 36 * i;
+    double arm[3], *Sp = T->pl.S + 9 * i;
+    for (int a = 0; a < 3; a++) arm[a] = r[a] - oC[a];
+    T->pl.r[2 * i] = v3_dot(e1, r);
+    T->pl.r[2 * i + 1] = v3_dot(e2, r);
+    T->pl.arm[2 * i] = v3_dot(e1, arm);
+    T->pl.arm[2 * i + 1] = v3_dot(e2, arm);
+    for (int k = 0; k < T->node_nu[i]; k++) {
+      const double *c = S + 6 * k;
+      Sp[3 * k] = v3_dot(nn, c);
+      Sp[3 * k + 1] = v3_dot(e1, c + 3);
+      Sp[3 * k + 2] = v3_dot(e2, c + 3);
+    }
+  }
 }
 
 /* Node i's motion subspace times x (its nu rates or their derivatives), in the
@@ -365,10 +464,51 @@ static void subspace_times(const ks_jtree *T, int i, const double *x, double wr[
     }
 }
 
+/* Planar twists: the relative twist S u, ω = ω_A + S_ω u, v = v_A + ω_A × ρ + S_v u
+ * (ρ = r − r_A), and their 3-D images xw = ω n, xv = v₁ e1 + v₂ e2. */
+static void planar_velocities(ks_jtree *T, const double *u) {
+  const double *nn = T->pl.n, *e1 = T->pl.e1, *e2 = T->pl.e2;
+  for (int i = 0; i < T->n; i++) {
+    int pi = T->node_parent[i], nu = T->node_nu[i];
+    const double *ui = u + T->node_uadr[i], *S = T->pl.S + 9 * i, *r = T->pl.r + 2 * i;
+    double *rel = T->pl.rel + 3 * i, w = 0, v0 = 0, v1 = 0;
+    if (nu == 1) {
+      rel[0] = S[0] * ui[0];
+      rel[1] = S[1] * ui[0];
+      rel[2] = S[2] * ui[0];
+    } else {
+      rel[0] = rel[1] = rel[2] = 0;
+      for (int k = 0; k < nu; k++)
+        for (int a = 0; a < 3; a++) rel[a] += S[3 * k + a] * ui[k];
+    }
+    if (pi >= 0) {
+      const double *vA = T->pl.v + 2 * pi, *rA = T->pl.r + 2 * pi;
+      w = T->pl.w[pi];
+      v0 = vA[0] - w * (r[1] - rA[1]);
+      v1 = vA[1] + w * (r[0] - rA[0]);
+    }
+    w += rel[0];
+    v0 += rel[1];
+    v1 += rel[2];
+    T->pl.w[i] = w;
+    T->pl.v[2 * i] = v0;
+    T->pl.v[2 * i + 1] = v1;
+    double *xw = T->xw + 3 * i, *xv = T->xv + 3 * i;
+    for (int a = 0; a < 3; a++) {
+      xw[a] = w * nn[a];
+      xv[a] = v0 * e1[a] + v1 * e2[a];
+    }
+  }
+}
+
 /* Twists from the speeds. */
 void ks_jtree_velocities(ks_jtree *T, const double *q, const double *u) {
   if (T->nu > 0) memcpy(T->uvel, u, sizeof(double) * (size_t)T->nu); /* u may be NULL without speeds */
   T->have_vel = T->have_pos;
+  if (T->planar) {
+    planar_velocities(T, u);
+    return;
+  }
   for (int i = 0; i < T->n; i++) {
     int j = T->node_joint[i], pi = T->node_parent[i], nu = T->node_nu[i];
     const double *ui = u + T->node_uadr[i];
@@ -493,13 +633,72 @@ void ks_jtree_applied(ks_jtree *T, double t) {
 
 /* ------------------------------------------------------------ inverse dynamics */
 
+/* Body i's inertia wrench minus its applied wrench, about the mass centre, into wsub
+ * (from its twist xw and accelerations xal, xa). */
+static void body_wrench(ks_jtree *T, int i) {
+  const ks_model *m = T->m;
+  int b = T->node_body[i];
+  const double *R = T->xR + 9 * i, *w = T->xw + 3 * i, *al = T->xal + 3 * i, *acc = T->xa + 3 * i;
+  const double *Ib = m->body_inertia + 9 * b;
+  double wb[3], alb[3], h[3], n[3], nb[3];
+  m3_tmulv(wb, R, w);
+  m3_tmulv(alb, R, al);
+  if (T->node_idiag[i]) {
+    for (int a = 0; a < 3; a++) {
+      nb[a] = Ib[4 * a] * alb[a];
+      h[a] = Ib[4 * a] * wb[a];
+    }
+  } else {
+    m3_mulv(nb, Ib, alb);
+    m3_mulv(h, Ib, wb);
+  }
+  v3_cross_add(nb, wb, h);
+  m3_mulv(n, R, nb);
+  double *W = T->wsub + 6 * i, *f = T->fext + 6 * i, mass = m->body_mass[b];
+  for (int a = 0; a < 3; a++) {
+    W[a] = n[a] - f[a];
+    W[3 + a] = mass * acc[a] - f[3 + a];
+  }
+}
+
+/* The body wrenches summed inward over the subtrees (moments moved to each
+ * node's mass centre) and, tau not NULL, projected: tau = Sᵀ W. */
+static void wrench_inward(ks_jtree *T, double *tau) {
+  for (int i = T->n - 1; i >= 0; i--) {
+    const double *W = T->wsub + 6 * i, *S = T->S + 36 * i;
+    if (tau) {
+      double *ti = tau + T->node_uadr[i];
+      for (int k = 0; k < T->node_nu[i]; k++) {
+        const double *s = S + 6 * k;
+        ti[k] = s[0] * W[0] + s[1] * W[1] + s[2] * W[2] + s[3] * W[3] + s[4] * W[4] + s[5] * W[5];
+      }
+    }
+    int pi = T->node_parent[i];
+    if (pi < 0) continue;
+    double *Wp = T->wsub + 6 * pi, dr[3];
+    for (int a = 0; a < 3; a++) dr[a] = T->xr[3 * i + a] - T->xr[3 * pi + a];
+    v3_cross_add(Wp, dr, W + 3);
+    for (int a = 0; a < 3; a++) {
+      Wp[a] += W[a];
+      Wp[3 + a] += W[3 + a];
+    }
+  }
+}
+
+static void planar_accelerations(ks_jtree *T, const double *u, const double *ud);
+static void planar_inward(ks_jtree *T, double *tau);
+
 /* Accelerations outward, then the inertia-minus-applied wrenches inward,
  * projected on each joint's motion subspace: tau = M ud + C − f. */
 void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, const double *ud,
                                double *tau) {
-  const ks_model *m = T->m;
+  if (T->planar) {
+    planar_accelerations(T, u, ud);
+    planar_inward(T, tau);
+    return;
+  }
   for (int i = 0; i < T->n; i++) {
-    int j = T->node_joint[i], pi = T->node_parent[i], nu = T->node_nu[i], b = T->node_body[i];
+    int j = T->node_joint[i], pi = T->node_parent[i], nu = T->node_nu[i];
     const double *udi = ud + T->node_uadr[i];
     const double *R = T->xR + 9 * i, *r = T->xr + 3 * i, *w = T->xw + 3 * i;
     double *al = T->xal + 3 * i, *acc = T->xa + 3 * i;
@@ -570,45 +769,88 @@ void ks_jtree_inverse_dynamics(ks_jtree *T, const double *q, const double *u, co
       v3_cross_add(acc, al, rho);
       for (int a = 0; a < 3; a++) acc[a] += ao[a];
     }
-    /* inertia wrench minus applied, about the mass centre */
-    const double *Ib = m->body_inertia + 9 * b;
-    double wb[3], alb[3], h[3], n[3], nb[3];
-    m3_tmulv(wb, R, w);
-    m3_tmulv(alb, R, al);
-    if (T->node_idiag[i]) {
-      for (int a = 0; a < 3; a++) {
-        nb[a] = Ib[4 * a] * alb[a];
-        h[a] = Ib[4 * a] * wb[a];
-      }
-    } else {
-      m3_mulv(nb, Ib, alb);
-      m3_mulv(h, Ib, wb);
-    }
-    v3_cross_add(nb, wb, h);
-    m3_mulv(n, R, nb);
-    double *W = T->wsub + 6 * i, *f = T->fext + 6 * i, mass = m->body_mass[b];
-    for (int a = 0; a < 3; a++) {
-      W[a] = n[a] - f[a];
-      W[3 + a] = mass * acc[a] - f[3 + a];
-    }
+    body_wrench(T, i);
   }
-  for (int i = T->n - 1; i >= 0; i--) {
-    const double *W = T->wsub + 6 * i, *S = T->S + 36 * i;
-    double *ti = tau + T->node_uadr[i];
-    for (int k = 0; k < T->node_nu[i]; k++) {
-      const double *s = S + 6 * k;
-      ti[k] = s[0] * W[0] + s[1] * W[1] + s[2] * W[2] + s[3] * W[3] + s[4] * W[4] + s[5] * W[5];
+  wrench_inward(T, tau);
+  T->wsub_stale = 0;
+}
+
+/* Planar accelerations outward (α = α_A + S_ω u̇; a = a_A + α_A × ρ − ω_A² ρ +
+ * 2 ω_A × S_v u + S_v u̇ − ω_rel² (r − oC), and for a reversed planar joint
+ * −2 ω_rel × ṗ of its parent-frame origin), their 3-D images xal, xa, and each
+ * body's inertia-minus-applied wrench (I_nn α − n·M, m a − F in the plane). */
+static void planar_accelerations(ks_jtree *T, const double *u, const double *ud) {
+  const ks_model *m = T->m;
+  const double *nn = T->pl.n, *e1 = T->pl.e1, *e2 = T->pl.e2;
+  for (int i = 0; i < T->n; i++) {
+    int pi = T->node_parent[i], nu = T->node_nu[i], b = T->node_body[i];
+    const double *udi = ud + T->node_uadr[i], *S = T->pl.S + 9 * i, *rel = T->pl.rel + 3 * i;
+    const double *arm = T->pl.arm + 2 * i, *r = T->pl.r + 2 * i;
+    double ar0, ar1, ar2;
+    if (nu == 1) {
+      ar0 = S[0] * udi[0];
+      ar1 = S[1] * udi[0];
+      ar2 = S[2] * udi[0];
+    } else {
+      ar0 = ar1 = ar2 = 0;
+      for (int k = 0; k < nu; k++) {
+        ar0 += S[3 * k] * udi[k];
+        ar1 += S[3 * k + 1] * udi[k];
+        ar2 += S[3 * k + 2] * udi[k];
+      }
     }
+    double wr = rel[0], al = ar0, a0 = ar1 - wr * wr * arm[0], a1 = ar2 - wr * wr * arm[1];
+    if (T->node_rev[i] && T->node_type[i] == KS_JOINT_PLANAR) { /* ṗ = −(S_v0 u0 + S_v1 u1) */
+      const double *ui = u + T->node_uadr[i];
+      double p0 = -(S[1] * ui[0] + S[4] * ui[1]), p1 = -(S[2] * ui[0] + S[5] * ui[1]);
+      a0 += 2 * wr * p1;
+      a1 -= 2 * wr * p0;
+    }
+    if (pi >= 0) {
+      const double *aA = T->pl.a + 2 * pi, *rA = T->pl.r + 2 * pi;
+      double wA = T->pl.w[pi], alA = T->pl.al[pi], rho0 = r[0] - rA[0], rho1 = r[1] - rA[1];
+      al += alA;
+      a0 += aA[0] - alA * rho1 - wA * wA * rho0 - 2 * wA * rel[2];
+      a1 += aA[1] + alA * rho0 - wA * wA * rho1 + 2 * wA * rel[1];
+    }
+    T->pl.al[i] = al;
+    T->pl.a[2 * i] = a0;
+    T->pl.a[2 * i + 1] = a1;
+    double *xal = T->xal + 3 * i, *xa = T->xa + 3 * i;
+    for (int a = 0; a < 3; a++) {
+      xal[a] = al * nn[a];
+      xa[a] = a0 * e1[a] + a1 * e2[a];
+    }
+    const double *f = T->fext + 6 * i;
+    double *W = T->pl.W + 3 * i, mass = m->body_mass[b];
+    W[0] = T->pl.Inn[i] * al - v3_dot(nn, f);
+    W[1] = mass * a0 - v3_dot(e1, f + 3);
+    W[2] = mass * a1 - v3_dot(e2, f + 3);
+  }
+  T->wsub_stale = 1;
+}
+
+/* Planar subtree wrenches inward and tau = Sᵀ W. */
+static void planar_inward(ks_jtree *T, double *tau) {
+  for (int i = T->n - 1; i >= 0; i--) {
+    const double *W = T->pl.W + 3 * i, *S = T->pl.S + 9 * i;
+    double *ti = tau + T->node_uadr[i];
+    for (int k = 0; k < T->node_nu[i]; k++) ti[k] = S[3 * k] * W[0] + S[3 * k + 1] * W[1] + S[3 * k + 2] * W[2];
     int pi = T->node_parent[i];
     if (pi < 0) continue;
-    double *Wp = T->wsub + 6 * pi, dr[3];
-    for (int a = 0; a < 3; a++) dr[a] = T->xr[3 * i + a] - T->xr[3 * pi + a];
-    v3_cross_add(Wp, dr, W + 3);
-    for (int a = 0; a < 3; a++) {
-      Wp[a] += W[a];
-      Wp[3 + a] += W[3 + a];
-    }
+    double *Wp = T->pl.W + 3 * pi, dr0 = T->pl.r[2 * i] - T->pl.r[2 * pi], dr1 = T->pl.r[2 * i + 1] - T->pl.r[2 * pi + 1];
+    Wp[0] += W[0] + dr0 * W[2] - dr1 * W[1];
+    Wp[1] += W[1];
+    Wp[2] += W[2];
   }
+}
+
+/* The 3-D subtree wrenches of the last accelerations (planar mode: on demand). */
+void ks_jtree_loads(ks_jtree *T) {
+  if (!T->wsub_stale) return;
+  for (int i = 0; i < T->n; i++) body_wrench(T, i);
+  wrench_inward(T, NULL);
+  T->wsub_stale = 0;
 }
 
 /* ------------------------------------------------------------ articulated-body factorisation */
@@ -654,6 +896,21 @@ static inline void inertia_shift_add(double out[36], const double I[36], const d
   }
 }
 
+/* D (n x n) := (D + Dᵀ) / 2, against round-off. */
+static inline void symmetrise(double *D, int n) {
+  for (int k = 0; k < n; k++)
+    for (int l = 0; l < k; l++) D[n * k + l] = D[n * l + k] = 0.5 * (D[n * k + l] + D[n * l + k]);
+}
+
+/* x = Dinv y (n x n row-major, n <= 6). */
+static inline void dinv_times(double *x, const double *Dinv, const double *y, int n) {
+  for (int k = 0; k < n; k++) {
+    double s = 0;
+    for (int l = 0; l < n; l++) s += Dinv[n * k + l] * y[l];
+    x[k] = s;
+  }
+}
+
 /* Inverse of a symmetric positive definite n x n matrix (n <= 6) by Cholesky.
  * Returns 0, or 1 when A is not positive definite. */
 static int spd_inverse(double *Ainv, const double *A, int n) {
@@ -687,6 +944,74 @@ static int spd_inverse(double *Ainv, const double *A, int n) {
   return 0;
 }
 
+/* Shift a planar inertia (row-major 3x3, at point B) to point A, B − A = d, and
+ * add it to out: out += Xᵀ I X, X e0 = (1, −d₁, d₀) (ω × d), X e1 = e1, X e2 = e2. */
+static inline void planar_shift_add(double out[9], const double I[9], const double d[2]) {
+  double y0 = I[0] - I[1] * d[1] + I[2] * d[0];
+  double y1 = I[3] - I[4] * d[1] + I[5] * d[0];
+  double y2 = I[6] - I[7] * d[1] + I[8] * d[0];
+  out[0] += y0 - d[1] * y1 + d[0] * y2;
+  out[1] += y1;
+  out[3] += y1;
+  out[2] += y2;
+  out[6] += y2;
+  out[4] += I[4];
+  out[5] += I[5];
+  out[7] += I[5];
+  out[8] += I[8];
+}
+
+/* Planar articulated-body inertias from the leaves in (as the 3-D ones, 3x3). */
+static int planar_factor(ks_jtree *T) {
+  const ks_model *m = T->m;
+  int n = T->n;
+  memcpy(T->pl.Sf, T->pl.S, sizeof(double) * 9 * (size_t)n);
+  memcpy(T->pl.rf, T->pl.r, sizeof(double) * 2 * (size_t)n);
+  for (int i = 0; i < n; i++) {
+    int pi = T->node_parent[i];
+    double *IA = T->pl.IA + 9 * i, mass = m->body_mass[T->node_body[i]];
+    IA[0] = T->pl.Inn[i];
+    IA[1] = IA[2] = IA[3] = IA[5] = IA[6] = IA[7] = 0;
+    IA[4] = IA[8] = mass;
+    for (int a = 0; a < 2; a++) T->pl.dpar[2 * i + a] = pi >= 0 ? T->pl.r[2 * i + a] - T->pl.r[2 * pi + a] : 0;
+  }
+  for (int i = n - 1; i >= 0; i--) {
+    int nu = T->node_nu[i], pi = T->node_parent[i];
+    const double *IA = T->pl.IA + 9 * i, *S = T->pl.Sf + 9 * i;
+    double *U = T->pl.U + 9 * i, *Dinv = T->pl.Dinv + 9 * i, Ia[9], D[9];
+    for (int k = 0; k < nu; k++)
+      for (int r = 0; r < 3; r++) U[3 * k + r] = IA[3 * r] * S[3 * k] + IA[3 * r + 1] * S[3 * k + 1] + IA[3 * r + 2] * S[3 * k + 2];
+    if (nu == 1) { /* one scalar pivot, positive in exact arithmetic (as the 3-D one) */
+      double dd = S[0] * U[0] + S[1] * U[1] + S[2] * U[2];
+      if (!(dd > 0) || !isfinite(dd)) return KS_ERR_SINGULAR;
+      Dinv[0] = 1.0 / dd;
+      if (pi < 0) continue;
+      for (int r = 0; r < 3; r++) {
+        double ur = U[r] * Dinv[0];
+        for (int c = 0; c < 3; c++) Ia[3 * r + c] = IA[3 * r + c] - ur * U[c];
+      }
+      planar_shift_add(T->pl.IA + 9 * pi, Ia, T->pl.dpar + 2 * i);
+      continue;
+    }
+    for (int k = 0; k < nu; k++)
+      for (int l = 0; l < nu; l++) D[nu * k + l] = S[3 * k] * U[3 * l] + S[3 * k + 1] * U[3 * l + 1] + S[3 * k + 2] * U[3 * l + 2];
+    symmetrise(D, nu);
+    if (nu > 0 && spd_inverse(Dinv, D, nu)) return KS_ERR_SINGULAR;
+    if (pi < 0) continue;
+    memcpy(Ia, IA, sizeof Ia);
+    for (int r = 0; r < 3; r++) /* Ia −= U D⁻¹ Uᵀ */
+      for (int c = 0; c < 3; c++) {
+        double s = 0;
+        for (int k = 0; k < nu; k++)
+          for (int l = 0; l < nu; l++) s += U[3 * k + r] * Dinv[nu * k + l] * U[3 * l + c];
+        Ia[3 * r + c] -= s;
+      }
+    planar_shift_add(T->pl.IA + 9 * pi, Ia, T->pl.dpar + 2 * i);
+  }
+  T->nfactor++;
+  return 0;
+}
+
 /* Articulated-body inertias from the leaves in: IA, U = IA S, D⁻¹ = (Sᵀ U)⁻¹. */
 int ks_jtree_factor(ks_jtree *T) {
   const ks_model *m = T->m;
@@ -697,6 +1022,7 @@ int ks_jtree_factor(ks_jtree *T) {
     for (int k = 0, e = 6 * T->node_nu[i]; k < e; k++) dst[k] = src[k];
   }
   memcpy(T->xrf, T->xr, sizeof(double) * 3 * (size_t)n);
+  if (T->planar) return planar_factor(T);
   for (int i = 0; i < n; i++) {
     int b = T->node_body[i], pi = T->node_parent[i];
     const double *R = T->xR + 9 * i;
@@ -761,8 +1087,7 @@ int ks_jtree_factor(ks_jtree *T) {
       inertia_shift_add(T->IA + 36 * pi, Ia, T->dpar + 3 * i);
       continue;
     }
-    for (int k = 0; k < nu; k++) /* symmetrise against round-off */
-      for (int l = 0; l < k; l++) D[nu * k + l] = D[nu * l + k] = 0.5 * (D[nu * k + l] + D[nu * l + k]);
+    symmetrise(D, nu);
     if (nu > 0 && spd_inverse(Dinv, D, nu)) return KS_ERR_SINGULAR;
     if (pi < 0) continue;
     memcpy(Ia, IA, sizeof Ia);
@@ -787,8 +1112,55 @@ int ks_jtree_factor(ks_jtree *T) {
   return 0;
 }
 
+/* Planar x = M⁻¹ tau (as the 3-D sweeps, 3 components). */
+static void planar_solve(ks_jtree *T, const double *tau, double *x) {
+  int n = T->n;
+  double *ut = T->tmpu;
+  for (int i = n - 1; i >= 0; i--) { /* pb is all zero on entry, as the 3-D one */
+    int nu = T->node_nu[i], pi = T->node_parent[i], o = T->node_uadr[i];
+    const double *S = T->pl.Sf + 9 * i, *U = T->pl.U + 9 * i, *Dinv = T->pl.Dinv + 9 * i, *d = T->pl.dpar + 2 * i;
+    double *p = T->pl.pb + 3 * i, pa[3] = {p[0], p[1], p[2]};
+    p[0] = p[1] = p[2] = 0;
+    for (int k = 0; k < nu; k++) ut[o + k] = tau[o + k] - (S[3 * k] * pa[0] + S[3 * k + 1] * pa[1] + S[3 * k + 2] * pa[2]);
+    if (pi < 0) continue;
+    for (int l = 0; l < nu; l++) {
+      double c = 0;
+      for (int k = 0; k < nu; k++) c += Dinv[nu * l + k] * ut[o + k];
+      for (int r = 0; r < 3; r++) pa[r] += U[3 * l + r] * c;
+    }
+    double *pp = T->pl.pb + 3 * pi;
+    pp[0] += pa[0] + d[0] * pa[2] - d[1] * pa[1];
+    pp[1] += pa[1];
+    pp[2] += pa[2];
+  }
+  for (int i = 0; i < n; i++) {
+    int nu = T->node_nu[i], pi = T->node_parent[i], o = T->node_uadr[i];
+    const double *S = T->pl.Sf + 9 * i, *U = T->pl.U + 9 * i, *Dinv = T->pl.Dinv + 9 * i, *d = T->pl.dpar + 2 * i;
+    double *a = T->pl.acc + 3 * i, y[3], xi[3];
+    if (pi >= 0) {
+      const double *ap = T->pl.acc + 3 * pi;
+      a[0] = ap[0];
+      a[1] = ap[1] - ap[0] * d[1];
+      a[2] = ap[2] + ap[0] * d[0];
+    } else {
+      a[0] = a[1] = a[2] = 0;
+    }
+    for (int k = 0; k < nu; k++) y[k] = ut[o + k] - (U[3 * k] * a[0] + U[3 * k + 1] * a[1] + U[3 * k + 2] * a[2]);
+    dinv_times(xi, Dinv, y, nu);
+    for (int k = 0; k < nu; k++) {
+      x[o + k] = xi[k];
+      for (int r = 0; r < 3; r++) a[r] += S[3 * k + r] * xi[k];
+    }
+  }
+  T->nsolve++;
+}
+
 /* x = M⁻¹ tau by the two sweeps of the articulated-body algorithm at rest. */
 void ks_jtree_solve(ks_jtree *T, const double *tau, double *x) {
+  if (T->planar) {
+    planar_solve(T, tau, x);
+    return;
+  }
   int n = T->n;
   double *ut = T->tmpu;
   /* pb is all zero on entry: calloc'd, and each node's is cleared below once read */
@@ -851,11 +1223,7 @@ void ks_jtree_solve(ks_jtree *T, const double *tau, double *x) {
       const double *Uk = U + 6 * k;
       y[k] = ut[o + k] - (Uk[0] * a[0] + Uk[1] * a[1] + Uk[2] * a[2] + Uk[3] * a[3] + Uk[4] * a[4] + Uk[5] * a[5]);
     }
-    for (int k = 0; k < nu; k++) {
-      double s = 0;
-      for (int l = 0; l < nu; l++) s += Dinv[nu * k + l] * y[l];
-      xi[k] = s;
-    }
+    dinv_times(xi, Dinv, y, nu);
     for (int k = 0; k < nu; k++) {
       x[o + k] = xi[k];
       for (int r = 0; r < 6; r++) a[r] += S[6 * k + r] * xi[k];
@@ -867,6 +1235,20 @@ void ks_jtree_solve(ks_jtree *T, const double *tau, double *x) {
 /* Point velocity J_x u by the path from body b to its root. */
 void ks_jtree_point_velocity_f(const ks_jtree *T, int b, const double x[3], const double *u, double v[3]) {
   v[0] = v[1] = v[2] = 0;
+  if (T->planar) {
+    const double *e1 = T->pl.e1, *e2 = T->pl.e2;
+    double x0 = v3_dot(e1, x), x1 = v3_dot(e2, x), v0 = 0, v1 = 0;
+    for (int i = b >= 0 ? T->body_node[b] : -1; i >= 0; i = T->node_parent[i]) {
+      const double *S = T->pl.Sf + 9 * i, *ui = u + T->node_uadr[i];
+      double tw[3] = {0, 0, 0};
+      for (int k = 0; k < T->node_nu[i]; k++)
+        for (int r = 0; r < 3; r++) tw[r] += S[3 * k + r] * ui[k];
+      v0 += tw[1] - tw[0] * (x1 - T->pl.rf[2 * i + 1]);
+      v1 += tw[2] + tw[0] * (x0 - T->pl.rf[2 * i]);
+    }
+    for (int a = 0; a < 3; a++) v[a] = v0 * e1[a] + v1 * e2[a];
+    return;
+  }
   for (int i = b >= 0 ? T->body_node[b] : -1; i >= 0; i = T->node_parent[i]) {
     const double *S = T->Sf + 36 * i, *ui = u + T->node_uadr[i];
     double tw[6] = {0, 0, 0, 0, 0, 0}, arm[3];
@@ -883,6 +1265,13 @@ void ks_jtree_point_velocity_f(const ks_jtree *T, int b, const double x[3], cons
 /* Body angular velocity by the path from body b to its root. */
 void ks_jtree_body_omega_f(const ks_jtree *T, int b, const double *u, double w[3]) {
   w[0] = w[1] = w[2] = 0;
+  if (T->planar) {
+    double wn = 0;
+    for (int i = b >= 0 ? T->body_node[b] : -1; i >= 0; i = T->node_parent[i])
+      for (int k = 0; k < T->node_nu[i]; k++) wn += T->pl.Sf[9 * i + 3 * k] * u[T->node_uadr[i] + k];
+    for (int a = 0; a < 3; a++) w[a] = wn * T->pl.n[a];
+    return;
+  }
   for (int i = b >= 0 ? T->body_node[b] : -1; i >= 0; i = T->node_parent[i]) {
     const double *S = T->Sf + 36 * i, *ui = u + T->node_uadr[i];
     for (int k = 0; k < T->node_nu[i]; k++)
@@ -892,6 +1281,17 @@ void ks_jtree_body_omega_f(const ks_jtree *T, int b, const double *u, double w[3
 
 /* tau += J_xᵀ F by the path from body b to its root. */
 void ks_jtree_point_force_f(const ks_jtree *T, int b, const double x[3], const double F[3], double *tau) {
+  if (T->planar) {
+    const double *e1 = T->pl.e1, *e2 = T->pl.e2;
+    double x0 = v3_dot(e1, x), x1 = v3_dot(e2, x), F0 = v3_dot(e1, F), F1 = v3_dot(e2, F);
+    for (int i = b >= 0 ? T->body_node[b] : -1; i >= 0; i = T->node_parent[i]) {
+      const double *S = T->pl.Sf + 9 * i;
+      double W0 = (x0 - T->pl.rf[2 * i]) * F1 - (x1 - T->pl.rf[2 * i + 1]) * F0;
+      double *ti = tau + T->node_uadr[i];
+      for (int k = 0; k < T->node_nu[i]; k++) ti[k] += S[3 * k] * W0 + S[3 * k + 1] * F0 + S[3 * k + 2] * F1;
+    }
+    return;
+  }
   for (int i = b >= 0 ? T->body_node[b] : -1; i >= 0; i = T->node_parent[i]) {
     const double *S = T->Sf + 36 * i;
     double W[6], arm[3];
@@ -924,7 +1324,8 @@ int ks_jtree_forward_dynamics(ks_jtree *T, double t, const double *q, const doub
   if (ks_jtree_factor(T)) return KS_ERR_SINGULAR;
   for (int k = 0; k < T->nu; k++) ud[k] = -ud[k];
   ks_jtree_solve(T, ud, ud);
-  ks_jtree_inverse_dynamics(T, q, u, ud, bias);
+  if (T->planar) planar_accelerations(T, u, ud); /* the loads wait for ks_jtree_loads */
+  else ks_jtree_inverse_dynamics(T, q, u, ud, bias);
   return 0;
 }
 

@@ -19,7 +19,22 @@
  *
  * World-frame spatial vectors, angular part first: motion (ω, v at a point),
  * force (moment about the point, force). Each node's are referred to its own
- * mass centre, so no moment arm grows with the size of the mechanism. */
+ * mass centre, so no moment arm grows with the size of the mechanism.
+ *
+ * Planar mode (T->planar, issue 16 item 3): when the model is planar
+ * (m->planar) and every node's joint keeps its body in the plane (revolute,
+ * prismatic, planar or fixed, its subspace in the plane to 1e-12), velocities,
+ * inverse dynamics, the factorisation, its solves and the point helpers run
+ * on 3-component planar spatial vectors in the plane's axes (m->plane: n, e1,
+ * e2): motion (ω·n, v·e1, v·e2), force (moment·n, F·e1, F·e2), inertia
+ * diag(I_nn, m, m) at the mass centre (T->pl). The 3-D results the engine,
+ * the loops and the outputs read stay filled: poses (xR, xr, FP, oC), the
+ * 6-D subspaces S and Sf, twists xw, xv and accelerations xal, xa (exactly in
+ * the plane), fext; only the 3-D subtree wrenches wsub are left to
+ * ks_jtree_loads, the joint loads' one pass. In exact arithmetic the two modes
+ * agree: out-of-plane moments of the inertia products and of the bodies'
+ * heights along n, and forces along n, have no component on a planar
+ * subspace. */
 #ifndef KANESIM_JOINT_TREE_H
 #define KANESIM_JOINT_TREE_H
 
@@ -92,10 +107,34 @@ typedef struct {
   double *acc;          /* (n x 6) solve scratch: accelerations */
   double *tmpu;         /* (nu) solve scratch */
   long nfactor, nsolve; /* counters */
+
+  /* planar mode (allocated when the tree can take it, planar_ok) */
+  int planar_ok;        /* 1: the model and every node are planar (ks_jtree_set_planar may turn it on) */
+  int planar;           /* 1: the recursions run on planar quantities */
+  int wsub_stale;       /* 1: wsub is not that of the last inverse dynamics (ks_jtree_loads) */
+  struct {
+    double n[3], e1[3], e2[3]; /* the plane (m->plane) */
+    double *Inn;        /* (n) nᵀ I n, the inertia about the normal */
+    double *S, *Sf;     /* (n x 9) planar motion subspace: column k at 3k (ω·n, v·e1, v·e2);
+                           Sf: at the factorisation */
+    double *r, *rf;     /* (n x 2) mass centre in the plane's axes; rf: at the factorisation */
+    double *arm;        /* (n x 2) mass centre minus the joint's child-frame origin oC */
+    double *w, *v;      /* (n), (n x 2) twist: ω·n, mass-centre velocity */
+    double *rel;        /* (n x 3) the joint's relative twist S u */
+    double *al, *a;     /* (n), (n x 2) angular and mass-centre acceleration */
+    double *W;          /* (n x 3) planar subtree wrenches (as wsub) */
+    double *IA, *U, *Dinv; /* (n x 9) articulated inertia (3x3), IA S (3 x nu), (Sᵀ IA S)⁻¹ */
+    double *dpar;       /* (n x 2) mass centre minus the tree parent's, at the factorisation */
+    double *pb, *acc;   /* (n x 3) solve scratch (pb all zero between solves) */
+  } pl;
 } ks_jtree;
 
-/* Build the tree layout of model m (its spanning tree; particles only as floating roots). */
+/* Build the tree layout of model m (its spanning tree; particles only as floating roots).
+ * Planar mode is on when the tree can take it (planar_ok). */
 int ks_jtree_init(ks_jtree *T, const ks_model *m);
+/* Planar mode on (when planar_ok) or off: the 3-D recursions; returns T->planar.
+ * Invalidates the stages: positions must run again. */
+int ks_jtree_set_planar(ks_jtree *T, int on);
 /* Free it. */
 void ks_jtree_free(ks_jtree *T);
 
@@ -133,10 +172,15 @@ int ks_jtree_at(const ks_jtree *T, const double *q, const double *u);
  * loads of that motion. Returns 0 or KS_ERR_SINGULAR. */
 int ks_jtree_forward_dynamics(ks_jtree *T, double t, const double *q, const double *u, double *ud);
 
+/* The 3-D subtree wrenches wsub of the last inverse dynamics (or forward
+ * dynamics), for ks_jtree_joint_load: the 3-D recursions leave them (nothing
+ * to do), planar mode computes them here from its accelerations. */
+void ks_jtree_loads(ks_jtree *T);
+
 /* Load node i's joint carries, as the contract reports it for that joint: force
  * (world) and moment (world, about the joint's child-frame origin) that the
  * joint's parent body exerts on its child body, applied joint torques excluded.
- * After ks_jtree_inverse_dynamics. */
+ * After ks_jtree_inverse_dynamics (or forward dynamics) and ks_jtree_loads. */
 void ks_jtree_joint_load(const ks_jtree *T, int i, double F[3], double M[3]);
 
 /* q̇ = K(q) u (nq): identity on angles and displacements, ½ p ⊗ (0, ω) on quaternions. */
