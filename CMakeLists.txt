@@ -27,6 +27,8 @@ find_package(METIS REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+# HDF5 output (lib/src/sim/sink_hdf5.c): Debian libhdf5-dev's serial build (its plain hdf5.pc is the MPI one)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
 find_package(LAPACK REQUIRED)
 find_package(EXPAT REQUIRED) # URDF / MJCF import (lib/src/scene/xml_model.c); Debian libexpat1-dev
 

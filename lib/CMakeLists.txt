@@ -21,7 +21,7 @@ set(KANESIM_DEPENDENCIES
   SUNDIALS::ida SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::nvecopenmp SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu
   SuiteSparse::KLU SuiteSparse::AMD SuiteSparse::COLAMD SuiteSparse::BTF
   SuiteSparse::SPQR SuiteSparse::CHOLMOD
-  METIS::METIS PkgConfig::JANSSON EXPAT::EXPAT OpenMP::OpenMP_C ${LAPACK_LIBRARIES} m)
+  METIS::METIS PkgConfig::JANSSON PkgConfig::HDF5 EXPAT::EXPAT OpenMP::OpenMP_C ${LAPACK_LIBRARIES} m)
 set(KANESIM_INCLUDE_DIRS
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
