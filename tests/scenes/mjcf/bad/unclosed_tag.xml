@@ -1,0 +1,6 @@
+<mujoco>
+  <worldbody>
+    <body name="a">
+      <inertial mass="1" diaginertia="1 1 1"/>
+  </worldbody>
+</mujoco>

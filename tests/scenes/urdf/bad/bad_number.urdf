@@ -1,0 +1,9 @@
+<robot name="r">
+  <link name="world"/>
+  <link name="a">
+    <inertial>
+      <mass value="1.5kg"/>
+      <inertia ixx="1" iyy="1" izz="1"/>
+    </inertial>
+  </link>
+</robot>

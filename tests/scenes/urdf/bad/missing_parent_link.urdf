@@ -1,0 +1,10 @@
+<robot name="r">
+  <link name="world"/>
+  <link name="a">
+    <inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1"/></inertial>
+  </link>
+  <joint name="j" type="continuous">
+    <parent link="base"/>
+    <child link="a"/>
+  </joint>
+</robot>
