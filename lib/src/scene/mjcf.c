@@ -36,12 +36,6 @@ typedef struct {
   double q[4], w[3];   /* orientation (body -> world) and angular velocity (world) in the initial state */
 } mj_body;
 
-/* A body name and index, for the sorted lookup. */
-typedef struct {
-  const char *name;
-  int index;
-} mj_name;
-
 /* The import's state. */
 typedef struct {
   xml_ctx *c;
@@ -50,7 +44,7 @@ typedef struct {
   int fromgeom;            /* <compiler inertiafromgeom>: 0 false, 1 true, 2 auto (default) */
   mj_body *bodies;
   int nbody;
-  mj_name *by_name;        /* (nbody) sorted by name */
+  xml_name *by_name;       /* (nbody) sorted by name */
 } mjcf;
 
 /* Joint kinds of the subset. */
@@ -462,7 +456,7 @@ static int add_bodies(mjcf *m, xml_node *wb) {
     b->node = n;
     b->parent = n->parent == wb ? -1 : n->parent->user;
     if ((rc = add_body(m, bi))) return rc;
-    m->by_name[bi] = (mj_name){c->s->bodies[bi].name, bi};
+    m->by_name[bi] = (xml_name){c->s->bodies[bi].name, bi};
   }
   return KS_OK;
 }
@@ -470,13 +464,6 @@ static int add_bodies(mjcf *m, xml_node *wb) {
 /* ---------------------------------------------------------------------------
  * Keyframe, equality, options.
  * ------------------------------------------------------------------------- */
-
-/* For qsort of body names. */
-static int by_name(const void *pa, const void *pb) {
-  const mj_name *a = pa, *b = pb;
-  int r = strcmp(a->name, b->name);
-  return r ? r : (a->index > b->index) - (a->index < b->index);
-}
 
 /* A body attribute of an equality: index, -1 for world; absent: dflt (-2: required). */
 static int equality_body(mjcf *m, xml_node *e, const char *attr, int dflt, int *out) {
@@ -491,17 +478,9 @@ static int equality_body(mjcf *m, xml_node *e, const char *attr, int dflt, int *
     *out = -1;
     return KS_OK;
   }
-  int lo = 0, hi = m->nbody - 1;
-  while (lo <= hi) {
-    int mid = lo + (hi - lo) / 2, r = strcmp(m->by_name[mid].name, nm);
-    if (!r) {
-      *out = m->by_name[mid].index;
-      return KS_OK;
-    }
-    if (r < 0) lo = mid + 1;
-    else hi = mid - 1;
-  }
-  return xml_fail(m->c, e, "attribute %s: unknown body '%s'", attr, nm);
+  *out = xml_names_find(m->by_name, m->nbody, nm);
+  if (*out < 0) return xml_fail(m->c, e, "attribute %s: unknown body '%s'", attr, nm);
+  return KS_OK;
 }
 
 /* Orientations and angular velocities of the bodies in the initial state
@@ -549,7 +528,7 @@ static void initial_rotations(mjcf *m) {
 /* An <equality><connect> (weld = 0) or <weld> (1): a spherical or fixed loop-closure joint. */
 static int add_equality(mjcf *m, xml_node *e, int index, int weld) {
   xml_ctx *c = m->c;
-  int b1, b2, rc;
+  int b1 = -1, b2 = -1, rc;
   if ((rc = equality_body(m, e, "body1", -2, &b1)) || (rc = equality_body(m, e, "body2", -1, &b2))) return rc;
   if (b1 == b2) return xml_fail(c, e, "body1 and body2 are the same body");
   const char *active = xml_get(e, "active");
@@ -693,16 +672,9 @@ static int read_option(mjcf *m, xml_node *n) {
 
 static int import(mjcf *m, xml_node *root) {
   xml_ctx *c = m->c;
-  ks_scene *s = c->s;
   int rc;
   const char *title = xml_get(root, "model");
-  if (title) {
-    char *t = malloc(strlen(title) + 1);
-    if (!t) return xml_fail_memory(c);
-    strcpy(t, title);
-    free(s->name);
-    s->name = t;
-  }
+  if (title && (rc = xml_set_title(c, title))) return rc;
   for (xml_node *n = root->first; n; n = n->next) {
     if (!strcmp(n->name, "include"))
       return xml_fail(c, n, "<include> is not supported: merge the included file into this one");
@@ -720,7 +692,7 @@ static int import(mjcf *m, xml_node *root) {
     }
   if (!wb) return xml_fail(c, root, "no <worldbody>");
   if ((rc = add_bodies(m, wb))) return rc;
-  qsort(m->by_name, (size_t)m->nbody, sizeof *m->by_name, by_name);
+  xml_names_sort(m->by_name, m->nbody);
 
   xml_node *first_key = NULL;
   for (xml_node *n = root->first; n; n = n->next) {

@@ -46,12 +46,6 @@ typedef struct {
   int merged;           /* a fixed joint to a massless link: no kanesim joint */
 } urdf_joint;
 
-/* A link name and its index, for the sorted lookup. */
-typedef struct {
-  const char *name;
-  int index;
-} urdf_name;
-
 /* The import's state. */
 typedef struct {
   xml_ctx *c;
@@ -59,7 +53,7 @@ typedef struct {
   int nlink;
   urdf_joint *joints;
   int njoint;
-  urdf_name *by_name;   /* (nlink) link names, sorted */
+  xml_name *by_name;    /* (nlink) link names, sorted */
 } urdf;
 
 /* ---------------------------------------------------------------------------
@@ -98,27 +92,8 @@ static int read_axis(xml_ctx *c, xml_node *n, double a[3]) {
   return KS_OK;
 }
 
-/* For qsort of link names: by name, then document order. */
-static int by_name(const void *pa, const void *pb) {
-  const urdf_name *a = pa, *b = pb;
-  int r = strcmp(a->name, b->name);
-  return r ? r : (a->index > b->index) - (a->index < b->index);
-}
-
 /* Index of the link named name, -1 if none (u->by_name sorted). */
-static int find_link(const urdf *u, const char *name) {
-  int lo = 0, hi = u->nlink - 1;
-  while (lo <= hi) {
-    int mid = lo + (hi - lo) / 2, r = strcmp(u->by_name[mid].name, name);
-    if (!r) {
-      while (mid > 0 && !strcmp(u->by_name[mid - 1].name, name)) mid--;
-      return u->by_name[mid].index;
-    }
-    if (r < 0) lo = mid + 1;
-    else hi = mid - 1;
-  }
-  return -1;
-}
+static int find_link(const urdf *u, const char *name) { return xml_names_find(u->by_name, u->nlink, name); }
 
 /* A link's <inertial>. */
 static int read_inertial(xml_ctx *c, urdf_link *l) {
@@ -437,13 +412,7 @@ static int import(urdf *u, xml_node *robot) {
   if (!u->links || !u->by_name || !u->joints) return xml_fail_memory(c);
 
   const char *title = xml_get(robot, "name");
-  if (title) {
-    char *t = malloc(strlen(title) + 1);
-    if (!t) return xml_fail_memory(c);
-    strcpy(t, title);
-    free(s->name);
-    s->name = t;
-  }
+  if (title && (rc = xml_set_title(c, title))) return rc;
 
   /* links: bodies in document order */
   for (xml_node *n = robot->first; n; n = n->next) {
@@ -454,7 +423,7 @@ static int import(urdf *u, xml_node *robot) {
     l->parent_joint = -1;
     l->body = l->owner = l->owner_link = -1;
     if ((rc = need_attr(c, n, "name", &l->name))) return rc;
-    u->by_name[u->nlink] = (urdf_name){l->name, u->nlink};
+    u->by_name[u->nlink] = (xml_name){l->name, u->nlink};
     u->nlink++;
     if ((rc = read_inertial(c, l))) return rc;
     if (!strcmp(l->name, "world")) {
@@ -471,7 +440,7 @@ static int import(urdf *u, xml_node *robot) {
     memcpy(sb->inertia, l->inertia, sizeof sb->inertia);
   }
   if (!u->nlink) return xml_fail(c, robot, "a robot needs at least one <link>");
-  qsort(u->by_name, (size_t)u->nlink, sizeof *u->by_name, by_name);
+  xml_names_sort(u->by_name, u->nlink);
   for (int i = 1; i < u->nlink; i++)
     if (!strcmp(u->by_name[i - 1].name, u->by_name[i].name))
       return xml_fail(c, u->links[u->by_name[i].index].node, "duplicate link name '%s' (also line %d)",

@@ -512,17 +512,37 @@ static int check_name(xml_ctx *c, const xml_node *n, const char *kind, const cha
   return KS_OK;
 }
 
-/* A name and its index, for sorting. */
-typedef struct {
-  const char *name;
-  int index;
-} named;
-
 /* For qsort: by name, then index. */
 static int by_name(const void *pa, const void *pb) {
-  const named *a = pa, *b = pb;
+  const xml_name *a = pa, *b = pb;
   int r = strcmp(a->name, b->name);
   return r ? r : (a->index > b->index) - (a->index < b->index);
+}
+
+void xml_names_sort(xml_name *v, int n) {
+  if (n > 1) qsort(v, (size_t)n, sizeof *v, by_name);
+}
+
+int xml_names_find(const xml_name *v, int n, const char *name) {
+  int lo = 0, hi = n - 1;
+  while (lo <= hi) {
+    int mid = lo + (hi - lo) / 2, r = strcmp(v[mid].name, name);
+    if (!r) {
+      while (mid > 0 && !strcmp(v[mid - 1].name, name)) mid--;
+      return v[mid].index;
+    }
+    if (r < 0) lo = mid + 1;
+    else hi = mid - 1;
+  }
+  return -1;
+}
+
+int xml_set_title(xml_ctx *c, const char *title) {
+  char *t = copy_string(title);
+  if (!t) return xml_fail_memory(c);
+  free(c->s->name);
+  c->s->name = t;
+  return KS_OK;
 }
 
 /* The first duplicate name of bodies (kind 0) or joints (1): an error at its later element. */
@@ -530,10 +550,10 @@ static int check_unique(xml_ctx *c, int kind) {
   const ks_scene *s = c->s;
   int n = kind ? s->njoint : s->nbody;
   if (n < 2) return KS_OK;
-  named *ix = malloc((size_t)n * sizeof *ix);
+  xml_name *ix = malloc((size_t)n * sizeof *ix);
   if (!ix) return xml_fail_memory(c);
-  for (int i = 0; i < n; i++) ix[i] = (named){kind ? s->joints[i].name : s->bodies[i].name, i};
-  qsort(ix, (size_t)n, sizeof *ix, by_name);
+  for (int i = 0; i < n; i++) ix[i] = (xml_name){kind ? s->joints[i].name : s->bodies[i].name, i};
+  xml_names_sort(ix, n);
   int worst = -1, other = -1;
   for (int i = 1; i < n; i++)
     if (!strcmp(ix[i - 1].name, ix[i].name) && (worst < 0 || ix[i].index < worst)) {

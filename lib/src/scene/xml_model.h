@@ -93,6 +93,18 @@ int xml_number_list(xml_ctx *c, xml_node *n, const char *attr, double **out, int
 /* One number; absent: 0, *present = 0. */
 int xml_number(xml_ctx *c, xml_node *n, const char *attr, double *out, int *present);
 
+/* A name and its index: sorted arrays of them look names up (links, bodies). */
+typedef struct {
+  const char *name;
+  int index;
+} xml_name;
+/* Sort v by name, then index. */
+void xml_names_sort(xml_name *v, int n);
+/* Index of the first entry (lowest index) named name in sorted v, -1 if none. */
+int xml_names_find(const xml_name *v, int n, const char *name);
+/* The scene's name (copied); 0 or KS_ERR_MEMORY. */
+int xml_set_title(xml_ctx *c, const char *title);
+
 /* Add a body (name copied) or joint; the element is kept for messages.
  * Returns its index, or < 0 (error recorded). */
 int xml_add_body(xml_ctx *c, const xml_node *n, const char *name);
