@@ -1,7 +1,7 @@
 """Threads: the threads option reaches the library (with OpenMP vectors on a
-small model, KS_OMP_VECTORS=1, the thread count shows in the last digits of
-the rows: threads=2 gives the CLI's --threads 2 rows bitwise, and rows that
-differ from threads=1 within the tolerance); two Simulations run in two
+small model, KS_OMP_VECTORS=1: threads=2 gives the CLI's --threads 2 rows
+bitwise, within the tolerance of threads=1; a 3-D chain above the split
+solver's size takes the split solver on two threads only); two Simulations run in two
 Python threads at once give the rows they give one after the other; the GIL
 is released while integrating (another Python thread runs meanwhile); one
 Simulation used from two threads at once raises RuntimeError, no crash."""
@@ -38,9 +38,15 @@ class TestThreads(unittest.TestCase):
                 self.assertTrue(np.array_equal(rows[threads], ref), f"threads={threads}: rows differ from the CLI's")
         finally:
             os.unlink(path)
-        differ = rows[1] != rows[2]
-        self.assertTrue(differ.any(), "threads=2 gives the rows of threads=1 bit for bit: the option did not arrive")
         self.assertLess(np.abs(rows[1] - rows[2]).max(), 1e-4)
+        # the option reaches the library: a 3-D maximal chain above the split solver's size
+        # (20000 unknowns) takes it on two threads only (stats' ordering "-": the split
+        # solver's own orders), KLU in the chosen order on one
+        big = kanesim.loads(kanesim.gen("chain", 1000))
+        for threads, split in ((1, False), (2, True)):
+            sim = kanesim.Simulation(big, threads=threads, formulation="maximal", no_planar=True)
+            sim.advance(1e-3)
+            self.assertEqual(sim.stats()["ordering"] == "-", split, f"threads={threads}: {sim.stats()['ordering']}")
         for bad in (0, 1025, -1):
             with self.assertRaises(ValueError):
                 kanesim.Simulation(model, threads=bad)
