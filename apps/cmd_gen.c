@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli_opts.h"
 #include "commands.h"
 #include "kanesim/scene.h"
 
@@ -59,29 +60,6 @@ static int parse_count(const char *text, long *n) {
   return 0;
 }
 
-/* `gen chain --n N`. */
-static int gen_chain(int argc, char **argv) {
-  const char *ntext = NULL;
-  for (int i = 2; i < argc; i++) {
-    if (!strcmp(argv[i], "--n") || !strcmp(argv[i], "-n")) {
-      if (i + 1 >= argc) return ks_cli_error("gen: --n needs a value (the number of rods, 1..1000000)");
-      ntext = argv[++i];
-    } else if (!strncmp(argv[i], "--n=", 4)) {
-      ntext = argv[i] + 4;
-    } else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-      fputs(gen_usage, stdout);
-      return 0;
-    } else {
-      return ks_cli_error("gen: unknown option '%s' for 'chain' (usage: kanesim gen chain --n N)", argv[i]);
-    }
-  }
-  if (!ntext) return ks_cli_error("gen: chain needs --n N (the number of rods, 1..1000000)");
-  long n;
-  if (parse_count(ntext, &n))
-    return ks_cli_error("gen: --n must be a whole number from 1 to 1000000, got '%s'", ntext);
-  return ks_gen_chain_write(stdout, n) ? ks_cli_write_failed("stdout", errno) : 0;
-}
-
 /* One option of a generator: its name ("--n"), what it counts (for messages)
  * and the text given (NULL: absent). */
 typedef struct {
@@ -91,37 +69,45 @@ typedef struct {
 } gen_option;
 
 /* Parse `gen NAME --opt V ...` (argv[1] is NAME) into opts and their values
- * (each 1..10^6) into vals. Returns 0, 1 after an `error:` line, or 2 after
- * printing the usage (--help). */
-static int gen_parse(int argc, char **argv, const char *usage_line, gen_option *opts, int nopt, long *vals) {
-  for (int i = 2; i < argc; i++) {
-    if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+ * (each 1..10^6) into vals: getopt_long_only, so --name V, --name=V, -name V
+ * and -name=V (as chain's -n) all work. Returns 0, 1 after an `error:` line,
+ * or 2 after printing the usage (--help). */
+static int gen_parse(int argc, char **argv, gen_option *opts, int nopt, long *vals) {
+  struct option longopts[4];
+  int nl = 0;
+  for (int o = 0; o < nopt && o < 2; o++) longopts[nl++] = (struct option){opts[o].name + 2, required_argument, NULL, 256 + o};
+  longopts[nl++] = (struct option){"help", no_argument, NULL, 'h'};
+  longopts[nl] = (struct option){NULL, 0, NULL, 0};
+  const ks_optspec spec = {"gen", longopts, "h", 1};
+  /* argv[1] (NAME) stands as getopt's program name */
+  if (ks_opt_prescan(&spec, argc - 1, argv + 1)) return 1;
+  int started = 0, c;
+  while ((c = ks_opt_next(&spec, argc - 1, argv + 1, &started)) != -1) {
+    if (c == 'h') {
       fputs(gen_usage, stdout);
       return 2;
     }
-    /* --name V, --name=V, or -name V (as chain's -n); opts[o].name is "--name" */
-    const char *a = argv[i][0] != '-' ? "" : argv[i] + (argv[i][1] == '-' ? 2 : 1);
-    int o = 0;
-    size_t len = 0;
-    for (; o < nopt; o++) {
-      len = strlen(opts[o].name + 2);
-      if (*a && !strncmp(a, opts[o].name + 2, len) && (a[len] == '\0' || a[len] == '=')) break;
-    }
-    if (o == nopt) return ks_cli_error("gen: unknown option '%s' for '%s' (usage: %s)", argv[i], argv[1], usage_line);
-    if (a[len] == '=') {
-      opts[o].text = a + len + 1;
-    } else {
-      if (i + 1 >= argc) return ks_cli_error("gen: %s needs a value (%s, 1..1000000)", opts[o].name, opts[o].what);
-      opts[o].text = argv[++i];
-    }
+    if (c == 1) return ks_cli_error("gen: unexpected argument '%s' for '%s'", optarg, argv[1]);
+    if (c < 256 || c >= 256 + nopt) return 1;
+    opts[c - 256].text = optarg;
   }
+  if (optind < argc - 1) return ks_cli_error("gen: unexpected argument '%s' for '%s'", argv[1 + optind], argv[1]);
   for (int o = 0; o < nopt; o++) {
     if (!opts[o].text)
-      return ks_cli_error("gen: %s needs %s (%s, 1..1000000)", argv[1], opts[o].name, opts[o].what);
+      return ks_cli_error("gen: %s needs %s N (%s, 1..1000000)", argv[1], opts[o].name, opts[o].what);
     if (parse_count(opts[o].text, &vals[o]))
       return ks_cli_error("gen: %s must be a whole number from 1 to 1000000, got '%s'", opts[o].name, opts[o].text);
   }
   return 0;
+}
+
+/* `gen chain --n N`. */
+static int gen_chain(int argc, char **argv) {
+  gen_option opt = {"--n", "the number of rods", NULL};
+  long n = 0;
+  int rc = gen_parse(argc, argv, &opt, 1, &n);
+  if (rc) return rc == 2 ? 0 : 1;
+  return ks_gen_chain_write(stdout, n) ? ks_cli_write_failed("stdout", errno) : 0;
 }
 
 /* The message of a generator's failure status; returns the exit status 1. */
@@ -136,7 +122,7 @@ static int gen_tree(int argc, char **argv) {
   gen_option opts[2] = {{"--depth", "the number of levels of rods", NULL},
                         {"--branching", "the number of children of a rod", NULL}};
   long v[2] = {0, 0};
-  int rc = gen_parse(argc, argv, "kanesim gen tree --depth D --branching B", opts, 2, v);
+  int rc = gen_parse(argc, argv, opts, 2, v);
   if (rc) return rc == 2 ? 0 : 1;
   long n;
   if (ks_gen_tree_size(v[0], v[1], &n))
@@ -147,13 +133,11 @@ static int gen_tree(int argc, char **argv) {
 
 /* `gen ladder|fourbars|rope|ropeladder --n N`. */
 static int gen_sized(int argc, char **argv, int (*write)(FILE *, long)) {
-  char usage_line[64];
-  snprintf(usage_line, sizeof usage_line, "kanesim gen %s --n N", argv[1]);
   gen_option opt = {"--n", !strcmp(argv[1], "rope") ? "the number of rods" :
                            !strcmp(argv[1], "ladder") || !strcmp(argv[1], "ropeladder") ? "the number of rungs" :
                            "the number of four-bars", NULL};
   long n = 0;
-  int rc = gen_parse(argc, argv, usage_line, &opt, 1, &n);
+  int rc = gen_parse(argc, argv, &opt, 1, &n);
   if (rc) return rc == 2 ? 0 : 1;
   if (write == ks_gen_ropeladder_write && n > KS_GEN_MAX / 3)
     return ks_cli_error("gen: ropeladder --n %ld: at most %ld rungs (3 bodies each, %ld bodies in all)", n,
@@ -169,11 +153,18 @@ int ks_cmd_gen(int argc, char **argv) {
     fputs(gen_usage, stdout);
     return 0;
   }
+  if (!strcmp(argv[1], "--version") || !strcmp(argv[1], "-V")) {
+    ks_cli_print_version();
+    return 0;
+  }
   if (!strcmp(argv[1], "chain")) return gen_chain(argc, argv);
   if (!strcmp(argv[1], "tree")) return gen_tree(argc, argv);
   if (!strcmp(argv[1], "ladder")) return gen_sized(argc, argv, ks_gen_ladder_write);
   if (!strcmp(argv[1], "fourbars")) return gen_sized(argc, argv, ks_gen_fourbars_write);
   if (!strcmp(argv[1], "rope")) return gen_sized(argc, argv, ks_gen_rope_write);
   if (!strcmp(argv[1], "ropeladder")) return gen_sized(argc, argv, ks_gen_ropeladder_write);
+  static const char *const names[] = {"chain", "tree", "ladder", "fourbars", "rope", "ropeladder"};
+  const char *s = ks_opt_suggest(argv[1], names, 6);
+  if (s) return ks_cli_error("gen: unknown generator '%s' (did you mean '%s'?)", argv[1], s);
   return ks_cli_error("gen: unknown generator '%s' (available: " GEN_NAMES ")", argv[1]);
 }

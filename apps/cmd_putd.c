@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli_opts.h"
 #include "commands.h"
 #include "kanesim/putd.h"
 
@@ -94,57 +95,62 @@ static int ks_parse_matrix(const char *text, double **out, int *m_out, int *n_ou
   return 0;
 }
 
-/* Take the value of option argv[*i] (either "--opt value" or "--opt=value"). */
-static const char *ks_option_value(int argc, char **argv, int *i, const char *name) {
-  const char *a = argv[*i];
-  size_t len = strlen(name);
-  if (a[len] == '=') return a + len + 1;
-  if (*i + 1 >= argc) return NULL;
-  return argv[++*i];
-}
+static const char putd_usage[] =
+    "usage: kanesim putd --matrix \"a,b,c;d,e,f\" [--variant seed|stable] [--pivot none|norm|ordered] [--tol X]\n"
+    "The pseudo-uptriangular decomposition of the m x n constraint matrix B (rows split by ';'):\n"
+    "prints H1.. (n x n, one per rank), R (m x m), rank, perm (when pivoted) and the\n"
+    "complement H^T D2 (n x (n - r)) as JSON arrays, one per line. Every option also as --opt=value.\n"
+    "  --matrix B          the matrix\n"
+    "  --variant V         seed (the paper's reflections) | stable (default: no cancellation)\n"
+    "  --pivot P           none (default) | norm | ordered: row pivoting (needed when m > n)\n"
+    "  --tol X             rank tolerance in [0, 1) (0 = default)\n"
+    "  -h, --help          this text;  -V, --version  the version\n";
 
-/* True if argument a is option name, alone or as "name=value". */
-static int ks_is_option(const char *a, const char *name) {
-  size_t len = strlen(name);
-  return !strncmp(a, name, len) && (a[len] == '\0' || a[len] == '=');
-}
+enum { OPT_MATRIX = 256, OPT_VARIANT, OPT_PIVOT, OPT_TOL };
+
+static const struct option putd_long[] = {
+    {"matrix", required_argument, NULL, OPT_MATRIX}, {"variant", required_argument, NULL, OPT_VARIANT},
+    {"pivot", required_argument, NULL, OPT_PIVOT},   {"tol", required_argument, NULL, OPT_TOL},
+    {"help", no_argument, NULL, 'h'},                {"version", no_argument, NULL, 'V'},
+    {NULL, 0, NULL, 0}};
 
 /* kanesim putd --matrix "a,b;c,d" [--variant seed|stable] [--pivot none|norm|ordered] [--tol X] */
 int ks_cmd_putd(int argc, char **argv) {
   const char *matrix = NULL;
   ks_putd_options opt = {KS_PUTD_STABLE, KS_PUTD_PIVOT_NONE, 0.0};
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-      puts("usage: kanesim putd --matrix \"a,b,c;d,e,f\" [--variant seed|stable]"
-           " [--pivot none|norm|ordered] [--tol X]");
-      return 0;
-    }
-    if (ks_is_option(a, "--matrix")) {
-      matrix = ks_option_value(argc, argv, &i, "--matrix");
-      if (!matrix) return ks_cli_error("putd: --matrix needs a value");
-    } else if (ks_is_option(a, "--variant")) {
-      const char *v = ks_option_value(argc, argv, &i, "--variant");
-      if (v && !strcmp(v, "seed")) opt.variant = KS_PUTD_SEED;
-      else if (v && !strcmp(v, "stable")) opt.variant = KS_PUTD_STABLE;
+  const ks_optspec spec = {"putd", putd_long, "hV", 0};
+  if (ks_opt_prescan(&spec, argc, argv)) return 1;
+  int started = 0, c;
+  while ((c = ks_opt_next(&spec, argc, argv, &started)) != -1) {
+    const char *v = optarg;
+    switch (c) {
+    case 'h': fputs(putd_usage, stdout); return 0;
+    case 'V': ks_cli_print_version(); return 0;
+    case OPT_MATRIX: matrix = v; break;
+    case OPT_VARIANT:
+      if (!strcmp(v, "seed")) opt.variant = KS_PUTD_SEED;
+      else if (!strcmp(v, "stable")) opt.variant = KS_PUTD_STABLE;
       else return ks_cli_error("putd: --variant must be seed or stable");
-    } else if (ks_is_option(a, "--pivot")) {
-      const char *v = ks_option_value(argc, argv, &i, "--pivot");
-      if (v && !strcmp(v, "none")) opt.pivot = KS_PUTD_PIVOT_NONE;
-      else if (v && !strcmp(v, "norm")) opt.pivot = KS_PUTD_PIVOT_NORM;
-      else if (v && !strcmp(v, "ordered")) opt.pivot = KS_PUTD_PIVOT_ORDERED;
+      break;
+    case OPT_PIVOT:
+      if (!strcmp(v, "none")) opt.pivot = KS_PUTD_PIVOT_NONE;
+      else if (!strcmp(v, "norm")) opt.pivot = KS_PUTD_PIVOT_NORM;
+      else if (!strcmp(v, "ordered")) opt.pivot = KS_PUTD_PIVOT_ORDERED;
       else return ks_cli_error("putd: --pivot must be none, norm or ordered");
-    } else if (ks_is_option(a, "--tol")) {
-      const char *v = ks_option_value(argc, argv, &i, "--tol");
+      break;
+    case OPT_TOL: {
       char *end = NULL;
-      double t = v ? strtod(v, &end) : NAN;
-      if (!v || end == v || *ks_skip_blank(end) != '\0' || !isfinite(t) || t < 0.0 || t >= 1.0)
+      double t = strtod(v, &end);
+      if (end == v || *ks_skip_blank(end) != '\0' || !isfinite(t) || t < 0.0 || t >= 1.0)
         return ks_cli_error("putd: --tol must be a number in [0, 1) (0 = default)");
       opt.rank_tol = t;
-    } else {
-      return ks_cli_error("putd: unknown option '%s'", a);
+      break;
+    }
+    case 1: return ks_cli_error("putd: unexpected argument '%s' (the matrix goes after --matrix)", v);
+    default: return 1; /* its line is printed */
     }
   }
+  if (optind < argc) return ks_cli_error("putd: unexpected argument '%s' (the matrix goes after --matrix)", argv[optind]);
   if (!matrix) return ks_cli_error("putd: --matrix \"a,b,c;d,e,f\" is required");
 
   double *B = NULL;

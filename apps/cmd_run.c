@@ -13,25 +13,79 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/time.h>
 
+#include "cli_opts.h"
 #include "commands.h"
 #include "kanesim/exact.h"
 #include "kanesim/sim.h"
 #include "kanesim/sink.h"
 #include "scene_cli.h"
 
+static const char run_usage[] =
+    "usage: kanesim run [SCENE] [options]\n"
+    "Simulate SCENE and write its trajectory: the CSV of every output time with -o,\n"
+    "else a short table on stdout. SCENE: a .json file, '-' (JSON on standard input),\n"
+    "gen:NAME:KEY=V.. (a generated scene built in memory: gen:chain:n=N,\n"
+    "gen:tree:depth=D:branching=B, gen:ladder:n=N, gen:fourbars:n=N, gen:rope:n=N,\n"
+    "gen:ropeladder:n=N; layouts: kanesim gen --help), or none (the embedded rhombic\n"
+    "linkage of the PUTD paper, printed beside its exact solution).\n"
+    "Every option also as --opt=value.\n"
+    "  --t-end T            end time (default: the scene's, else 1.0)\n"
+    "  --rtol R, --atol A   integrator tolerances (defaults 1e-6, 1e-8; a warning outside\n"
+    "                       [1e-14, 1e-1])\n"
+    "  --dt-out D           output interval (default: the scene's, else 0.01; the table\n"
+    "                       without it: about ten evenly spaced times)\n"
+    "  -o, --output FILE    write the CSV there ('-' = stdout); never onto the scene itself\n"
+    "  --reactions          add the joint-load columns\n"
+    "  --threads N          OpenMP threads (default 1; a warning above the cores available)\n"
+    "  --formulation F      joint | maximal | auto (default auto)\n"
+    "  --integrator I       bdf | erk | auto (default auto: erk on the joint path when not stiff)\n"
+    "  --no-planar          the maximal path in 3-D even for a planar scene\n"
+    "  --ordering O         KLU ordering of the maximal path: auto (COLAMD) | metis | amd |\n"
+    "                       colamd | natural\n"
+    "  --max-rows N         write at most the first N rows (the run stops there)\n"
+    "  --force              write an output estimated above 1 GB (refused otherwise;\n"
+    "                       character devices such as /dev/null are not counted)\n"
+    "  --stats              integrator statistics on stderr (stat.NAME=VALUE)\n"
+    "  --progress[=S]       a progress line on stderr every S seconds of wall time, also\n"
+    "                       between output rows (default: on while stderr is a terminal,\n"
+    "                       every 0.2 s there; elsewhere every 2 s, one line each)\n"
+    "  --no-progress, --quiet   no progress line\n"
+    "  -h, --help           this text;  -V, --version  the version\n"
+    "Exit status 0; 1 after an error (one 'error:' line); 130 / 143 after SIGINT /\n"
+    "SIGTERM, every row computed before it written.\n";
+
 /* Options of the run command. */
 typedef struct {
   const char *scene, *output, *formulation, *ordering, *integrator;
   double t_end, dt_out, rtol, atol;
-  int threads, reactions, stats, quiet;
-  int no_planar; /* --no-planar: the 3-D maximal path even for a planar scene */
+  int threads, reactions, stats;
+  int no_planar;     /* --no-planar: the 3-D maximal path even for a planar scene */
+  int progress;      /* -1 default (a terminal), 0 off, 1 on */
+  double progress_s; /* --progress=S: the period (0: the default) */
+  int force;         /* --force: outputs above 1 GB */
+  long max_rows;     /* --max-rows N (0: no cap) */
 } run_args;
 
-static volatile int interrupted = 0; /* set by the signal handler; int stores are atomic here */
+/* The library's cancel flag (ks_sim_options.cancel): set by a stop signal
+ * and by the progress timer; the advance returns, and the run loop decides. */
+static volatile int cancel_flag = 0;
+static volatile int stop_sig = 0; /* SIGINT / SIGTERM received; int stores are atomic here */
+static volatile int tick = 0;     /* the progress period passed */
 
 /* SIGINT/SIGTERM: finish the current row, then stop. */
-static void on_signal(int sig) { interrupted = sig; }
+static void on_signal(int sig) {
+  stop_sig = sig;
+  cancel_flag = 1;
+}
+
+/* SIGALRM: time for a progress line. */
+static void on_alarm(int sig) {
+  (void)sig;
+  tick = 1;
+  cancel_flag = 1;
+}
 
 /* The error line of a run stopped by signal sig at time t after writing
  * rows; returns the exit status 128 + sig (130 for SIGINT, 143 for SIGTERM). */
@@ -40,58 +94,125 @@ static int interrupted_status(int sig, double t, long rows) {
   return 128 + sig;
 }
 
-/* Parse a positive finite number for option opt. */
-static int parse_positive(const char *opt, const char *text, double *out) {
-  char *end = NULL;
-  double v = text ? strtod(text, &end) : 0;
-  if (!text || end == text || *end || !isfinite(v) || v <= 0)
-    return ks_cli_error("run: %s needs a positive number, got '%s'", opt, text ? text : "");
-  *out = v;
-  return 0;
+enum {
+  OPT_T_END = 256, OPT_DT_OUT, OPT_RTOL, OPT_ATOL, OPT_REACTIONS, OPT_THREADS, OPT_FORMULATION,
+  OPT_INTEGRATOR, OPT_ORDERING, OPT_NO_PLANAR, OPT_STATS, OPT_QUIET, OPT_PROGRESS, OPT_NO_PROGRESS,
+  OPT_FORCE, OPT_MAX_ROWS
+};
+
+static const struct option run_long[] = {
+    {"t-end", required_argument, NULL, OPT_T_END},
+    {"dt-out", required_argument, NULL, OPT_DT_OUT},
+    {"rtol", required_argument, NULL, OPT_RTOL},
+    {"atol", required_argument, NULL, OPT_ATOL},
+    {"output", required_argument, NULL, 'o'},
+    {"reactions", no_argument, NULL, OPT_REACTIONS},
+    {"threads", required_argument, NULL, OPT_THREADS},
+    {"formulation", required_argument, NULL, OPT_FORMULATION},
+    {"integrator", required_argument, NULL, OPT_INTEGRATOR},
+    {"ordering", required_argument, NULL, OPT_ORDERING},
+    {"no-planar", no_argument, NULL, OPT_NO_PLANAR},
+    {"stats", no_argument, NULL, OPT_STATS},
+    {"quiet", no_argument, NULL, OPT_QUIET},
+    {"progress", optional_argument, NULL, OPT_PROGRESS},
+    {"no-progress", no_argument, NULL, OPT_NO_PROGRESS},
+    {"force", no_argument, NULL, OPT_FORCE},
+    {"max-rows", required_argument, NULL, OPT_MAX_ROWS},
+    {"help", no_argument, NULL, 'h'},
+    {"version", no_argument, NULL, 'V'},
+    {NULL, 0, NULL, 0}};
+
+/* One of the words allowed for option opt, or an error line. */
+static int pick(const char *opt, const char *val, const char *const *allowed, const char *list, const char **out) {
+  for (int i = 0; allowed[i]; i++)
+    if (!strcmp(val, allowed[i])) {
+      *out = allowed[i];
+      return 0;
+    }
+  return ks_cli_error("run: %s must be %s, got '%s'", opt, list, val);
 }
 
-/* Parse the command line of `run`. */
+/* Parse the command line of `run`: 0, 1 after an error line, 2 after the help or version. */
 static int parse_args(int argc, char **argv, run_args *a) {
+  static const char *const forms[] = {"joint", "maximal", "auto", NULL};
+  static const char *const integs[] = {"bdf", "erk", "auto", NULL};
+  static const char *const orders[] = {"auto", "metis", "amd", "colamd", "natural", NULL};
+  const ks_optspec spec = {"run", run_long, "ho:V", 0};
   memset(a, 0, sizeof *a);
   a->formulation = "auto";
   a->integrator = "auto";
   a->threads = 1;
-  for (int i = 1; i < argc; i++) {
-    const char *o = argv[i];
-    const char *val = i + 1 < argc ? argv[i + 1] : NULL;
-    if (!strcmp(o, "--t-end")) { if (parse_positive(o, val, &a->t_end)) return 1; i++; }
-    else if (!strcmp(o, "--dt-out")) { if (parse_positive(o, val, &a->dt_out)) return 1; i++; }
-    else if (!strcmp(o, "--rtol")) { if (parse_positive(o, val, &a->rtol)) return 1; i++; }
-    else if (!strcmp(o, "--atol")) { if (parse_positive(o, val, &a->atol)) return 1; i++; }
-    else if (!strcmp(o, "-o") || !strcmp(o, "--output")) {
-      if (!val) return ks_cli_error("run: %s needs a file name ('-' for stdout)", o);
-      a->output = val; i++;
-    } else if (!strcmp(o, "--threads")) {
-      double t = 0;
-      if (parse_positive(o, val, &t) || t != floor(t) || t > 1024)
-        return val ? ks_cli_error("run: --threads needs a whole number 1..1024") : 1;
-      a->threads = (int)t; i++;
-    } else if (!strcmp(o, "--formulation")) {
-      if (!val || (strcmp(val, "joint") && strcmp(val, "maximal") && strcmp(val, "auto")))
-        return ks_cli_error("run: --formulation must be joint, maximal or auto");
-      a->formulation = val; i++;
-    } else if (!strcmp(o, "--integrator")) {
-      if (!val || (strcmp(val, "bdf") && strcmp(val, "erk") && strcmp(val, "auto")))
-        return ks_cli_error("run: --integrator must be bdf, erk or auto");
-      a->integrator = val; i++;
-    } else if (!strcmp(o, "--ordering")) {
-      if (!val || ks_ordering_parse_name(val) < 0)
-        return ks_cli_error("run: --ordering must be auto, metis, amd, colamd or natural");
-      a->ordering = val; i++;
-    } else if (!strcmp(o, "--reactions")) a->reactions = 1;
-    else if (!strcmp(o, "--stats")) a->stats = 1;
-    else if (!strcmp(o, "--quiet")) a->quiet = 1;
-    else if (!strcmp(o, "--no-planar")) a->no_planar = 1;
-    else if (o[0] == '-' && o[1]) return ks_cli_error("run: unknown option '%s'", o);
-    else if (!a->scene) a->scene = o;
-    else return ks_cli_error("run: more than one scene given ('%s', '%s')", a->scene, o);
+  a->progress = -1;
+  if (ks_opt_prescan(&spec, argc, argv)) return 1;
+  int started = 0, c;
+  long n;
+  while ((c = ks_opt_next(&spec, argc, argv, &started)) != -1) {
+    const char *v = optarg;
+    switch (c) {
+    case 1:
+      if (a->scene) return ks_cli_error("run: more than one scene given ('%s', '%s')", a->scene, v);
+      a->scene = v;
+      break;
+    case OPT_T_END: if (ks_opt_positive("run", "--t-end", v, &a->t_end)) return 1; break;
+    case OPT_DT_OUT: if (ks_opt_positive("run", "--dt-out", v, &a->dt_out)) return 1; break;
+    case OPT_RTOL: if (ks_opt_positive("run", "--rtol", v, &a->rtol)) return 1; break;
+    case OPT_ATOL: if (ks_opt_positive("run", "--atol", v, &a->atol)) return 1; break;
+    case 'o': a->output = v; break;
+    case OPT_THREADS:
+      if (ks_opt_count("run", "--threads", v, 1, 1024, &n)) return 1;
+      a->threads = (int)n;
+      break;
+    case OPT_FORMULATION:
+      if (pick("--formulation", v, forms, "joint, maximal or auto", &a->formulation)) return 1;
+      break;
+    case OPT_INTEGRATOR:
+      if (pick("--integrator", v, integs, "bdf, erk or auto", &a->integrator)) return 1;
+      break;
+    case OPT_ORDERING:
+      if (pick("--ordering", v, orders, "auto, metis, amd, colamd or natural", &a->ordering)) return 1;
+      break;
+    case OPT_REACTIONS: a->reactions = 1; break;
+    case OPT_STATS: a->stats = 1; break;
+    case OPT_QUIET:
+    case OPT_NO_PROGRESS: a->progress = 0; break;
+    case OPT_PROGRESS:
+      a->progress = 1;
+      if (v && ks_opt_positive("run", "--progress", v, &a->progress_s)) return 1;
+      break;
+    case OPT_NO_PLANAR: a->no_planar = 1; break;
+    case OPT_FORCE: a->force = 1; break;
+    case OPT_MAX_ROWS:
+      if (ks_opt_count("run", "--max-rows", v, 1, LONG_MAX, &a->max_rows)) return 1;
+      break;
+    case 'h': fputs(run_usage, stdout); return 2;
+    case 'V': ks_cli_print_version(); return 2;
+    default: return 1; /* '?': its line is printed */
+    }
+  }
+  for (int i = optind; i < argc; i++) { /* after "--" */
+    if (a->scene) return ks_cli_error("run: more than one scene given ('%s', '%s')", a->scene, argv[i]);
+    a->scene = argv[i];
   }
   return 0;
+}
+
+/* Warnings for settings that run but are likely mistakes: one line each. */
+static void warn_settings(const run_args *a) {
+  int cores = ks_opt_cores();
+  if (a->threads > cores)
+    ks_cli_warning("run: --threads %d is more than the %d core%s this process may use; the threads will take "
+                   "turns on %s", a->threads, cores, cores == 1 ? "" : "s", cores == 1 ? "it" : "them");
+  const double tol[2] = {a->rtol, a->atol};
+  const char *name[2] = {"--rtol", "--atol"};
+  for (int i = 0; i < 2; i++) {
+    if (tol[i] <= 0) continue; /* not given */
+    if (tol[i] < 1e-14)
+      ks_cli_warning("run: %s %g is below 1e-14, outside [1e-14, 1e-1]: double precision cannot meet it "
+                     "(the steps will shrink or fail)", name[i], tol[i]);
+    else if (tol[i] > 1e-1)
+      ks_cli_warning("run: %s %g is above 1e-1, outside [1e-14, 1e-1]: the results will have no accurate digit",
+                     name[i], tol[i]);
+  }
 }
 
 /* The number of output rows into *nrows: times k·dt for k = 0.. while below
@@ -131,20 +252,84 @@ static double now_s(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* Progress on stderr while it is a terminal (at most five updates a second):
- * simulated time, percent, steps per second, time left. final: end the line. */
-static void progress(const ks_sim *s, double t, double t_end, double start, double *last, int final) {
-  double now = now_s();
-  if (!final && now - *last < 0.2) return;
-  *last = now;
+/* The progress report: on a terminal one line redrawn in place, elsewhere a
+ * line each period. */
+typedef struct {
+  int on, tty;
+  double period, start, t_goal;
+  int shown; /* a terminal line is on screen (not ended by a newline) */
+} progress_state;
+
+/* Start the progress timer (SIGALRM every p->period seconds). */
+static void progress_start(progress_state *p) {
+  p->start = now_s();
+  if (!p->on) return;
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_alarm;
+  sa.sa_flags = SA_RESTART;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGALRM, &sa, NULL);
+  struct itimerval it;
+  it.it_interval.tv_sec = (time_t)p->period;
+  it.it_interval.tv_usec = (suseconds_t)((p->period - floor(p->period)) * 1e6);
+  if (it.it_interval.tv_sec == 0 && it.it_interval.tv_usec == 0) it.it_interval.tv_usec = 1;
+  it.it_value = it.it_interval;
+  setitimer(ITIMER_REAL, &it, NULL);
+}
+
+/* Stop the progress timer. */
+static void progress_stop(const progress_state *p) {
+  if (!p->on) return;
+  struct itimerval it;
+  memset(&it, 0, sizeof it);
+  setitimer(ITIMER_REAL, &it, NULL);
+}
+
+/* One progress report at simulated time t (final: the run's last). */
+static void progress_print(progress_state *p, const ks_sim *s, double t, int final) {
+  if (!p->on) return;
   ks_sim_stats st;
   ks_sim_get_stats(s, &st);
-  double el = now - start, frac = t_end > 0 ? t / t_end : 1;
+  double el = now_s() - p->start, frac = p->t_goal > 0 ? fmin(t / p->t_goal, 1.0) : 1;
   double left = frac > 0 ? el * (1 - frac) / frac : 0;
-  fprintf(stderr, "\r  t = %.4g / %.4g s  %5.1f %%  %.0f steps/s  %.0f s left   ", t, t_end, 100 * frac,
-          el > 0 ? st.steps / el : 0.0, left);
-  if (final) fputc('\n', stderr);
+  if (p->tty) {
+    fprintf(stderr, "\r  t = %.4g / %.4g s  %5.1f %%  %.0f steps/s  %.0f s left   ", t, p->t_goal, 100 * frac,
+            el > 0 ? st.steps / el : 0.0, left);
+    p->shown = !final;
+    if (final) fputc('\n', stderr);
+  } else if (final) {
+    fprintf(stderr, "progress: t = %.6g / %.6g s (%.1f %%), %ld steps, %.1f s elapsed, done\n", t, p->t_goal,
+            100 * frac, st.steps, el);
+  } else {
+    fprintf(stderr, "progress: t = %.6g / %.6g s (%.1f %%), %ld steps, %.1f s elapsed, about %.1f s left\n", t,
+            p->t_goal, 100 * frac, st.steps, el, left);
+  }
   fflush(stderr);
+}
+
+/* Clear a terminal progress line before stdout writes to the same screen. */
+static void progress_clear(progress_state *p) {
+  if (!p->shown) return;
+  fputs("\r                                                                      \r", stderr);
+  p->shown = 0;
+}
+
+/* Advance to tout; a progress tick on the way (the library's cancel, its
+ * "interrupted at t = T" naming the integrator's time) prints a report and
+ * advances on, so the steps, and the rows, are those of a run without it.
+ * Returns the library's status: nonzero on a failure or a stop signal. */
+static int advance(ks_sim *sim, double tout, progress_state *p, ks_error *err) {
+  for (;;) {
+    int rc = ks_sim_advance(sim, tout, err);
+    if (!rc || stop_sig || !tick) return rc;
+    double t;
+    if (sscanf(err->text, "interrupted at t = %lf", &t) != 1) return rc; /* a failure of its own */
+    tick = 0;
+    cancel_flag = 0;
+    if (stop_sig) cancel_flag = 1; /* a stop signal since the check: the next advance returns at once */
+    progress_print(p, sim, t, 0);
+  }
 }
 
 /* Print the statistics as stat.NAME=VALUE lines. */
@@ -165,67 +350,95 @@ static void print_stats(const ks_sim *s) {
   fprintf(stderr, "stat.integrator=%s\n", ks_integrator_name(st.integrator));
 }
 
-/* Index of column name, -1 if absent. */
-static int column_index(const ks_sim *s, const char *name) {
-  for (int i = 0; i < ks_sim_ncolumns(s); i++)
-    if (!strcmp(ks_sim_column_name(s, i), name)) return i;
-  return -1;
+/* The short table on stdout, printed row by row: the paper's Table 1 for the
+ * embedded linkage (table1), else time and the first joints' columns. */
+typedef struct {
+  int table1;
+  int shown;   /* columns printed (table1: the pin1 columns) */
+  int iq;      /* table1: the column of pin1.q */
+} table_state;
+
+/* The paper's Table 1 (θ of rod 1, at t = 0.1, 0.2, .., 1.0). */
+static const double paper_table1[10][3] = {
+    {0.3095, -0.7758, -7.172}, {0.1997, -1.380, -4.670}, {0.0440, -1.672, -1.037},
+    {-0.1217, -1.578, 2.858},  {-0.2595, -1.124, 6.041}, {-0.3381, -0.4178, 7.809},
+    {-0.3400, 0.3799, 7.851},  {-0.2649, 1.094, 6.163},  {-0.1293, 1.564, 3.036},
+    {0.0360, 1.676, -0.8461}};
+
+/* The table's heading. */
+static void table_header(table_state *tb, const ks_sim *s, int ncol) {
+  if (tb->table1) {
+    tb->iq = ks_sim_column_index(s, "pin1.q");
+    printf("rhombic linkage (PUTD paper, example 2): theta of rod 1, kanesim vs exact eq. (83) vs paper Table 1\n");
+    printf("%5s  %10s %10s %10s   %10s %10s %10s   %8s %8s %8s\n", "t", "theta", "theta'", "theta''",
+           "exact", "exact'", "exact''", "paper", "paper'", "paper''");
+    return;
+  }
+  tb->shown = ncol < 1 + 3 * 6 ? ncol : 1 + 3 * 6; /* t and about six joints */
+  for (int i = 0; i < tb->shown; i++) printf(i ? " %14s" : "%10s", ks_sim_column_name(s, i));
+  printf("\n");
 }
 
-/* The paper's Table 1 (θ of rod 1, at t = 0.1, 0.2, .., 1.0) beside the
- * exact solution of eq. (83); other times without the paper's columns. */
-static void print_table1(const double *rows, int ncol, long nrows, const ks_sim *s) {
-  static const double paper[10][3] = {
-      {0.3095, -0.7758, -7.172}, {0.1997, -1.380, -4.670}, {0.0440, -1.672, -1.037},
-      {-0.1217, -1.578, 2.858},  {-0.2595, -1.124, 6.041}, {-0.3381, -0.4178, 7.809},
-      {-0.3400, 0.3799, 7.851},  {-0.2649, 1.094, 6.163},  {-0.1293, 1.564, 3.036},
-      {0.0360, 1.676, -0.8461}};
-  int iq = column_index(s, "pin1.q");
+/* One row of the table: Table 1 beside the exact solution of eq. (83) (the
+ * paper's columns at the paper's times only), or the first columns. */
+static void table_row(const table_state *tb, const double *r) {
+  if (!tb->table1) {
+    for (int i = 0; i < tb->shown; i++) printf(i ? " %14.6g" : "%10.4g", r[i]);
+    printf("\n");
+    return;
+  }
   const double l = 0.5, g = 9.81, theta0 = 0.3490658503988659;
   double omega = sqrt(6 * g / (5 * l));
-  printf("rhombic linkage (PUTD paper, example 2): theta of rod 1, kanesim vs exact eq. (83) vs paper Table 1\n");
-  printf("%5s  %10s %10s %10s   %10s %10s %10s   %8s %8s %8s\n", "t", "theta", "theta'", "theta''",
-         "exact", "exact'", "exact''", "paper", "paper'", "paper''");
-  for (long k = 0; k < nrows; k++) {
-    const double *r = rows + (size_t)k * ncol;
-    double th, thd, thdd;
-    ks_exact_pendulum(theta0, omega, r[0], &th, &thd, &thdd);
-    printf("%5.2f  %10.6f %10.6f %10.5f   %10.6f %10.6f %10.5f", r[0], r[iq], r[iq + 1], r[iq + 2], th, thd, thdd);
-    long p = lround(10 * r[0]) - 1; /* the paper's row at t = 0.1 (p + 1) */
-    if (p >= 0 && p < 10 && fabs(r[0] - 0.1 * (double)(p + 1)) < 1e-9)
-      printf("   %8.4f %8.4f %8.4f", paper[p][0], paper[p][1], paper[p][2]);
-    printf("\n");
-  }
+  int iq = tb->iq;
+  double th, thd, thdd;
+  ks_exact_pendulum(theta0, omega, r[0], &th, &thd, &thdd);
+  printf("%5.2f  %10.6f %10.6f %10.5f   %10.6f %10.6f %10.5f", r[0], r[iq], r[iq + 1], r[iq + 2], th, thd, thdd);
+  long p = lround(10 * r[0]) - 1; /* the paper's row at t = 0.1 (p + 1) */
+  if (p >= 0 && p < 10 && fabs(r[0] - 0.1 * (double)(p + 1)) < 1e-9)
+    printf("   %8.4f %8.4f %8.4f", paper_table1[p][0], paper_table1[p][1], paper_table1[p][2]);
+  printf("\n");
 }
 
-/* A short human-readable table: time, then each joint's coordinates, rates, accelerations. */
-static void print_table(const double *rows, int ncol, long nrows, const ks_sim *s) {
-  int shown = ncol;
-  int limit = 1 + 3 * 6; /* t and about six joints */
-  if (shown > limit) shown = limit;
-  for (int i = 0; i < shown; i++) printf(i ? " %14s" : "%10s", ks_sim_column_name(s, i));
-  printf("\n");
-  for (long k = 0; k < nrows; k++) {
-    const double *r = rows + (size_t)k * ncol;
-    for (int i = 0; i < shown; i++) printf(i ? " %14.6g" : "%10.4g", r[i]);
-    printf("\n");
-  }
-  if (shown < ncol)
-    printf("(%d more columns; -o FILE writes them all as CSV)\n", ncol - shown);
+/* The table's closing note. */
+static void table_footer(const table_state *tb, int ncol) {
+  if (!tb->table1 && tb->shown < ncol)
+    printf("(%d more columns; -o FILE writes them all as CSV)\n", ncol - tb->shown);
+}
+
+/* 1 if the output is a character device other than a terminal (/dev/null,
+ * /dev/full): no disk or screen to fill. */
+static int output_is_device(const char *output) {
+  struct stat st;
+  if (!output || !strcmp(output, "-")) return fstat(1, &st) == 0 && S_ISCHR(st.st_mode) && !isatty(1);
+  if (stat(output, &st) || !S_ISCHR(st.st_mode)) return 0;
+  int fd = open(output, O_WRONLY | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) return 0;
+  int tty = isatty(fd);
+  close(fd);
+  return !tty;
 }
 
 /* kanesim run [SCENE] [options] */
 int ks_cmd_run(int argc, char **argv) {
   run_args a;
-  if (parse_args(argc, argv, &a)) return 1;
+  int pa = parse_args(argc, argv, &a);
+  if (pa) return pa == 2 ? 0 : 1;
+  if (ks_cli_same_file(a.scene, a.output)) {
+    if (!strcmp(a.scene, "-"))
+      return ks_cli_error("run: the output '%s' is the scene given on standard input (the same file); refusing to "
+                          "overwrite it", a.output);
+    return ks_cli_error("run: the output '%s' is the scene file '%s' (the same file); refusing to overwrite it",
+                        a.output, a.scene);
+  }
+  warn_settings(&a);
   ks_scene *scene = NULL;
   ks_model *model = NULL;
   if (ks_cli_load(a.scene, &scene, &model)) return 1;
   omp_set_num_threads(a.threads);
   double t_end = a.t_end > 0 ? a.t_end : scene->has_t_end ? scene->t_end : 1.0;
   double dt = a.dt_out > 0 ? a.dt_out : scene->has_dt_out ? scene->dt_out : 0.01;
-  int table1 = !a.scene && !a.output;
-  if (!a.output) dt = table1 ? 0.1 : t_end / 10; /* the short table: about ten times */
+  table_state tb = {!a.scene && !a.output, 0, 0};
+  if (!a.output && !(a.dt_out > 0)) dt = tb.table1 ? 0.1 : t_end / 10; /* the short table: about ten times */
   ks_sim_options o;
   ks_sim_options_default(&o);
   if (a.rtol > 0) o.rtol = a.rtol;
@@ -234,7 +447,7 @@ int ks_cmd_run(int argc, char **argv) {
   o.reactions = a.reactions;
   o.no_planar = a.no_planar;
   o.t_stop = t_end;
-  o.cancel = &interrupted;
+  o.cancel = &cancel_flag;
   o.ordering = a.ordering ? ks_ordering_parse_name(a.ordering) : 0;
   o.formulation = !strcmp(a.formulation, "joint")     ? KS_FORMULATION_JOINT
                   : !strcmp(a.formulation, "maximal") ? KS_FORMULATION_MAXIMAL
@@ -246,15 +459,25 @@ int ks_cmd_run(int argc, char **argv) {
   ks_error err = {0};
   int status = 0;
   ks_sink *out = NULL;
-  double *rows = NULL, *row = NULL;
+  double *row = NULL;
+  long nrows = 0;
+  if (count_rows(t_end, dt, &nrows)) {
+    status = 1;
+    goto done;
+  }
   if (ks_sim_create(model, &o, &sim, &err)) {
     status = ks_cli_error("%s", err.text);
     goto done;
   }
   int ncol = ks_sim_ncolumns(sim);
-  long nrows = 0;
-  if (count_rows(t_end, dt, &nrows)) {
-    status = 1;
+  long first = tb.table1 ? 1 : 0; /* Table 1 starts at t = 0.1 */
+  long last = nrows;              /* one past the last row written */
+  if (a.max_rows > 0 && a.max_rows < nrows - first) last = first + a.max_rows;
+  /* the output's size: about 20 bytes a CSV value (%.17g: 13 to 22 measured), a table's fixed widths */
+  double bytes = (double)(last - first) * (a.output ? 20.0 * ncol : tb.table1 ? 100.0 : 15.0 * (ncol < 19 ? ncol : 19));
+  if (bytes > 1e9 && !a.force && !output_is_device(a.output)) {
+    status = ks_cli_error("run: the output would be about %.3g GB (%ld rows x %d columns); --max-rows N caps it, a "
+                          "larger --dt-out thins it, --force writes it anyway", 1e-9 * bytes, last - first, ncol);
     goto done;
   }
   if (a.output) {
@@ -266,67 +489,79 @@ int ks_cmd_run(int argc, char **argv) {
       status = ks_cli_error("%s", err.text);
       goto done;
     }
-    row = malloc(sizeof(double) * (size_t)ncol);
-  } else { /* the table: every row kept for printing at the end */
-    int fits = (size_t)nrows <= SIZE_MAX / sizeof(double) / (size_t)ncol;
-    rows = fits ? malloc(sizeof(double) * (size_t)ncol * (size_t)nrows) : NULL;
-    if (!rows) {
-      status = ks_cli_error("run: out of memory for the table of %ld rows x %d columns (%.3g GB); -o FILE writes "
-                            "the rows as they are computed", nrows, ncol, 8e-9 * (double)nrows * ncol);
-      goto done;
-    }
   }
-  if (!row && !rows) {
+  row = malloc(sizeof(double) * (size_t)ncol);
+  if (!row) {
     status = ks_cli_error("run: out of memory");
     goto done;
   }
   signal(SIGINT, on_signal);
   signal(SIGTERM, on_signal);
+  progress_state pr = {0};
+  pr.tty = isatty(2);
+  pr.on = a.progress == 1 || (a.progress == -1 && pr.tty);
+  pr.period = a.progress_s > 0 ? a.progress_s : pr.tty ? 0.2 : 2.0;
+  pr.t_goal = row_time(last - 1, nrows, t_end, dt);
+  int table_tty = !out && isatty(1);
+  if (!out) table_header(&tb, sim, ncol);
+  progress_start(&pr);
   long written = 0;
-  int show_progress = !a.quiet && isatty(2);
-  double start = now_s(), last = 0;
-  for (long k = table1 ? 1 : 0; k < nrows; k++) {
+  for (long k = first; k < last; k++) {
     double t = row_time(k, nrows, t_end, dt);
-    if (k > 0 && ks_sim_advance(sim, t, &err)) {
-      if (interrupted)
-        status = interrupted_status(interrupted, ks_sim_time(sim), written);
+    if (k > 0 && advance(sim, t, &pr, &err)) {
+      progress_clear(&pr);
+      if (stop_sig)
+        status = interrupted_status(stop_sig, ks_sim_time(sim), written);
       else
         status = ks_cli_error("%s", err.text);
       break;
     }
-    double *r = row ? row : rows + (size_t)written * ncol;
-    if (ks_sim_output_row(sim, r, &err)) {
+    if (ks_sim_output_row(sim, row, &err)) {
+      progress_clear(&pr);
       status = ks_cli_error("%s", err.text);
       break;
     }
-    int bad = first_nonfinite(r, ncol);
+    int bad = first_nonfinite(row, ncol);
     if (bad >= 0) {
+      progress_clear(&pr);
       status = ks_cli_error("%s: non-finite %s at t = %.9g; the integration diverged there",
                             scene->source, ks_sim_column_name(sim, bad), t);
       break;
     }
-    if (out && ks_sink_row(out, r, &err)) {
+    if (out && ks_sink_row(out, row, &err)) {
+      progress_clear(&pr);
       status = ks_cli_error("%s; stopped at t = %.9g, %ld rows written", err.text, t, written);
       break;
     }
+    if (!out) {
+      if (table_tty) progress_clear(&pr);
+      table_row(&tb, row);
+      if (ferror(stdout)) {
+        progress_clear(&pr);
+        status = ks_cli_error("stdout: write failed: %s; stopped at t = %.9g, %ld rows written",
+                              strerror(errno ? errno : EIO), t, written);
+        break;
+      }
+    }
     written++;
-    if (show_progress) progress(sim, t, t_end, start, &last, k == nrows - 1);
-    if (interrupted) {
-      status = interrupted_status(interrupted, t, written);
+    if (stop_sig) {
+      progress_clear(&pr);
+      status = interrupted_status(stop_sig, t, written);
       break;
     }
   }
-  if (!out && status == 0) { /* the table; main() reports a failed write to stdout */
-    if (table1)
-      print_table1(rows, ncol, written, sim);
-    else
-      print_table(rows, ncol, written, sim);
+  progress_stop(&pr);
+  if (status == 0) {
+    progress_print(&pr, sim, ks_sim_time(sim), 1);
+    if (!out) table_footer(&tb, ncol);
+    if (last < nrows)
+      ks_cli_warning("run: --max-rows %ld: stopped after %ld rows at t = %.9g (t_end %.9g)", a.max_rows, written,
+                     ks_sim_time(sim), t_end);
   }
   if (a.stats) print_stats(sim);
 done:
   if (ks_sink_close(&out, &err) && status == 0) status = ks_cli_error("%s", err.text);
   free(row);
-  free(rows);
   ks_sim_free(&sim);
   ks_model_free(&model);
   ks_scene_free(&scene);

@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "cli_opts.h"
 #include "commands.h"
 
 static const char usage[] =
@@ -13,8 +14,9 @@ static const char usage[] =
     "multipliers, pseudo-uptriangular decomposition, SUNDIALS IDA + KLU).\n"
     "\n"
     "commands:\n"
-    "  run [SCENE.json] [options]   simulate; without SCENE the embedded rhombic linkage\n"
-    "                               (SCENE: a JSON scene, a URDF .urdf or an MJCF .xml model)\n"
+    "  run [SCENE] [options]        simulate; without SCENE the embedded rhombic linkage\n"
+    "                               (SCENE: a JSON scene, a URDF .urdf or an MJCF .xml model,\n"
+    "                               '-' for JSON on stdin, or gen:chain:n=N etc. built in memory)\n"
     "      --t-end T                end time (default: the scene's, else 1.0)\n"
     "      --rtol R --atol A        integrator tolerances (defaults 1e-6, 1e-8)\n"
     "      --dt-out D               output interval (default: the scene's, else 0.01)\n"
@@ -28,8 +30,10 @@ static const char usage[] =
     "      --ordering O             KLU ordering of the maximal path: auto (COLAMD) | metis | amd |\n"
     "                               colamd | natural\n"
     "      --stats                  integrator statistics on stderr (stat.NAME=VALUE)\n"
-    "      --quiet                  no progress line (shown only while stderr is a terminal)\n"
-    "  check SCENE.json             validate and print the scene's structure (key=value)\n"
+    "      --max-rows N             at most the first N rows; --force: an output above 1 GB\n"
+    "      --progress[=S]           a progress line on stderr every S s, also between rows (default\n"
+    "                               on while stderr is a terminal); --no-progress, --quiet: none\n"
+    "  check SCENE                  validate and print the scene's structure (key=value)\n"
     "  gen chain --n N              print the scene of a planar chain of N rods\n"
     "  gen tree --depth D --branching B\n"
     "                               a planar full tree of rods (D levels, B children a rod)\n"
@@ -40,8 +44,9 @@ static const char usage[] =
     "  convert MODEL -o SCENE.json  a URDF (.urdf) or MJCF (.xml) model as a JSON scene\n"
     "  putd --matrix \"a,b;c,d\" [--variant seed|stable] [--pivot none|norm|ordered]\n"
     "                               pseudo-uptriangular decomposition of a constraint matrix\n"
-    "  --help                       this text\n"
-    "  --version                    the version\n";
+    "  help [COMMAND], -h, --help   this text, or COMMAND's options (also kanesim COMMAND --help)\n"
+    "  version, -V, --version       the version\n"
+    "Every option also as --opt=value.\n";
 
 /* Print "error: " + the message to stderr; returns the exit status 1. */
 int ks_cli_error(const char *fmt, ...) {
@@ -67,6 +72,36 @@ static int close_stdout(void) {
   return 0;
 }
 
+/* The commands, for dispatch and suggestions. */
+typedef struct {
+  const char *name;
+  int (*run)(int argc, char **argv);
+} command;
+
+static const command commands[] = {
+    {"run", ks_cmd_run},   {"check", ks_cmd_check},     {"putd", ks_cmd_putd},
+    {"gen", ks_cmd_gen},   {"convert", ks_cmd_convert},
+};
+#define NCOMMAND ((int)(sizeof commands / sizeof commands[0]))
+
+/* The command called name, NULL if none. */
+static const command *find_command(const char *name) {
+  for (int i = 0; i < NCOMMAND; i++)
+    if (!strcmp(commands[i].name, name)) return &commands[i];
+  return NULL;
+}
+
+/* One error line for an unknown command (with a suggestion when one is close). */
+static int unknown_command(const char *name) {
+  const char *names[NCOMMAND + 2];
+  for (int i = 0; i < NCOMMAND; i++) names[i] = commands[i].name;
+  names[NCOMMAND] = "help";
+  names[NCOMMAND + 1] = "version";
+  const char *s = name[0] == '-' ? NULL : ks_opt_suggest(name, names, NCOMMAND + 2);
+  if (s) return ks_cli_error("unknown command '%s' (did you mean '%s'?)", name, s);
+  return ks_cli_error("unknown command '%s' (try 'kanesim --help')", name);
+}
+
 /* Run the command named by argv[1]. */
 static int dispatch(int argc, char **argv) {
   if (argc < 2) {
@@ -74,20 +109,27 @@ static int dispatch(int argc, char **argv) {
     return ks_cli_error("no command given (try 'kanesim --help')");
   }
   const char *cmd = argv[1];
+  if (!strcmp(cmd, "help") && argc > 2) { /* help COMMAND: COMMAND --help */
+    const command *c = find_command(argv[2]);
+    if (!c) return unknown_command(argv[2]);
+    if (argc > 3) return ks_cli_error("help: one COMMAND only (usage: kanesim help COMMAND)");
+    static char help_opt[] = "--help";
+    char *args[] = {argv[2], help_opt, NULL};
+    return c->run(2, args);
+  }
   if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+    if (argc > 2) return ks_cli_error("%s takes no arguments (kanesim help COMMAND: the options of COMMAND)", cmd);
     fputs(usage, stdout);
     return 0;
   }
-  if (!strcmp(cmd, "--version")) {
-    printf("kanesim %s\n", KANESIM_VERSION);
+  if (!strcmp(cmd, "--version") || !strcmp(cmd, "-V") || !strcmp(cmd, "version")) {
+    if (argc > 2) return ks_cli_error("%s takes no arguments", cmd);
+    ks_cli_print_version();
     return 0;
   }
-  if (!strcmp(cmd, "run")) return ks_cmd_run(argc - 1, argv + 1);
-  if (!strcmp(cmd, "check")) return ks_cmd_check(argc - 1, argv + 1);
-  if (!strcmp(cmd, "putd")) return ks_cmd_putd(argc - 1, argv + 1);
-  if (!strcmp(cmd, "gen")) return ks_cmd_gen(argc - 1, argv + 1);
-  if (!strcmp(cmd, "convert")) return ks_cmd_convert(argc - 1, argv + 1);
-  return ks_cli_error("unknown command '%s' (try 'kanesim --help')", cmd);
+  const command *c = find_command(cmd);
+  if (c) return c->run(argc - 1, argv + 1);
+  return unknown_command(cmd);
 }
 
 int main(int argc, char **argv) {

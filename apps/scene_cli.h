@@ -5,8 +5,24 @@
 
 #include "kanesim/model.h"
 
-/* Load path (NULL: the embedded default scene) into a scene and a model.
- * Returns 0, or 1 after printing the error. */
+/* Load a scene into a scene and a model. path: a JSON file; "-": JSON on
+ * standard input; "gen:NAME:KEY=V:..": a generated scene built in memory
+ * (ks_cli_gen_scene); NULL: the embedded default scene. Returns 0, or 1
+ * after printing the error. */
 int ks_cli_load(const char *path, ks_scene **scene, ks_model **model);
+
+/* The scene of a generator spec "gen:chain:n=N", "gen:tree:depth=D:branching=B",
+ * "gen:ladder|fourbars|rope|ropeladder:n=N": chain through ks_gen_chain_scene
+ * (no JSON text), the others through their ks_gen_*_write into memory and
+ * ks_scene_load_string. Returns 0, or 1 after one error line. */
+int ks_cli_gen_scene(const char *spec, ks_scene **scene);
+
+/* 1 if spec names a generated scene ("gen:" first). */
+int ks_cli_is_gen(const char *spec);
+
+/* 1 if output (a path, not "-") exists and is the same file as the scene
+ * (a path, or "-": standard input), by device and inode: a symbolic or hard
+ * link is the same file. */
+int ks_cli_same_file(const char *scene, const char *output);
 
 #endif

@@ -93,7 +93,7 @@ interrupt)
   for sig in INT:2 TERM:15; do
     num=${sig#*:}; sig=${sig%:*}
     rm -f out.csv
-    "$cli" run chain.json --t-end 1000 --dt-out 0.001 -o out.csv 2> err.txt &
+    "$cli" run chain.json --t-end 1000 --dt-out 0.001 -o out.csv --force 2> err.txt & # (2.4 GB: --force)
     pid=$!
     # a running run (the handlers are set before the first row): some rows on disk
     i=0

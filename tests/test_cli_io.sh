@@ -92,11 +92,10 @@ row_count)
     "$cli" run "$rhombic" --t-end $1 --dt-out $2 -o out.csv 2> err.txt && fail "t_end $1 / dt_out $2 accepted"
     one_error "^error: run: t_end $3 / dt_out $4 gives $5 output rows, more than 9007199254740992$" "t_end $1 / dt_out $2"
   done
-  # a table (no -o) of 10^15 + 1 rows is representable but does not fit in memory: one line, no crash
-  # (in a sanitizer build: malloc returns NULL, and its warning line is not ours)
-  ASAN_OPTIONS=allocator_may_return_null=1 "$cli" run --t-end 1e14 2> err1.txt > out.txt && fail "a table of 1e15 rows"
-  grep -v '^==[0-9]*==WARNING: AddressSanitizer failed to allocate' err1.txt > err.txt
-  one_error "^error: run: out of memory for the table of 1000000000000001 rows x 22 columns" "table of 1e15 rows"
+  # a table (no -o) of 10^15 + 1 rows is representable but far above 1 GB: one line, nothing printed
+  "$cli" run --t-end 1e14 2> err.txt > out.txt && fail "a table of 1e15 rows"
+  one_error "^error: run: the output would be about 1e+08 GB (1000000000000000 rows x 22 columns); --max-rows N caps it" \
+    "table of 1e15 rows"
   [ -s out.txt ] && fail "table of 1e15 rows: printed $(head -3 out.txt)"
   # the largest countable table is rejected before its size is multiplied out
   "$cli" run --t-end 1e15 2> err.txt > out.txt && fail "a table of 1e16 rows"
@@ -118,7 +117,7 @@ killed)
   [ "$(wc -l < slow.csv)" = 2 ] || fail "slow.csv: $(wc -l < slow.csv) lines, not the header and t = 0"
   complete_rows slow.csv 121 "slow run"
   # killed while rows stream out (a thousand a second): all lines but the last are complete
-  "$cli" run chain.json --t-end 1000 --dt-out 0.001 -o fast.csv 2> err.txt &
+  "$cli" run chain.json --t-end 1000 --dt-out 0.001 -o fast.csv --force 2> err.txt & # (2.4 GB: --force)
   pid=$!
   wait_lines fast.csv 200 $pid
   kill -KILL $pid
