@@ -3,6 +3,8 @@
  * model.c, the Simulation in simulation.c. */
 #include "kanesim_py.h"
 
+#include "kanesim/exact.h"
+
 #include "kanesim/version.h"
 
 #include <stdio.h>
@@ -160,7 +162,23 @@ PyDoc_STRVAR(gen_doc,
              "n <= 333333); out of range: ValueError.\n"
              "kanesim.loads(kanesim.gen(\"chain\", 10)) gives the model.");
 
+PyDoc_STRVAR(exact_pendulum_doc,
+             "exact_pendulum(theta0, omega, t) -> (theta, theta_dot, theta_ddot)\n\n"
+             "The exact solution of theta'' = -omega^2 sin(theta) released at rest from theta0 (rad),\n"
+             "in Jacobi elliptic functions: the paper's eq. (83) for the rhombic linkage (theta0 =\n"
+             "20 deg, omega = sqrt(6 g / (5 l)), l = 0.5 m, g = 9.81).");
+
+/* The exact pendulum (kanesim/exact.h). */
+static PyObject *ksp_exact_pendulum(PyObject *self, PyObject *args) {
+  double theta0, omega, t, th, thd, thdd;
+  (void)self;
+  if (!PyArg_ParseTuple(args, "ddd:exact_pendulum", &theta0, &omega, &t)) return NULL;
+  ks_exact_pendulum(theta0, omega, t, &th, &thd, &thdd);
+  return Py_BuildValue("(ddd)", th, thd, thdd);
+}
+
 static PyMethodDef ksp_methods[] = {
+    {"exact_pendulum", ksp_exact_pendulum, METH_VARARGS, exact_pendulum_doc},
     {"load", (PyCFunction)(void (*)(void))ksp_load, METH_VARARGS | METH_KEYWORDS, load_doc},
     {"loads", (PyCFunction)(void (*)(void))ksp_loads, METH_VARARGS | METH_KEYWORDS, loads_doc},
     {"gen", (PyCFunction)(void (*)(void))ksp_gen, METH_VARARGS | METH_KEYWORDS, gen_doc},
