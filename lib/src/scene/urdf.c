@@ -447,7 +447,6 @@ static int import(urdf *u, xml_node *robot) {
                       u->by_name[i].name, u->links[u->by_name[i - 1].index].node->line);
 
   /* joints: URDF joints, then loop joints */
-  int nurdf = 0;
   for (int pass = 0; pass < 2; pass++)
     for (xml_node *n = robot->first; n; n = n->next) {
       if (strcmp(n->name, pass ? "kanesim:loop_joint" : "joint")) continue;
@@ -456,7 +455,6 @@ static int import(urdf *u, xml_node *robot) {
       if ((rc = read_joint(u, n, pass, j))) return rc;
       u->njoint++;
       if (pass) continue;
-      nurdf++;
       urdf_link *cl = &u->links[j->child];
       if (cl->parent_joint >= 0)
         return xml_fail(c, xml_child(n, "child"),
@@ -501,7 +499,6 @@ static int import(urdf *u, xml_node *robot) {
     if (u->links[i].parent_joint < 0 && u->links[i].body >= 0 && (rc = add_root_joint(u, i, root_type))) return rc;
   for (int i = 0; i < u->njoint; i++)
     if (!u->joints[i].merged && (rc = add_joint(u, &u->joints[i]))) return rc;
-  (void)nurdf;
 
   /* the other extension elements */
   for (xml_node *n = robot->first; n; n = n->next) {
