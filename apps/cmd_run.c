@@ -36,8 +36,11 @@ static const char run_usage[] =
     "                       [1e-14, 1e-1])\n"
     "  --dt-out D           output interval (default: the scene's, else 0.01; the table\n"
     "                       without it: about ten evenly spaced times)\n"
-    "  -o, --output FILE    write the CSV there ('-' = stdout); never onto the scene itself\n"
+    "  -o, --output FILE    write the rows there: HDF5 for FILE.h5 / FILE.hdf5, CSV otherwise\n"
+    "                       ('-' = stdout); never onto the scene itself\n"
     "  --reactions          add the joint-load columns\n"
+    "  --poses              add each body's orientation BODY.qw BODY.qx BODY.qy BODY.qz\n"
+    "  --energy             add the kinetic and potential energy T, V (last)\n"
     "  --threads N          OpenMP threads (default 1; a warning above the cores available)\n"
     "  --formulation F      joint | maximal | auto (default auto)\n"
     "  --integrator I       bdf | erk | auto (default auto: erk on the joint path when not stiff)\n"
@@ -61,6 +64,7 @@ typedef struct {
   const char *scene, *output, *formulation, *ordering, *integrator;
   double t_end, dt_out, rtol, atol;
   int threads, reactions, stats;
+  int poses, energy; /* --poses, --energy: the optional column groups */
   int no_planar;     /* --no-planar: the 3-D maximal path even for a planar scene */
   int progress;      /* -1 default (a terminal), 0 off, 1 on */
   double progress_s; /* --progress=S: the period (0: the default) */
@@ -97,7 +101,7 @@ static int interrupted_status(int sig, double t, long rows) {
 enum {
   OPT_T_END = 256, OPT_DT_OUT, OPT_RTOL, OPT_ATOL, OPT_REACTIONS, OPT_THREADS, OPT_FORMULATION,
   OPT_INTEGRATOR, OPT_ORDERING, OPT_NO_PLANAR, OPT_STATS, OPT_QUIET, OPT_PROGRESS, OPT_NO_PROGRESS,
-  OPT_FORCE, OPT_MAX_ROWS
+  OPT_FORCE, OPT_MAX_ROWS, OPT_POSES, OPT_ENERGY
 };
 
 static const struct option run_long[] = {
@@ -107,6 +111,8 @@ static const struct option run_long[] = {
     {"atol", required_argument, NULL, OPT_ATOL},
     {"output", required_argument, NULL, 'o'},
     {"reactions", no_argument, NULL, OPT_REACTIONS},
+    {"poses", no_argument, NULL, OPT_POSES},
+    {"energy", no_argument, NULL, OPT_ENERGY},
     {"threads", required_argument, NULL, OPT_THREADS},
     {"formulation", required_argument, NULL, OPT_FORMULATION},
     {"integrator", required_argument, NULL, OPT_INTEGRATOR},
@@ -172,6 +178,8 @@ static int parse_args(int argc, char **argv, run_args *a) {
       if (pick("--ordering", v, orders, "auto, metis, amd, colamd or natural", &a->ordering)) return 1;
       break;
     case OPT_REACTIONS: a->reactions = 1; break;
+    case OPT_POSES: a->poses = 1; break;
+    case OPT_ENERGY: a->energy = 1; break;
     case OPT_STATS: a->stats = 1; break;
     case OPT_QUIET:
     case OPT_NO_PROGRESS: a->progress = 0; break;
@@ -445,6 +453,8 @@ int ks_cmd_run(int argc, char **argv) {
   if (a.atol > 0) o.atol = a.atol;
   o.threads = a.threads;
   o.reactions = a.reactions;
+  o.poses = a.poses;
+  o.energy = a.energy;
   o.no_planar = a.no_planar;
   o.t_stop = t_end;
   o.cancel = &cancel_flag;
@@ -473,15 +483,24 @@ int ks_cmd_run(int argc, char **argv) {
   long first = tb.table1 ? 1 : 0; /* Table 1 starts at t = 0.1 */
   long last = nrows;              /* one past the last row written */
   if (a.max_rows > 0 && a.max_rows < nrows - first) last = first + a.max_rows;
-  /* the output's size: about 20 bytes a CSV value (%.17g: 13 to 22 measured), a table's fixed widths */
-  double bytes = (double)(last - first) * (a.output ? 20.0 * ncol : tb.table1 ? 100.0 : 15.0 * (ncol < 19 ? ncol : 19));
+  /* the output's size: about 20 bytes a CSV value (%.17g: 13 to 22 measured), at most 8 an HDF5 one
+   * (float64 before deflate), a table's fixed widths */
+  const char *ext = a.output ? strrchr(a.output, '.') : NULL;
+  double per_value = ext && (!strcmp(ext, ".h5") || !strcmp(ext, ".hdf5")) ? 8.0 : 20.0;
+  double bytes =
+      (double)(last - first) * (a.output ? per_value * ncol : tb.table1 ? 100.0 : 15.0 * (ncol < 19 ? ncol : 19));
   if (bytes > 1e9 && !a.force && !output_is_device(a.output)) {
     status = ks_cli_error("run: the output would be about %.3g GB (%ld rows x %d columns); --max-rows N caps it, a "
                           "larger --dt-out thins it, --force writes it anyway", 1e-9 * bytes, last - first, ncol);
     goto done;
   }
   if (a.output) {
-    if (ks_sink_open_csv(a.output, ncol, &out, &err)) {
+    /* HDF5's file attributes: the scene's source and the options as given */
+    char opts[1024] = "";
+    for (int i = 1, n = 0; i < argc && n < (int)sizeof opts - 1; i++)
+      n += snprintf(opts + n, sizeof opts - (size_t)n, i > 1 ? " %s" : "%s", argv[i]);
+    ks_sink_info info = {scene->source, opts};
+    if (ks_sink_open(a.output, ncol, &info, &out, &err)) {
       status = ks_cli_error(err.code == KS_ERR_IO ? "run: %s" : "%s", err.text);
       goto done;
     }
