@@ -170,6 +170,15 @@ static int check_target(const ksp_sim *self, double t, const char *what) {
 
 /* ---- construction ---- */
 
+/* A keyword's truth into *out (unchanged when the keyword is absent); -1 after a Python error. */
+static int truth_of(PyObject *o, int *out) {
+  if (!o) return 0;
+  int t = PyObject_IsTrue(o);
+  if (t < 0) return -1;
+  *out = t;
+  return 0;
+}
+
 static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
   static char *kwlist[] = {"model",       "rtol",       "atol",   "threads",     "reactions",
                            "fd_jacobian", "max_steps",  "t_stop", "formulation", "ordering",
@@ -185,7 +194,6 @@ static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
   ks_sim_options_default(&o);
   long v = 0;
   int t_stop_given = o_t_stop && o_t_stop != Py_None;
-  int truth;
   if ((o_rtol && positive(o_rtol, "rtol", &o.rtol)) || (o_atol && positive(o_atol, "atol", &o.atol)) ||
       (t_stop_given && positive(o_t_stop, "t_stop", &o.t_stop)))
     return NULL;
@@ -197,26 +205,9 @@ static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
     if (integer(o_max_steps, "max_steps", 0, LONG_MAX, &v)) return NULL;
     o.max_steps = v;
   }
-  if (o_reactions) {
-    if ((truth = PyObject_IsTrue(o_reactions)) < 0) return NULL;
-    o.reactions = truth;
-  }
-  if (o_fd) {
-    if ((truth = PyObject_IsTrue(o_fd)) < 0) return NULL;
-    o.fd_jacobian = truth;
-  }
-  if (o_no_planar) {
-    if ((truth = PyObject_IsTrue(o_no_planar)) < 0) return NULL;
-    o.no_planar = truth;
-  }
-  if (o_poses) {
-    if ((truth = PyObject_IsTrue(o_poses)) < 0) return NULL;
-    o.poses = truth;
-  }
-  if (o_energy) {
-    if ((truth = PyObject_IsTrue(o_energy)) < 0) return NULL;
-    o.energy = truth;
-  }
+  if (truth_of(o_reactions, &o.reactions) || truth_of(o_fd, &o.fd_jacobian) || truth_of(o_no_planar, &o.no_planar) ||
+      truth_of(o_poses, &o.poses) || truth_of(o_energy, &o.energy))
+    return NULL;
   if ((o_form && choice(o_form, "formulation", formulation_names, 3, &o.formulation)) ||
       (o_integ && choice(o_integ, "integrator", integrator_names, 3, &o.integrator)) ||
       (o_ordering && choice(o_ordering, "ordering", ordering_names, 5, &o.ordering)))
