@@ -1,4 +1,4 @@
-# The Python module's tests (lib/python; tests/python/test_*.py, unittest),
+# The Python module's tests (lib/python; tests/python/test_*.py, unittest files run by pytest),
 # one ctest each (python.load, python.run, ...), run with the interpreter the
 # module is built for (Debian's /usr/bin/python3 unless -DPython3_EXECUTABLE
 # chose another) against build/python, beside the CLI they compare with; and
@@ -39,11 +39,20 @@ if(NOT _ks_py_skip STREQUAL "")
   return()
 endif()
 
+# pytest (Debian python3-pytest, .ci/setup) runs the unittest files when it is there; else each file runs itself
+execute_process(COMMAND ${KANESIM_PYTHON_EXECUTABLE} -c "import pytest" RESULT_VARIABLE _ks_no_pytest
+                OUTPUT_QUIET ERROR_QUIET)
+if(_ks_no_pytest EQUAL 0)
+  set(_ks_py_runner ${KANESIM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider)
+else()
+  message(STATUS "kanesim: pytest not found for ${KANESIM_PYTHON_EXECUTABLE}: the Python tests run as unittest files")
+  set(_ks_py_runner ${KANESIM_PYTHON_EXECUTABLE})
+endif()
 file(GLOB _ks_py_tests CONFIGURE_DEPENDS ${KANESIM_TEST_DIR}/python/test_*.py)
 foreach(file IN LISTS _ks_py_tests)
   get_filename_component(name ${file} NAME_WE)
   string(REGEX REPLACE "^test_" "python." name ${name})
-  add_test(NAME ${name} COMMAND ${KANESIM_PYTHON_EXECUTABLE} ${file})
+  add_test(NAME ${name} COMMAND ${_ks_py_runner} ${file})
   set_tests_properties(${name} PROPERTIES LABELS unit ENVIRONMENT "${_ks_py_env}" TIMEOUT 300)
 endforeach()
 
