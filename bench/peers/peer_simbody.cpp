@@ -4,18 +4,28 @@
  * Simbody's error-controlled integrators.
  *
  *   peer_simbody --case chain --n N | --case rhombic
- *                [--settings rkm_1e-6,...] [--reps R] [--ref X,Y] [--limit S]
+ *                [--settings rkm_1e-6,...] [--reps R] [--ref X,Y] [--limit S] [--reports K]
  *
  * Setting METHOD_ACC: rkm (RungeKuttaMerson), rkf (RungeKuttaFeldberg), rk3,
  * verlet, see2 (SemiExplicitEuler2), cpodes (CPodes BDF/Newton) at accuracy ACC
  * (constraint tolerance: Simbody's default, the accuracy). Each body's frame is
  * at its mass centre, pins at body x = ±L/2, 1 kg, inertia (1e-4 m L², m L²/12,
- * m L²/12) as `gen chain` writes it. Wall and CPU time of the stepTo calls
- * alone (system building and realizeTopology excluded), medians over R repeats
- * that go round all settings; a run past the limit stops and the setting is
- * reported as status=over_limit. One line per setting:
- *   peer=simbody case=chain n=1000 setting=rkm_1e-6 wall_s=... cpu_s=... err=... steps=... reps=...
- * err is |tip − ref| at t = 1 s (chain) or max |θ − θ_exact| every 0.01 s (rhombic). */
+ * m L²/12) as `gen chain` writes it.
+ *
+ * Timing, Simbody at its best (issue 16, bench/results/peers_harness.md): wall
+ * and CPU time of the stepTo calls alone — system building, realizeTopology,
+ * setFinalTime(1) and initialize outside the clocks. The chain is driven by one
+ * stepTo(1) (`--reports K`: K report intervals instead; every report time
+ * costs Simbody an interpolated State, ~2 ms at N = 1000, half of it in page
+ * faults of fresh State copies); the rhombic linkage needs its 101 report
+ * times for its error. Medians over R repeats that go round all settings (a
+ * new integrator each; in-process repeats measured no faster or slower with one
+ * stepTo); a run past the limit stops and the setting is reported as
+ * status=over_limit. One line per setting:
+ *   peer=simbody case=chain n=1000 setting=rkm_1e-6 wall_s=... cpu_s=... err=... steps=... evals=... reps=...
+ * err is |tip − ref| at t = 1 s (chain) or max |θ − θ_exact| every 0.01 s
+ * (rhombic); evals = getNumRealizations (right-hand-side evaluations). */
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -89,13 +99,14 @@ std::unique_ptr<Integrator> make_integrator(const System &sys, const std::string
 /* What one run measured. */
 struct RunResult {
   double wall = 0, cpu = 0, err = 0, tip[2] = {0, 0};
-  long steps = 0;
+  long steps = 0, evals = 0;
   bool timeout = false;
 };
 
-/* One run to t = 1 s (the chain in 20 report intervals, the rhombic linkage
- * through its 101 report times); stops after limit seconds. */
-bool run_once(Scene &s, const State &initial, const std::string &method, double acc, double limit, RunResult &out) {
+/* One run to t = 1 s (the chain in `reports` report intervals, the rhombic
+ * linkage through its 101 report times); stops after limit seconds. */
+bool run_once(Scene &s, const State &initial, const std::string &method, double acc, double limit, int reports,
+              RunResult &out) {
   std::unique_ptr<Integrator> integ = make_integrator(s.system, method);
   if (!integ) {
     std::fprintf(stderr, "peer_simbody: unknown method %s\n", method.c_str());
@@ -105,11 +116,11 @@ bool run_once(Scene &s, const State &initial, const std::string &method, double 
   integ->setFinalTime(1.0);
   integ->initialize(initial);
   const double omega = peer_rh_omega();
-  const int nout = s.rhombic ? PEER_RH_NOUT : 21;
+  const int nout = s.rhombic ? PEER_RH_NOUT : reports + 1;
   double w0 = peer_wall(), c0 = peer_cpu(), e = 0;
   try {
     for (int k = 1; k < nout; k++) {
-      double t = s.rhombic ? 0.01 * k : 0.05 * k;
+      double t = s.rhombic ? 0.01 * k : (double)k / reports;
       if (k == nout - 1) t = 1.0;
       while (integ->getTime() < t) integ->stepTo(t);
       if (s.rhombic) {
@@ -136,6 +147,7 @@ bool run_once(Scene &s, const State &initial, const std::string &method, double 
   out.tip[1] = tip[1];
   out.err = e;
   out.steps = integ->getNumStepsTaken();
+  out.evals = integ->getNumRealizations();
   return true;
 }
 
@@ -145,7 +157,7 @@ int main(int argc, char **argv) {
   std::string cas = "chain";
   char settings_buf[1024] = "rkm_1e-4,rkm_1e-6,rkm_1e-8";
   long n = 10;
-  int reps = 5, have_ref = 0;
+  int reps = 5, have_ref = 0, reports = 1;
   double limit = 60, ref[2] = {0, 0};
   for (int i = 1; i + 1 < argc; i += 2) {
     const char *a = argv[i], *v = argv[i + 1];
@@ -154,6 +166,7 @@ int main(int argc, char **argv) {
     else if (!std::strcmp(a, "--settings")) std::snprintf(settings_buf, sizeof settings_buf, "%s", v);
     else if (!std::strcmp(a, "--reps")) reps = std::atoi(v);
     else if (!std::strcmp(a, "--limit")) limit = std::atof(v);
+    else if (!std::strcmp(a, "--reports")) reports = std::max(1, std::atoi(v));
     else if (!std::strcmp(a, "--ref")) have_ref = std::sscanf(v, "%lf,%lf", &ref[0], &ref[1]) == 2;
     else {
       std::fprintf(stderr, "peer_simbody: unknown option %s\n", a);
@@ -183,7 +196,7 @@ int main(int argc, char **argv) {
       if (dead[k]) continue;
       char method[16] = "";
       std::sscanf(set[k], "%15[a-z0-9]", method);
-      if (!run_once(s, initial, method, peer_setting_value(set[k]), limit, last[k]) || last[k].timeout) {
+      if (!run_once(s, initial, method, peer_setting_value(set[k]), limit, reports, last[k]) || last[k].timeout) {
         dead[k] = 1;
         std::printf("peer=simbody case=%s n=%ld setting=%s status=%s wall_s=%.4g steps=%ld\n", cas.c_str(), nbody,
                     set[k], last[k].timeout ? "over_limit" : "failed", last[k].wall, last[k].steps);
@@ -197,9 +210,9 @@ int main(int argc, char **argv) {
     if (dead[k]) continue;
     const RunResult &x = last[k];
     double e = rhombic ? x.err : have_ref ? std::hypot(x.tip[0] - ref[0], x.tip[1] - ref[1]) : NAN;
-    std::printf("peer=simbody case=%s n=%ld setting=%s wall_s=%.6g cpu_s=%.6g err=%.3e steps=%ld reps=%d "
+    std::printf("peer=simbody case=%s n=%ld setting=%s wall_s=%.6g cpu_s=%.6g err=%.3e steps=%ld evals=%ld reps=%d "
                 "tip_x=%.17g tip_y=%.17g\n",
-                cas.c_str(), nbody, set[k], peer_median(wall[k], done[k]), peer_median(cpu[k], done[k]), e, x.steps,
+                cas.c_str(), nbody, set[k], peer_median(wall[k], done[k]), peer_median(cpu[k], done[k]), e, x.steps, x.evals,
                 done[k], x.tip[0], x.tip[1]);
   }
   return 0;

@@ -31,7 +31,7 @@ kv("mode") == "interleaved" {
   if (p == "reference") { ref[key] = sprintf("kanesim %s (%s s): tip = (%s, %s)", s, kv("wall_s"), kv("tip_x"), kv("tip_y")); next }
   if (p == "crosscheck") { xc[key] = sprintf("Simbody %s (%s s): |tip − reference| = %s", s, kv("wall_s"), kv("err")); next }
   row = (st != "") ? sprintf("| %s | %s | %s | | | | |", p, s, st == "over_limit" ? "over the limit (" (kv("wall_s") kv("est_wall_s")) " s" (kv("est_wall_s") != "" ? " estimated" : "") ")" : st " " kv("reason")) \
-                   : sprintf("| %s | %s%s | %s | %s | %s | %s | %s |", p, s, kv("formulation") != "" ? " (" kv("formulation") ")" : "", kv("wall_s"), kv("cpu_s"), kv("err"), kv("steps"), kv("reps"))
+                   : sprintf("| %s | %s%s | %s | %s | %s | %s | %s |", p, s, kv("formulation") != "" ? " (" kv("formulation") (kv("integrator") != "" ? ", " kv("integrator") : "") ")" : "", kv("wall_s"), kv("cpu_s"), kv("err"), kv("steps"), kv("reps"))
   rows[key] = rows[key] row "\n"
   if (st != "") next
   w = kv("wall_s") + 0; cp = kv("cpu_s") + 0; e = kv("err") + 0
@@ -53,6 +53,10 @@ END {
   print "rtol 1e-12, atol 1e-14); rhombic linkage — max |θ − θ_exact(eq. 83)| of rod 1 every 0.01 s"
   print "over [0, 1] s. Times: the integration alone (model building excluded), medians of `reps`"
   print "repeats; `wall s` on a shared 2-core machine, `cpu s` the process CPU time of the same runs."
+  print "**kanesim here is ks_sim_advance alone**, which flatters it against a peer: the quoted chain"
+  print "comparison is `peers_harness.md` (kanesim as the whole `kanesim run` process, Simbody at its"
+  print "best, issue 16). Simbody drives the chain with one stepTo(1) (since issue 16; 20 report"
+  print "intervals before, which cost it ~13 % at N = 1000)."
   print "kanesim settings `rtol_R` run IDA at rtol R, atol R/100; Simbody `rkm`/`rkf`/`cpodes` are"
   print "RungeKuttaMerson / RungeKuttaFeldberg / CPodes (BDF, Newton) at that accuracy; MuJoCo"
   print "`euler`/`rk4` at that fixed step (`default`/`stiff`: the soft-constraint parameters of"

@@ -6,13 +6,22 @@
 # lines), peers.md (table) and peers_*.png (error against time) through
 # bench/peers/report.sh. See bench/peers/README.md.
 #
-#   bench/peers/run.sh [--quick | --h2h]
+#   bench/peers/run.sh [--quick | --h2h | --harness | --factors]
 # Environment: PEERS_BUILD (build directory, default /tmp/build-peers),
 # PEERS_OUT (results directory, default bench/results), PEERS_LIMIT (seconds a
 # setting may take, default 60). --quick: N = 10 and 100 and the rhombic
 # linkage only, 3 repeats (a smoke test; results go to $PEERS_OUT/peers_quick.*).
 # --h2h: only the interleaved head-to-head rounds, in place of the earlier
 # ones in an existing peers.log (its references are reused), then the report.
+# --harness: only the corrected chain side by side of issue 16 (kanesim as the
+# whole `kanesim run` process, bdf and erk, atol 1e-8 and atol = rtol; Simbody
+# at its best and the independent harness simbody_plain), N = 1000 and 10^4,
+# references from peers.log; writes peers_harness.log and peers_harness_tables.md.
+# --factors: only bench/peers/factors.sh (what the timed region of Simbody
+# contains, one factor at a time) into peers_factors.log / peers_factors_tables.md.
+# Rounds: PEERS_H_ROUNDS (N = 1000, default 9), PEERS_H_ROUNDS_BIG (10^4, 5),
+# PEERS_F_ROUNDS (factors, 7).
+# The full run does both after the head-to-head rounds.
 set -eu
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${PEERS_BUILD:-/tmp/build-peers}
@@ -20,8 +29,11 @@ OUT=${PEERS_OUT:-$ROOT/bench/results}
 LIMIT=${PEERS_LIMIT:-60}
 QUICK=0
 H2H=0
+ONLY=""
 [ "${1:-}" = "--quick" ] && QUICK=1
 [ "${1:-}" = "--h2h" ] && H2H=1
+[ "${1:-}" = "--harness" ] && ONLY=harness
+[ "${1:-}" = "--factors" ] && ONLY=factors
 
 # --- install what is missing (Debian packages) ---
 missing=""
@@ -36,12 +48,36 @@ fi
 
 # --- build ---
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DKANESIM_PEERS=ON >/dev/null
-make -C "$BUILD" -j2 peer_kanesim peer_simbody peer_mujoco >/dev/null
+make -C "$BUILD" -j2 peer_kanesim peer_simbody peer_mujoco kanesim_cli >/dev/null
 B=$BUILD/bench
+# the independent Simbody harness, the factor variants and the process timer (plain g++ / gcc)
+SBH=${SBH:-$BUILD/harness}
+export SBH PEERS_BUILD=$BUILD
+sh "$ROOT/bench/peers/build_harness.sh" "$SBH" 2>/dev/null
 SCENE=$ROOT/apps/scenes/rhombic_linkage.json
 mkdir -p "$OUT"
 NAME=peers; [ $QUICK -eq 1 ] && NAME=peers_quick
 LOG=$OUT/$NAME.log
+# The corrected chain comparison of issue 16 (bench/results/peers_harness.md).
+harness() {
+  for n in 1000 10000; do
+    ref=$(grep "^peer=reference .* case=chain n=$n " "$OUT/peers.log" | sed 's/.*tip_x=\([^ ]*\) tip_y=\([^ ]*\).*/\1,\2/')
+    [ -n "$ref" ] || { echo "run.sh: no reference for n=$n in $OUT/peers.log (run the full run first)" >&2; continue; }
+    if [ $n = 1000 ]; then
+      sh "$ROOT/bench/peers/harness.sh" 1000 "${PEERS_H_ROUNDS:-9}" "erk:2e-3:1e-8 erk:7e-6:rtol erk:5e-6:rtol bdf:1e-3:1e-8 bdf:7e-4:1e-8 bdf:1e-6:rtol" "1.5e-4 1e-4" "$ref"
+    else
+      sh "$ROOT/bench/peers/harness.sh" 10000 "${PEERS_H_ROUNDS_BIG:-5}" "erk:2e-3:1e-8 erk:4e-6:rtol erk:3e-6:rtol bdf:2e-3:1e-8 bdf:1e-3:1e-8 bdf:7e-7:rtol bdf:5e-7:rtol" "6.5e-5 6e-5 5e-5" "$ref"
+    fi
+  done > "$OUT/peers_harness.log"
+  sh "$ROOT/bench/peers/harness_summary.sh" "$OUT/peers_harness.log" > "$OUT/peers_harness_tables.md"
+}
+factors() {
+  sh "$ROOT/bench/peers/factors.sh" "${PEERS_F_ROUNDS:-7}" 1000 1.5e-4 > "$OUT/peers_factors.log"
+  sh "$ROOT/bench/peers/factors_summary.sh" "$OUT/peers_factors.log" > "$OUT/peers_factors_tables.md"
+}
+if [ "$ONLY" = harness ]; then harness; exit 0; fi
+if [ "$ONLY" = factors ]; then factors; exit 0; fi
+
 if [ $H2H -eq 0 ]; then
 {
   echo "# bench/peers/run.sh $(date -u +%Y-%m-%dT%H:%M:%SZ) host=$(uname -n) cpus=$(nproc) limit_s=$LIMIT"
@@ -142,8 +178,13 @@ if [ $QUICK -eq 0 ]; then
   fi
   [ $H2H -eq 1 ] && echo "# bench/peers/run.sh --h2h $(date -u +%Y-%m-%dT%H:%M:%SZ) kanesim $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo '?')" >> "$LOG"
   h2h rhombic 3 7 rtol_1e-6,rtol_3e-7,rtol_1e-7 rkm_1e-7,rkf_1e-7,cpodes_1e-7,cpodes_1e-8
-  h2h chain 1000 7 rtol_1e-4,rtol_5e-5,rtol_3e-5,rtol_1e-5 rkm_3e-4,rkm_1.5e-4,rkm_1e-4,rkm_3e-5
-  h2h chain 10000 3 rtol_1e-4,rtol_5e-5,rtol_3e-5 rkm_3e-4,rkm_1e-4,rkm_5e-5,rkm_3e-5
+  # The chains' head to head is harness() below (issue 16): kanesim as the whole
+  # process against Simbody at its best; peer_kanesim times ks_sim_advance alone,
+  # which flatters kanesim against a peer.
 fi
 
 sh "$ROOT/bench/peers/report.sh" "$LOG" "$OUT/$NAME"
+if [ $QUICK -eq 0 ] && [ $H2H -eq 0 ]; then
+  factors
+  harness
+fi
