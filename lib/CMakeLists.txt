@@ -21,7 +21,7 @@ set(KANESIM_DEPENDENCIES
   SUNDIALS::ida SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::nvecopenmp SUNDIALS::sunmatrixsparse SUNDIALS::sunlinsolklu
   SuiteSparse::KLU SuiteSparse::AMD SuiteSparse::COLAMD SuiteSparse::BTF
   SuiteSparse::SPQR SuiteSparse::CHOLMOD
-  METIS::METIS PkgConfig::JANSSON PkgConfig::HDF5 EXPAT::EXPAT OpenMP::OpenMP_C ${LAPACK_LIBRARIES} m)
+  METIS::METIS PkgConfig::JANSSON EXPAT::EXPAT OpenMP::OpenMP_C ${LAPACK_LIBRARIES} m)
 set(KANESIM_INCLUDE_DIRS
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
@@ -35,6 +35,15 @@ target_include_directories(kanesim_objects
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(kanesim_objects PUBLIC ${KANESIM_DEPENDENCIES})
 kanesim_warnings(kanesim_objects)
+# HDF5 (sim/sink_hdf5.c): its headers here, the library opened by dlopen on first use (by its soname, from
+# the pkg-config library's real file: libhdf5_serial.so.103.3.1 -> libhdf5_serial.so.103)
+find_library(KANESIM_HDF5_LIBRARY NAMES hdf5 PATHS ${HDF5_LIBRARY_DIRS} NO_DEFAULT_PATH REQUIRED)
+get_filename_component(_ks_hdf5_real ${KANESIM_HDF5_LIBRARY} REALPATH)
+get_filename_component(_ks_hdf5_name ${_ks_hdf5_real} NAME)
+string(REGEX REPLACE "^(.*\\.so\\.[0-9]+).*$" "\\1" KANESIM_HDF5_SONAME ${_ks_hdf5_name})
+target_include_directories(kanesim_objects PRIVATE ${HDF5_INCLUDE_DIRS})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/sim/sink_hdf5.c PROPERTIES
+  COMPILE_DEFINITIONS KS_HDF5_SONAME="${KANESIM_HDF5_SONAME}")
 
 add_library(kanesim STATIC $<TARGET_OBJECTS:kanesim_objects>)
 target_include_directories(kanesim PUBLIC ${KANESIM_INCLUDE_DIRS})
