@@ -97,6 +97,7 @@ urdf_bad)
   bad_model "$models/urdf/bad/missing_parent_link.urdf" 7:5 "robot[r]/joint[j]/parent: unknown link 'base'"
   bad_model "$models/urdf/bad/cycle.urdf" 8:3 "the links form a cycle through joint 'ca'"
   bad_model "$models/urdf/bad/two_parents.urdf" 5:60 "link 'a' is already the child of joint 'j1' (line 4)"
+  bad_model "$models/urdf/bad/no_body.urdf" 1:1 "robot[r]: a scene needs at least one body"
   ;;
 mjcf_bad)
   bad_model "$models/mjcf/bad/unclosed_tag.xml" 5:5 "malformed XML: mismatched tag"

@@ -724,6 +724,8 @@ int ks_scene_load_xml(const char *text, size_t len, const char *source, ks_scene
       rc = xml_fail(&c, root, "unknown root element <%s>: a URDF model starts with <robot>, an MJCF model with <mujoco>",
                     root->name);
   }
+  if (!rc && c.s->nbody == 0) /* as the JSON loader: a robot of links without mass has nothing to move */
+    rc = xml_fail(&c, root, "a scene needs at least one body (a link with an <inertial> mass)");
   if (!rc) rc = xml_finish(&c, out);
   xml_ctx_free(&c);
   xml_free(&d);

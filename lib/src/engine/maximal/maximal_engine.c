@@ -17,6 +17,7 @@
 /* Model's q0, v0 into y. */
 static void initial(void *data, double *y) {
   ks_maximal_engine *me = data;
+  if (me->m->nq == 0) return; /* no unknowns: y may be NULL */
   memcpy(y, me->m->q0, sizeof(double) * (size_t)me->m->nq);
   memcpy(y + me->eng->off_v, me->m->v0, sizeof(double) * (size_t)me->m->nv);
 }

@@ -1,0 +1,5 @@
+<robot name="r">
+  <link name="world"/>
+  <link name="a"/>
+  <joint name="j" type="fixed"><parent link="world"/><child link="a"/></joint>
+</robot>
