@@ -20,12 +20,14 @@ static const char usage[] =
     "      --t-end T                end time (default: the scene's, else 1.0)\n"
     "      --rtol R --atol A        integrator tolerances (defaults 1e-6, 1e-8)\n"
     "      --dt-out D               output interval (default: the scene's, else 0.01)\n"
-    "      -o, --output FILE        write the CSV there ('-' = stdout); without -o a short table\n"
+    "      -o, --output FILE        write the rows there: HDF5 for FILE.h5, CSV otherwise ('-' =\n"
+    "                               stdout); without -o a short table\n"
     "      --reactions              add the joint-load columns\n"
+    "      --poses, --energy        add each body's orientation quaternion; T and V last\n"
     "      --threads N              OpenMP threads (default 1; 2 splits the maximal path's Newton\n"
     "                               matrix over two cores from 20000 unknowns on; needs free cores)\n"
     "      --formulation F          joint | maximal | auto (default auto)\n"
-    "      --integrator I           bdf | erk | auto (default auto: erk on the joint path when not stiff)\n"
+    "      --integrator I           bdf | erk | auto (default auto: bdf; erk runs on the joint path)\n"
     "      --no-planar              the maximal path in 3-D even for a planar scene (planar=1 in check)\n"
     "      --ordering O             KLU ordering of the maximal path: auto (COLAMD) | metis | amd |\n"
     "                               colamd | natural\n"
@@ -40,13 +42,15 @@ static const char usage[] =
     "  gen ladder --n N             two planar rails of N rods joined by N rungs (N loops)\n"
     "  gen fourbars --n N           a row of N four-bars sharing cranks, standing as squares\n"
     "  gen rope --n N               a 3-D chain of N rods on spherical joints\n"
+    "  gen ropeladder --n N         a 3-D rope ladder: two ropes joined by N rungs (N loops)\n"
     "                               (layouts: kanesim gen --help)\n"
     "  convert MODEL -o SCENE.json  a URDF (.urdf) or MJCF (.xml) model as a JSON scene\n"
     "  putd --matrix \"a,b;c,d\" [--variant seed|stable] [--pivot none|norm|ordered]\n"
     "                               pseudo-uptriangular decomposition of a constraint matrix\n"
     "  help [COMMAND], -h, --help   this text, or COMMAND's options (also kanesim COMMAND --help)\n"
     "  version, -V, --version       the version\n"
-    "Every option also as --opt=value.\n";
+    "Every option also as --opt=value. The scene format: apps/scenes/FORMAT.md (installed in\n"
+    "share/doc/kanesim/).\n";
 
 /* Print "error: " + the message to stderr; returns the exit status 1. */
 int ks_cli_error(const char *fmt, ...) {
