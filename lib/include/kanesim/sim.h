@@ -21,8 +21,8 @@ typedef enum {
 
 /* Integrators (CONTRACT.md --integrator). */
 typedef enum {
-  KS_INTEGRATOR_AUTO = 0, /* erk where the joint-coordinate path runs a scene a stiffness estimate finds
-                             not stiff (ks_integrator_choose), bdf otherwise */
+  KS_INTEGRATOR_AUTO = 0, /* bdf for now: erk is not faster yet on the measured scenes; the reason
+                             (ks_integrator_choose) says whether a stiffness estimate finds the scene stiff */
   KS_INTEGRATOR_BDF = 1,  /* SUNDIALS IDA's variable-order BDF on the index-2 DAE, every path */
   KS_INTEGRATOR_ERK = 2   /* SUNDIALS ARKODE's explicit Runge-Kutta (ERKStep) on the joint-coordinate
                              path's ODE, projected onto the loop closures after each step */
