@@ -42,6 +42,12 @@ typedef struct {
 /* The fixed message of a status code. */
 KANESIM_API const char *ks_status_text(int code);
 
+/* For "did you mean" in messages: the one of the n names that word is a
+ * likely typo of (case-insensitive edit distance <= 1 for names of up to 4
+ * characters, <= 2 for longer ones, transpositions counting 1; or the only
+ * name word is a prefix of), NULL when none is. */
+KANESIM_API const char *ks_suggest_name(const char *word, const char *const *names, int n);
+
 /* Record an error (printf-style text) and return its code. err may be NULL. */
 KANESIM_API int ks_error_set(ks_error *err, int code, const char *fmt, ...)
 #if defined(__GNUC__)

@@ -192,12 +192,14 @@ static int check_object(parse_ctx *c, const json_t *v, const char *path, const c
   const char *key;
   json_t *val;
   json_object_foreach((json_t *)v, key, val) {
-    int ok = 0;
+    int ok = 0, nknown = 0;
     for (const char *const *k = known; *k && !ok; k++) ok = !strcmp(*k, key);
     if (!ok) {
       char p[PATH_LEN];
       path_key(p, path, key);
-      int rc = warn(c, p, "unknown key, ignored");
+      while (known[nknown]) nknown++;
+      const char *near = ks_suggest_name(key, known, nknown);
+      int rc = near ? warn(c, p, "unknown key, ignored (did you mean '%s'?)", near) : warn(c, p, "unknown key, ignored");
       if (rc) return rc;
     }
   }
@@ -754,6 +756,10 @@ static void release_freed_heap(void) {
 /* Parse len bytes of JSON text into a new scene (*out), or record the error. */
 static int load_buffer(const char *text, size_t len, const char *source, ks_scene **out, ks_error *err) {
   *out = NULL;
+  if (len >= 3 && !memcmp(text, "\xEF\xBB\xBF", 3)) { /* a UTF-8 byte-order mark (editors on Windows): skipped */
+    text += 3;
+    len -= 3;
+  }
   json_error_t jerr;
   json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &jerr);
   if (!root)
