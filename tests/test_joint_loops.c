@@ -489,25 +489,6 @@ static void case_compare(const char *dir) {
   both("distance loops", distance_json, 0);
 }
 
-/* A generated scene as JSON text. */
-static char *gen_text(const char *kind, long a, long b) {
-  char *buf = NULL;
-  size_t n = 0;
-  FILE *f = open_memstream(&buf, &n);
-  if (!f) return NULL;
-  int rc = !strcmp(kind, "chain")      ? ks_gen_chain_write(f, a)
-           : !strcmp(kind, "tree")     ? ks_gen_tree_write(f, a, b)
-           : !strcmp(kind, "rope")     ? ks_gen_rope_write(f, a)
-           : !strcmp(kind, "fourbars") ? ks_gen_fourbars_write(f, a)
-                                       : ks_gen_ladder_write(f, a);
-  fclose(f);
-  if (rc) {
-    free(buf);
-    return NULL;
-  }
-  return buf;
-}
-
 /* Every scene file and the generators through both paths. */
 static void case_scenes(const char *dir) {
   DIR *d = opendir(dir);
@@ -541,7 +522,7 @@ static void case_scenes(const char *dir) {
   struct { const char *kind; long a, b; } gens[] = {{"chain", 4, 0}, {"tree", 3, 2}, {"rope", 4, 0},
                                                     {"fourbars", 3, 0}, {"ladder", 2, 0}};
   for (size_t i = 0; i < sizeof gens / sizeof gens[0]; i++) {
-    char *text = gen_text(gens[i].kind, gens[i].a, gens[i].b), label[64];
+    char *text = tu_gen_text(gens[i].kind, gens[i].a, gens[i].b), label[64];
     CHECK(text != NULL, "gen %s", gens[i].kind);
     if (!text) continue;
     snprintf(label, sizeof label, "gen %s %ld", gens[i].kind, gens[i].a);
@@ -746,7 +727,7 @@ static double fourbars_acc(int n, double a) {
 static void case_singular(const char *dir) {
   (void)dir;
   const int n = 8;
-  char *text = gen_text("fourbars", n, 0);
+  char *text = tu_gen_text("fourbars", n, 0);
   CHECK(text != NULL, "gen fourbars");
   if (!text) return;
   tu_run r;

@@ -74,24 +74,6 @@ static const char mixed_scene[] =
     "   \"point2\": [0.1, 0, 0.05], \"stiffness\": 20, \"damping\": 0.5, \"rest_length\": 0.3}],\n"
     " \"simulation\": {\"t_end\": 1.0, \"dt_out\": 0.01}}\n";
 
-/* A generated scene as JSON text (caller frees), as test_joint_loops. */
-static char *gen_text(const char *kind, long a, long b) {
-  char *buf = NULL;
-  size_t n = 0;
-  FILE *f = open_memstream(&buf, &n);
-  if (!f) return NULL;
-  int rc = !strcmp(kind, "chain")      ? ks_gen_chain_write(f, a)
-           : !strcmp(kind, "tree")     ? ks_gen_tree_write(f, a, b)
-           : !strcmp(kind, "fourbars") ? ks_gen_fourbars_write(f, a)
-                                       : ks_gen_ladder_write(f, a);
-  fclose(f);
-  if (rc) {
-    free(buf);
-    return NULL;
-  }
-  return buf;
-}
-
 static double vmax(const double *a, int n) {
   double d = 0;
   for (int i = 0; i < n; i++) d = fmax(d, fabs(a[i]));
@@ -258,7 +240,7 @@ static void case_recursions(const char *dir) {
     }
   }
   for (size_t g = 0; g < sizeof gens / sizeof gens[0]; g++) {
-    char *text = gen_text(gens[g].kind, gens[g].a, gens[g].b), label[64];
+    char *text = tu_gen_text(gens[g].kind, gens[g].a, gens[g].b), label[64];
     snprintf(label, sizeof label, "gen %s %ld", gens[g].kind, gens[g].a);
     ks_scene *sc;
     ks_model *m;
@@ -317,7 +299,7 @@ static void case_runs(const char *dir) {
   }
   if (d) closedir(d);
   for (size_t g = 0; g < sizeof gens / sizeof gens[0]; g++) {
-    src[ns] = gen_text(gens[g].kind, gens[g].a, gens[g].b);
+    src[ns] = tu_gen_text(gens[g].kind, gens[g].a, gens[g].b);
     is_path[ns++] = 0;
   }
   src[ns] = strdup(mixed_scene);

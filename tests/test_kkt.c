@@ -61,23 +61,6 @@ static void dense_kkt(const ks_model *m, const double *rowJ, ks_kkt_weight w, co
   }
 }
 
-/* ‖K z − b‖∞ / (‖K‖∞ ‖z‖∞ + ‖b‖∞): the backward error of z. */
-static double backward_error(const double *K, const double *z, const double *b, int n) {
-  double r = 0, nk = 0, nz = 0, nb = 0;
-  for (int i = 0; i < n; i++) {
-    double s = -b[i], row = 0;
-    for (int k = 0; k < n; k++) {
-      s += K[i * n + k] * z[k];
-      row += fabs(K[i * n + k]);
-    }
-    r = fmax(r, fabs(s));
-    nk = fmax(nk, row);
-    nz = fmax(nz, fabs(z[i]));
-    nb = fmax(nb, fabs(b[i]));
-  }
-  return r / (nk * nz + nb);
-}
-
 /* Backward error bound of the checks: KLU's LU with partial (threshold)
  * pivoting is backward stable, ‖K z − b‖ ≲ c n eps ‖K‖ ‖z‖ with n <= 83 here
  * (1.8e-14 for c = 1); 1e-13 leaves a factor ~5 for pivot growth and the
@@ -132,7 +115,7 @@ static void test_solve(const char *dir) {
       for (int i = 0; i < n; i++) b[i] = z[i] = tu_rnd();
       CHECK(!ks_kkt_solve(&k, z), "%s: solve", scenes[s]);
       dense_kkt(m, e.rowJ, w, NULL, K);
-      double be = backward_error(K, z, b, n);
+      double be = tu_backward_error(K, z, b, n);
       printf("%-30s n %3d %s %s: backward error %.2e\n", scenes[s], n, pass % 2 ? "metric" : "mass  ",
              pass < 2 ? "q0   " : "moved", be);
       CHECK(be < BACKWARD_TOL, "%s pass %d: backward error %.3g", scenes[s], pass, be);
@@ -181,7 +164,7 @@ static void test_rows_off(const char *dir) {
       solved++;
       ks_kkt_solve(&k, z);
       dense_kkt(m, J, KS_KKT_MASS, on, K);
-      double be = backward_error(K, z, b, n);
+      double be = tu_backward_error(K, z, b, n);
       CHECK(be < BACKWARD_TOL, "%s row %d off: backward error %.3g", scenes[s], a, be);
       CHECK(z[nv + a] == b[nv + a], "%s row %d off: y_a %.17g, want b_a %.17g", scenes[s], a, z[nv + a], b[nv + a]);
     }

@@ -59,23 +59,6 @@ static void dense_kkt(const ks_pmodel *p, const int *act, int na, const double *
   }
 }
 
-/* ‖K z − b‖∞ / (‖K‖∞ ‖z‖∞ + ‖b‖∞). */
-static double backward_error(const double *K, const double *z, const double *b, int n) {
-  double r = 0, nk = 0, nz = 0, nb = 0;
-  for (int i = 0; i < n; i++) {
-    double s = -b[i], row = 0;
-    for (int k = 0; k < n; k++) {
-      s += K[i * n + k] * z[k];
-      row += fabs(K[i * n + k]);
-    }
-    r = fmax(r, fabs(s));
-    nk = fmax(nk, row);
-    nz = fmax(nz, fabs(z[i]));
-    nb = fmax(nb, fabs(b[i]));
-  }
-  return r / (nk * nz + nb);
-}
-
 /* KLU's LU with threshold partial pivoting is backward stable: ‖K z − b‖ ≲ c
  * n eps ‖K‖ ‖z‖, n <= 41 here (9e-15 for c = 1); 1e-13 leaves a factor ~10
  * for pivot growth. A wrong sign of one gradient gives O(1e-2) or more. */
@@ -119,7 +102,7 @@ static void test_solve(const char *tdir, const char *adir) {
         if (off >= 0 && sr) continue; /* the reduced system may be singular (a tree needing the row): reported, fine */
         CHECK(sr == 0, "%s trial %d: solve %d", s.name, trial, sr);
         dense_kkt(p, act, na, q, off < 0 ? NULL : on, K);
-        double be = backward_error(K, k.rhs, b, n);
+        double be = tu_backward_error(K, k.rhs, b, n);
         worst = fmax(worst, be);
         CHECK(be < BACKWARD_TOL, "%s trial %d row %d off: backward error %.3g", s.name, trial, off, be);
         if (off >= 0) {

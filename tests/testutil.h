@@ -153,6 +153,24 @@ TU_FN int tu_model_open(const char *text_or_path, int is_path, ks_scene **sc, ks
   return 0;
 }
 
+/* The backward error of z for the dense n x n system K z = b (row-major K):
+ * ‖K z − b‖∞ / (‖K‖∞ ‖z‖∞ + ‖b‖∞). */
+TU_FN double tu_backward_error(const double *K, const double *z, const double *b, int n) {
+  double r = 0, nk = 0, nz = 0, nb = 0;
+  for (int i = 0; i < n; i++) {
+    double s = -b[i], row = 0;
+    for (int k = 0; k < n; k++) {
+      s += K[i * n + k] * z[k];
+      row += fabs(K[i * n + k]);
+    }
+    r = fmax(r, fabs(s));
+    nk = fmax(nk, row);
+    nz = fmax(nz, fabs(z[i]));
+    nb = fmax(nb, fabs(b[i]));
+  }
+  return r / (nk * nz + nb);
+}
+
 /* The text of a scene generator (kanesim gen KIND: chain, tree (a depth, b
  * branching), ladder, fourbars, rope, ropeladder; a = n otherwise), malloc'd; NULL on failure. */
 TU_FN char *tu_gen_text(const char *kind, long a, long b) {
