@@ -1,6 +1,8 @@
 /* The public structure report (sim/report.c, ks_model_report) is what
  * `kanesim check` prints: for every app scene and four generators the
- * report's text equals the CLI's stdout byte for byte; a write error (a
+ * report's text equals the CLI's stdout byte for byte; the rhombic
+ * linkage's report has the paper's counts (3 dependent out-of-plane rows of
+ * the closure pin, 1 dof) in the CONTRACT's key order; a write error (a
  * read-only stream) is KS_ERR_IO.
  *
  *   test_report KANESIM_CLI SCENE_DIR TMPDIR */
@@ -57,6 +59,25 @@ int main(int argc, char **argv) {
   ks_model *m;
   char *p = tu_strf("%s/rhombic_linkage.json", dir);
   if (!tu_model_open(p, 1, &sc, &m)) {
+    /* known answers (the CLI prints the same function, so compare with the paper too): the rhombic
+     * linkage's 3 rods, 4 pins, 18 maximal coordinates, 20 rows of which the closure pin's 3 out-of-plane
+     * ones are dependent, 1 dof, 1 loop block, planar; the CONTRACT's keys in its order */
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&buf, &len);
+    CHECK(mem && ks_model_report(m, mem) == 0, "report into memory");
+    if (mem) fclose(mem);
+    static const char *want[] = {"bodies=3\n", "joints=4\n", "coordinates=18\n", "constraints=20\n", "redundant=3\n",
+                                 "dof=1\n", "loop_blocks=1\n", "loop_closures=1\n", "formulation=", "integrator=",
+                                 "planar=1\n", "redundant_row=pin3.fz\nredundant_row=pin3.mx\nredundant_row=pin3.my\n"};
+    const char *at = buf ? buf : "";
+    for (size_t k = 0; k < sizeof want / sizeof want[0]; k++) {
+      const char *f = strstr(at, want[k]);
+      CHECK(f && (f == buf || f[-1] == '\n'), "rhombic report: '%s' missing or out of order in:\n%s", want[k], buf ? buf : "");
+      if (f) at = f + strlen(want[k]);
+    }
+    CHECK(buf && !strcmp(at, ""), "rhombic report: more after the redundant rows: '%s'", at);
+    free(buf);
     FILE *ro = fopen("/dev/null", "r");
     CHECK(ro && ks_model_report(m, ro) == KS_ERR_IO, "a write error not reported");
     if (ro) fclose(ro);
