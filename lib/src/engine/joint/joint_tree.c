@@ -857,7 +857,7 @@ void ks_jtree_loads(ks_jtree *T) {
 
 /* Shift a spatial inertia (row-major 6x6, at point B) to point A, B − A = d,
  * and add it to out: out += Xᵀ I X with X the motion transform from A to B. */
-static inline void inertia_shift_add(double out[36], const double I[36], const double d[3]) {
+void ks_jtree_inertia_shift_add(double out[36], const double I[36], const double d[3]) {
   /* With D = [d]x: A' = A - B D + D Bᵀ - D C D, B' = B + D C, C' = C; each product
    * by cross products: E = D C (columns d x C_j), G = -B D (rows d x B_i),
    * H = -D C D = -E D (rows d x E_i), so A' = A + G + Gᵀ + H, B' = B + E. */
@@ -913,7 +913,7 @@ static inline void dinv_times(double *x, const double *Dinv, const double *y, in
 
 /* Inverse of a symmetric positive definite n x n matrix (n <= 6) by Cholesky.
  * Returns 0, or 1 when A is not positive definite. */
-static int spd_inverse(double *Ainv, const double *A, int n) {
+int ks_jtree_spd_inverse(double *Ainv, const double *A, int n) {
   double L[36], Linv[36];
   double scale = 0;
   for (int i = 0; i < n; i++) scale = fmax(scale, fabs(A[n * i + i]));
@@ -946,7 +946,7 @@ static int spd_inverse(double *Ainv, const double *A, int n) {
 
 /* Shift a planar inertia (row-major 3x3, at point B) to point A, B − A = d, and
  * add it to out: out += Xᵀ I X, X e0 = (1, −d₁, d₀) (ω × d), X e1 = e1, X e2 = e2. */
-static inline void planar_shift_add(double out[9], const double I[9], const double d[2]) {
+void ks_jtree_planar_shift_add(double out[9], const double I[9], const double d[2]) {
   double y0 = I[0] - I[1] * d[1] + I[2] * d[0];
   double y1 = I[3] - I[4] * d[1] + I[5] * d[0];
   double y2 = I[6] - I[7] * d[1] + I[8] * d[0];
@@ -990,13 +990,13 @@ static int planar_factor(ks_jtree *T) {
         double ur = U[r] * Dinv[0];
         for (int c = 0; c < 3; c++) Ia[3 * r + c] = IA[3 * r + c] - ur * U[c];
       }
-      planar_shift_add(T->pl.IA + 9 * pi, Ia, T->pl.dpar + 2 * i);
+      ks_jtree_planar_shift_add(T->pl.IA + 9 * pi, Ia, T->pl.dpar + 2 * i);
       continue;
     }
     for (int k = 0; k < nu; k++)
       for (int l = 0; l < nu; l++) D[nu * k + l] = S[3 * k] * U[3 * l] + S[3 * k + 1] * U[3 * l + 1] + S[3 * k + 2] * U[3 * l + 2];
     symmetrise(D, nu);
-    if (nu > 0 && spd_inverse(Dinv, D, nu)) return KS_ERR_SINGULAR;
+    if (nu > 0 && ks_jtree_spd_inverse(Dinv, D, nu)) return KS_ERR_SINGULAR;
     if (pi < 0) continue;
     memcpy(Ia, IA, sizeof Ia);
     for (int r = 0; r < 3; r++) /* Ia −= U D⁻¹ Uᵀ */
@@ -1006,15 +1006,33 @@ static int planar_factor(ks_jtree *T) {
           for (int l = 0; l < nu; l++) s += U[3 * k + r] * Dinv[nu * k + l] * U[3 * l + c];
         Ia[3 * r + c] -= s;
       }
-    planar_shift_add(T->pl.IA + 9 * pi, Ia, T->pl.dpar + 2 * i);
+    ks_jtree_planar_shift_add(T->pl.IA + 9 * pi, Ia, T->pl.dpar + 2 * i);
   }
   T->nfactor++;
   return 0;
 }
 
+/* Node i's spatial inertia at its mass centre in world axes (row-major 6x6), at the current poses. */
+void ks_jtree_body_inertia(const ks_jtree *T, int i, double IA[36]) {
+  int b = T->node_body[i];
+  const double *R = T->xR + 9 * i, *Ib = T->m->body_inertia + 9 * b;
+  double Iw[9], t[9], mass = T->m->body_mass[b];
+  if (T->node_idiag[i]) {
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) t[3 * r + c] = R[3 * r + c] * Ib[4 * c];
+  } else {
+    m3_mul(t, R, Ib);
+  }
+  m3_mult(Iw, t, R);
+  memset(IA, 0, 36 * sizeof(double));
+  for (int r = 0; r < 3; r++) {
+    for (int c = 0; c < 3; c++) IA[6 * r + c] = Iw[3 * r + c];
+    IA[6 * (3 + r) + 3 + r] = mass;
+  }
+}
+
 /* Articulated-body inertias from the leaves in: IA, U = IA S, D⁻¹ = (Sᵀ U)⁻¹. */
 int ks_jtree_factor(ks_jtree *T) {
-  const ks_model *m = T->m;
   int n = T->n;
   for (int i = 0; i < n; i++) {
     const double *src = T->S + 36 * i;
@@ -1024,22 +1042,8 @@ int ks_jtree_factor(ks_jtree *T) {
   memcpy(T->xrf, T->xr, sizeof(double) * 3 * (size_t)n);
   if (T->planar) return planar_factor(T);
   for (int i = 0; i < n; i++) {
-    int b = T->node_body[i], pi = T->node_parent[i];
-    const double *R = T->xR + 9 * i;
-    double Iw[9], t[9], *IA = T->IA + 36 * i, mass = m->body_mass[b];
-    const double *Ib = m->body_inertia + 9 * b;
-    if (T->node_idiag[i]) {
-      for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) t[3 * r + c] = R[3 * r + c] * Ib[4 * c];
-    } else {
-      m3_mul(t, R, Ib);
-    }
-    m3_mult(Iw, t, R);
-    memset(IA, 0, 36 * sizeof(double));
-    for (int r = 0; r < 3; r++) {
-      for (int c = 0; c < 3; c++) IA[6 * r + c] = Iw[3 * r + c];
-      IA[6 * (3 + r) + 3 + r] = mass;
-    }
+    int pi = T->node_parent[i];
+    ks_jtree_body_inertia(T, i, T->IA + 36 * i);
     for (int a = 0; a < 3; a++)
       T->dpar[3 * i + a] = pi >= 0 ? T->xr[3 * i + a] - T->xr[3 * pi + a] : 0;
   }
@@ -1084,11 +1088,11 @@ int ks_jtree_factor(ks_jtree *T) {
         for (int c = 0; c < 6; c++) Ia[6 * r + c] = IA[6 * r + c] - ur * U[c];
         for (int c = 3; c < 6; c++) Ia[6 * (3 + r) + c] = IA[6 * (3 + r) + c] - ul * U[c];
       }
-      inertia_shift_add(T->IA + 36 * pi, Ia, T->dpar + 3 * i);
+      ks_jtree_inertia_shift_add(T->IA + 36 * pi, Ia, T->dpar + 3 * i);
       continue;
     }
     symmetrise(D, nu);
-    if (nu > 0 && spd_inverse(Dinv, D, nu)) return KS_ERR_SINGULAR;
+    if (nu > 0 && ks_jtree_spd_inverse(Dinv, D, nu)) return KS_ERR_SINGULAR;
     if (pi < 0) continue;
     memcpy(Ia, IA, sizeof Ia);
     if (nu > 0) {
@@ -1106,7 +1110,7 @@ int ks_jtree_factor(ks_jtree *T) {
           Ia[6 * r + c] -= s;
         }
     }
-    inertia_shift_add(T->IA + 36 * pi, Ia, T->dpar + 3 * i);
+    ks_jtree_inertia_shift_add(T->IA + 36 * pi, Ia, T->dpar + 3 * i);
   }
   T->nfactor++;
   return 0;

@@ -183,6 +183,15 @@ void ks_jtree_loads(ks_jtree *T);
  * After ks_jtree_inverse_dynamics (or forward dynamics) and ks_jtree_loads. */
 void ks_jtree_joint_load(const ks_jtree *T, int i, double F[3], double M[3]);
 
+/* Node i's spatial inertia at its mass centre, world axes (row-major 6x6), at the current poses. */
+void ks_jtree_body_inertia(const ks_jtree *T, int i, double IA[36]);
+/* out += Xᵀ I X: spatial inertia I (row-major 6x6, symmetric) at point B moved to point A, d = B − A. */
+void ks_jtree_inertia_shift_add(double out[36], const double I[36], const double d[3]);
+/* The same for a planar inertia (3x3: ω·n, v·e1, v·e2), d in the plane's axes. */
+void ks_jtree_planar_shift_add(double out[9], const double I[9], const double d[2]);
+/* Ainv = A⁻¹ for symmetric positive definite A (n x n, n <= 6) by Cholesky; 0, or 1 when not positive definite. */
+int ks_jtree_spd_inverse(double *Ainv, const double *A, int n);
+
 /* q̇ = K(q) u (nq): identity on angles and displacements, ½ p ⊗ (0, ω) on quaternions. */
 void ks_jtree_qdot(const ks_jtree *T, const double *q, const double *u, double *qdot);
 
