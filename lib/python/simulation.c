@@ -7,6 +7,7 @@
 
 #include <limits.h>
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -24,7 +25,11 @@ typedef struct {
   int t_stop_given;   /* 1: the caller chose t_stop (run() never changes it then) */
   int advanced;       /* 1: advanced once (run() no longer re-creates the ks_sim) */
   int busy;           /* 1: a call is integrating with the GIL released */
+  volatile int cancel; /* opt.cancel points here: set by SIGINT while the main thread integrates */
 } ksp_sim;
+
+/* integrate()'s status when a Python exception is set (KeyboardInterrupt) */
+#define KSP_PYERR INT_MIN
 
 /* ---- helpers ---- */
 
@@ -115,6 +120,73 @@ static PyObject *vector(const double *x, int n) {
   return a;
 }
 
+/* ---- Ctrl-C while integrating ----
+ * Python's C-level SIGINT handler only notes the signal; its Python handler
+ * (KeyboardInterrupt) runs when the main thread holds the GIL again, which a
+ * long ks_sim_advance would not give back before it ends. So while the main
+ * thread integrates with the GIL released, SIGINT reaches on_sigint first: it
+ * sets that Simulation's cancel flag (ks_sim_options.cancel: the integrator
+ * returns before its next step, the state left at the last time reached, and
+ * an advance after it goes on with the steps of a run without the stop) and
+ * calls the handler it stands in for, so PyErr_CheckSignals then runs the
+ * Python handler. Only the main thread, where Python runs signal handlers,
+ * and only while Python's handler is the C-level one (not SIG_IGN / SIG_DFL). */
+static volatile int *volatile sigint_cancel = NULL; /* the integrating Simulation's flag */
+static PyOS_sighandler_t volatile sigint_prev = NULL; /* the handler on_sigint stands in for */
+
+/* SIGINT while the main thread integrates: cancel, then the replaced handler. */
+static void on_sigint(int sig) {
+  volatile int *cancel = sigint_cancel;
+  PyOS_sighandler_t prev = sigint_prev;
+  if (cancel) *cancel = 1;
+  if (prev && prev != SIG_DFL && prev != SIG_IGN && prev != SIG_ERR) prev(sig);
+}
+
+/* 1 when the calling thread is Python's main thread (threading.main_thread()). */
+static int in_main_thread(void) {
+  static unsigned long main_id = 0;
+  static int known = 0;
+  if (!known) {
+    PyObject *threading = PyImport_ImportModule("threading");
+    PyObject *main = threading ? PyObject_CallMethod(threading, "main_thread", NULL) : NULL;
+    PyObject *ident = main ? PyObject_GetAttrString(main, "ident") : NULL;
+    unsigned long id = ident ? PyLong_AsUnsignedLong(ident) : 0;
+    Py_XDECREF(ident);
+    Py_XDECREF(main);
+    Py_XDECREF(threading);
+    if (PyErr_Occurred()) {
+      PyErr_Clear(); /* not known: Ctrl-C then acts between calls only */
+      return 0;
+    }
+    main_id = id;
+    known = 1;
+  }
+  return PyThread_get_thread_ident() == main_id;
+}
+
+/* Clear self's cancel flag and, in the main thread, put on_sigint in front of
+ * Python's SIGINT handler for self: 1 when it did (sigint_unwatch undoes it). */
+static int sigint_watch(ksp_sim *self) {
+  self->cancel = 0;
+  if (!in_main_thread()) return 0;
+  PyOS_sighandler_t h = PyOS_getsig(SIGINT);
+  if (h == SIG_DFL || h == SIG_IGN || h == SIG_ERR || h == on_sigint) return 0;
+  sigint_prev = h;
+  sigint_cancel = &self->cancel;
+  if (PyOS_setsig(SIGINT, on_sigint) == SIG_ERR) {
+    sigint_cancel = NULL;
+    return 0;
+  }
+  return 1;
+}
+
+/* Give SIGINT back to the handler sigint_watch stood in front of. */
+static void sigint_unwatch(int watched) {
+  if (!watched) return;
+  PyOS_setsig(SIGINT, sigint_prev);
+  sigint_cancel = NULL;
+}
+
 /* Create the ks_sim of self->opt with the GIL released (the Simulation marked
  * busy meanwhile): 0, or -1 with kanesim.Error. */
 static int create(ksp_sim *self, ks_sim **out) {
@@ -131,16 +203,34 @@ static int create(ksp_sim *self, ks_sim **out) {
   return rc ? -1 : 0;
 }
 
-/* ks_sim_advance to t with the GIL released (the Simulation marked busy). */
-static int advance_nogil(ksp_sim *self, double t, ks_error *err) {
-  int rc;
-  self->busy = 1;
-  Py_BEGIN_ALLOW_THREADS
-  rc = ks_sim_advance(self->sim, t, err);
-  Py_END_ALLOW_THREADS
-  self->busy = 0;
-  self->advanced = 1;
-  return rc;
+/* Integrate to t (when after the current time) and, when row is given, take
+ * the output row there (ncol values; a non-finite value is an error naming
+ * its column), with the GIL released and the Simulation marked busy. A SIGINT
+ * meanwhile (main thread) stops the integrator before its next step and runs
+ * Python's handler: an exception from it (KeyboardInterrupt) gives KSP_PYERR
+ * with the state at the last time reached; a handler that returns lets the
+ * integration go on, with the steps of a run without the signal.
+ * Returns 0, KSP_PYERR (a Python error set) or the library's status (err). */
+static int integrate(ksp_sim *self, double t, double *row, int ncol, ks_error *err) {
+  if (t > ks_sim_time(self->sim)) self->advanced = 1;
+  for (;;) {
+    int rc = 0, bad = -1, watched = sigint_watch(self);
+    self->busy = 1;
+    Py_BEGIN_ALLOW_THREADS
+    if (t > ks_sim_time(self->sim)) rc = ks_sim_advance(self->sim, t, err);
+    if (!rc && row) rc = ks_sim_output_row(self->sim, row, err);
+    for (int i = 0; !rc && row && bad < 0 && i < ncol; i++)
+      if (!isfinite(row[i])) bad = i;
+    Py_END_ALLOW_THREADS
+    self->busy = 0;
+    sigint_unwatch(watched);
+    if (bad >= 0)
+      return ks_error_set(err, KS_ERR_SOLVER, "%s: non-finite %s at t = %.9g; the integration diverged there",
+                          self->model->scene->source, ks_sim_column_name(self->sim, bad), t);
+    if (!(rc && self->cancel && !strncmp(err->text, "interrupted at t = ", 19))) return rc;
+    if (PyErr_CheckSignals()) return KSP_PYERR;
+    *err = (ks_error){0};
+  }
 }
 
 /* 0 when the Simulation may go to t: finite, not before the current time,
@@ -212,11 +302,11 @@ static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
       (o_integ && choice(o_integ, "integrator", integrator_names, 3, &o.integrator)) ||
       (o_ordering && choice(o_ordering, "ordering", ordering_names, 5, &o.ordering)))
     return NULL;
-  o.cancel = NULL;
   ksp_sim *self = (ksp_sim *)type->tp_alloc(type, 0);
   if (!self) return NULL;
   self->model = (ksp_model *)Py_NewRef(model);
   self->opt = o;
+  self->opt.cancel = &self->cancel; /* the object does not move: the library keeps the pointer */
   self->t_stop_given = t_stop_given;
   if (create(self, &self->sim)) {
     Py_DECREF(self);
@@ -238,9 +328,10 @@ static PyObject *sim_advance(ksp_sim *self, PyObject *arg) {
   double t = PyFloat_AsDouble(arg);
   if (t == -1 && PyErr_Occurred()) return NULL;
   if (sim_busy(self) || check_target(self, t, "advance")) return NULL;
-  if (t == ks_sim_time(self->sim)) Py_RETURN_NONE;
   ks_error err = {0};
-  if (advance_nogil(self, t, &err)) return ksp_raise(&err);
+  int rc = integrate(self, t, NULL, 0, &err);
+  if (rc == KSP_PYERR) return NULL;
+  if (rc) return ksp_raise(&err);
   Py_RETURN_NONE;
 }
 
@@ -419,27 +510,13 @@ static PyObject *sim_run(ksp_sim *self, PyObject *args, PyObject *kw) {
   for (long k = k0; k < nrows; k++) {
     double t = row_time(k, nrows, t_end, dt), *row = data + (size_t)written * (size_t)ncol;
     ks_error err = {0};
-    int rc = 0, bad = -1;
-    self->busy = 1;
-    Py_BEGIN_ALLOW_THREADS
-    if (t > ks_sim_time(self->sim)) {
-      rc = ks_sim_advance(self->sim, t, &err);
-      self->advanced = 1;
-    }
-    if (!rc) rc = ks_sim_output_row(self->sim, row, &err);
-    for (int i = 0; !rc && bad < 0 && i < ncol; i++)
-      if (!isfinite(row[i])) bad = i;
-    Py_END_ALLOW_THREADS
-    self->busy = 0;
-    if (!rc && bad >= 0)
-      rc = ks_error_set(&err, KS_ERR_SOLVER, "%s: non-finite %s at t = %.9g; the integration diverged there",
-                        sc->source, ks_sim_column_name(self->sim, bad), t);
-    if (rc) {
-      raise_with_rows(self, &err, columns, a, written);
+    int rc = integrate(self, t, row, ncol, &err);
+    if (rc) { /* a failure, or Ctrl-C inside the interval: the rows so far kept */
+      raise_with_rows(self, rc == KSP_PYERR ? NULL : &err, columns, a, written);
       goto done;
     }
     written++;
-    if (PyErr_CheckSignals()) { /* Ctrl-C: KeyboardInterrupt within one output interval, rows kept */
+    if (PyErr_CheckSignals()) { /* a signal between the calls: handled after the row, rows kept */
       raise_with_rows(self, NULL, columns, a, written);
       goto done;
     }
@@ -580,7 +657,11 @@ static PyMethodDef sim_methods[] = {
      "Integrate to time t (>= the current time; not past t_stop) and put the state there, with\n"
      "the GIL released. t equal to the current time does nothing. Raises ValueError for a t\n"
      "before the current time or past t_stop, kanesim.Error when the integration fails (the\n"
-     "library's message names the time and the body or joint involved)."},
+     "library's message names the time and the body or joint involved).\n"
+     "Ctrl-C (SIGINT, in the main thread) stops the integrator before its next step and raises\n"
+     "KeyboardInterrupt: time and the state stay at the last time reached before the call, and\n"
+     "advance(t) again goes on with the steps the uninterrupted call would have taken (a SIGINT\n"
+     "handler of your own that returns lets the integration go on the same way)."},
     {"row", (PyCFunction)sim_row, METH_NOARGS,
      "row() -> numpy.ndarray\n\nThe output row at the current state (float64, len(columns) values)."},
     {"column", (PyCFunction)sim_column, METH_O,
@@ -611,8 +692,9 @@ static PyMethodDef sim_methods[] = {
      "has not advanced yet is made again with t_stop = t_end (its options otherwise the same), so\n"
      "its rows equal the CLI's digit for digit; afterwards it cannot go past that t_stop.\n"
      "The GIL is released while integrating. A failure (or a non-finite value) raises\n"
-     "kanesim.Error, and Ctrl-C raises KeyboardInterrupt within one output interval; either\n"
-     "exception carries columns, rows (those computed before it) and time."},
+     "kanesim.Error, and Ctrl-C (SIGINT, main thread) raises KeyboardInterrupt before the\n"
+     "integrator's next step, even inside one long output interval; either exception carries\n"
+     "columns, rows (those computed before it) and time (that of the last row)."},
     {NULL, NULL, 0, NULL}};
 
 PyDoc_STRVAR(sim_doc,
