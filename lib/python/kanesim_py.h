@@ -25,6 +25,9 @@ typedef struct {
 } ksp_model;
 
 extern PyTypeObject ksp_model_type;
+
+/* Model.check(): the structure report (ks_model_report's lines) as a dict. */
+PyObject *ksp_model_check(ksp_model *self, PyObject *unused);
 extern PyTypeObject ksp_sim_type;
 
 /* kanesim.Error (a RuntimeError): the library's one-line message, with the

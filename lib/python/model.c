@@ -4,6 +4,8 @@
 #include "kanesim_py.h"
 
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 /* ---- loading ---- */
 
@@ -180,44 +182,77 @@ static PyGetSetDef model_getset[] = {
      "The warnings of loading and assembly (a tuple of str), also issued as kanesim.SceneWarning.", NULL},
     {NULL, NULL, NULL, NULL, NULL}};
 
-/* Model.check() -> dict */
-static PyObject *model_check(ksp_model *self, PyObject *unused) {
-  const ks_model *m = self->model;
-  const ks_scene *sc = self->scene;
-  int closures = 0;
-  for (int j = 0; j < m->njoint; j++) closures += !m->joint_in_tree[j];
-  char fwhy[256] = "", iwhy[512] = "", pwhy[256] = "";
-  int f = ks_formulation_choose(m, fwhy, sizeof fwhy);
-  int integ = ks_integrator_choose(m, NULL, iwhy, sizeof iwhy);
-  int planar = ks_model_planar(m, pwhy, sizeof pwhy);
-  PyObject *d = PyDict_New();
-  if (!d) return NULL;
-  PyObject *rows = PyList_New(0);
-  for (int r = 0; rows && r < m->nrow; r++)
-    if (m->row_active[r] < 0) {
-      char text[600];
-      snprintf(text, sizeof text, "%s.%s", sc->joints[m->row_joint[r]].name, ks_comp_name(m->row_comp[r]));
-      PyObject *s = ksp_str(text);
-      if (!s || PyList_Append(rows, s)) Py_CLEAR(rows);
+/* ks_model_report for m into a new malloc'd text *buf (`kanesim check`'s
+ * standard output): 0, or -1 with MemoryError (the only write errors of a
+ * memory stream). */
+static int report_buffer(const ks_model *m, char **buf) {
+  size_t len = 0;
+  *buf = NULL;
+  FILE *f = open_memstream(buf, &len); /* in memory: no file left behind */
+  int rc = f ? ks_model_report(m, f) : KS_ERR_MEMORY;
+  if (f && fclose(f) && !rc) rc = KS_ERR_IO;
+  if (!rc) return 0;
+  free(*buf);
+  *buf = NULL;
+  PyErr_NoMemory();
+  return -1;
+}
+
+/* ks_model_report's text for m as a str. */
+static PyObject *report_text(const ks_model *m) {
+  char *buf;
+  if (report_buffer(m, &buf)) return NULL;
+  PyObject *text = ksp_str(buf);
+  free(buf);
+  return text;
+}
+
+/* Model.report() -> str */
+static PyObject *model_report(ksp_model *self, PyObject *unused) { return report_text(self->model); }
+
+/* The value of a report line: an int for a whole number, else the str. */
+static PyObject *report_value(const char *v) {
+  const char *p = v + (*v == '-');
+  int digits = *p != 0;
+  for (; *p; p++) digits &= *p >= '0' && *p <= '9';
+  return digits ? PyLong_FromString(v, NULL, 10) : ksp_str(v);
+}
+
+/* Model.check() -> dict: ks_model_report's key=value lines in their order,
+ * whole numbers as int, planar as bool, planar_reason None when planar, the
+ * redundant_row lines as the list redundant_rows (last). */
+PyObject *ksp_model_check(ksp_model *self, PyObject *unused) {
+  char *buf;
+  if (report_buffer(self->model, &buf)) return NULL;
+  PyObject *d = PyDict_New(), *rows = PyList_New(0);
+  int bad = !d || !rows;
+  char *line = buf, *next;
+  for (; !bad && *line; line = next) {
+    next = strchr(line, '\n');
+    if (next) *next++ = 0;
+    else next = line + strlen(line);
+    char *eq = strchr(line, '=');
+    if (!eq) continue;
+    *eq = 0;
+    const char *key = line, *v = eq + 1;
+    if (!strcmp(key, "redundant_row")) {
+      PyObject *s = ksp_str(v);
+      bad = !s || PyList_Append(rows, s);
       Py_XDECREF(s);
+    } else if (!strcmp(key, "planar")) { /* planar_reason right after it: None when planar */
+      bad = ksp_dict_put(d, key, PyBool_FromLong(strcmp(v, "0") != 0)) ||
+            PyDict_SetItemString(d, "planar_reason", Py_None);
+    } else {
+      bad = ksp_dict_put(d, key, report_value(v));
     }
-  if (ksp_dict_put(d, "bodies", PyLong_FromLong(m->nbody)) ||
-      ksp_dict_put(d, "joints", PyLong_FromLong(m->njoint)) ||
-      ksp_dict_put(d, "coordinates", PyLong_FromLong(m->nv)) ||
-      ksp_dict_put(d, "constraints", PyLong_FromLong(m->nrow)) ||
-      ksp_dict_put(d, "redundant", PyLong_FromLong(m->nrow - m->nrow_active)) ||
-      ksp_dict_put(d, "dof", PyLong_FromLong(m->ndof)) ||
-      ksp_dict_put(d, "loop_blocks", PyLong_FromLong(m->nblock)) ||
-      ksp_dict_put(d, "loop_closures", PyLong_FromLong(closures)) ||
-      ksp_dict_put(d, "formulation", ksp_str(ks_formulation_name(f))) ||
-      ksp_dict_put(d, "formulation_reason", ksp_str(fwhy)) ||
-      ksp_dict_put(d, "integrator", ksp_str(ks_integrator_name(integ))) ||
-      ksp_dict_put(d, "integrator_reason", ksp_str(iwhy)) || ksp_dict_put(d, "planar", PyBool_FromLong(planar)) ||
-      ksp_dict_put(d, "planar_reason", planar ? Py_NewRef(Py_None) : ksp_str(pwhy)) ||
-      ksp_dict_put(d, "redundant_rows", rows)) {
-    Py_DECREF(d);
+  }
+  free(buf);
+  if (bad || PyDict_SetItemString(d, "redundant_rows", rows)) {
+    Py_XDECREF(d);
+    Py_XDECREF(rows);
     return NULL;
   }
+  Py_DECREF(rows);
   return d;
 }
 
@@ -232,21 +267,27 @@ static PyObject *model_repr(ksp_model *self) {
 }
 
 static PyMethodDef model_methods[] = {
-    {"check", (PyCFunction)model_check, METH_NOARGS,
+    {"check", (PyCFunction)ksp_model_check, METH_NOARGS,
      "check() -> dict\n\n"
-     "The structure `kanesim check` prints, with the same keys: bodies, joints (counts),\n"
-     "coordinates (maximal speeds), constraints (joint rows), redundant (dependent rows),\n"
-     "dof, loop_blocks, loop_closures, formulation and formulation_reason (what auto\n"
-     "picks), integrator and integrator_reason (what auto picks at the default\n"
-     "tolerances), planar (bool), planar_reason (None when planar), redundant_rows\n"
-     "(\"joint.fx\" .. \"joint.mz\" of each dependent row)."},
+     "The structure `kanesim check` prints (report()'s lines), with the same keys in its\n"
+     "order: bodies, joints (counts), coordinates (maximal speeds), constraints (joint rows),\n"
+     "redundant (dependent rows), dof, loop_blocks, loop_closures, formulation and\n"
+     "formulation_reason (what auto picks), integrator and integrator_reason (what auto\n"
+     "picks at the default tolerances), planar (bool), planar_reason (None when planar),\n"
+     "and last redundant_rows (\"joint.fx\" .. \"joint.mz\" of each dependent row, from the\n"
+     "redundant_row lines). Counts are ints, reasons str."},
+    {"report", (PyCFunction)model_report, METH_NOARGS,
+     "report() -> str\n\n"
+     "The text `kanesim check` prints, byte for byte: its key=value lines (the public C\n"
+     "function ks_model_report). print(model.report(), end=\"\") prints what the CLI does."},
     {NULL, NULL, 0, NULL}};
 
 PyDoc_STRVAR(model_doc,
              "A scene and the model compiled from it (made by kanesim.load, kanesim.loads).\n\n"
              "Immutable. Properties: source, name, bodies, joints, dof, nq, nv, planar,\n"
              "planar_reason, formulation, formulation_reason, t_end, dt_out, warnings;\n"
-             "check() gives the structure report of `kanesim check` as a dict. A Simulation\n"
+             "check() gives the structure report of `kanesim check` as a dict, report() as its\n"
+             "text. A Simulation\n"
              "keeps its Model alive.");
 
 PyTypeObject ksp_model_type = {

@@ -3,6 +3,7 @@ Debian's python3): where the CLI and the scenes are, running the CLI, reading
 its CSV. The environment comes from ctest: PYTHONPATH (build/python),
 KANESIM_CLI (build/bin/kanesim), KANESIM_SCENES (apps/scenes)."""
 import os
+import pathlib
 import subprocess
 import sys
 
@@ -11,6 +12,7 @@ import numpy as np
 CLI = os.environ.get("KANESIM_CLI", "kanesim")
 SCENES = os.environ.get("KANESIM_SCENES", os.path.join(os.path.dirname(__file__), "..", "..", "apps", "scenes"))
 RHOMBIC = os.path.join(SCENES, "rhombic_linkage.json")
+TESTS = pathlib.Path(__file__).resolve().parent.parent / "scenes"  # tests/scenes: URDF, MJCF, bad scenes
 
 
 def cli(*args, check=True, env=None):

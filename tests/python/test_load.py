@@ -85,6 +85,41 @@ class TestLoad(unittest.TestCase):
                         self.assertEqual(str(d[k]), v, k)
                 self.assertEqual(set(d), set(keys) | {"planar_reason", "redundant_rows"})
 
+    def test_report_equals_cli(self):
+        """Model.report() is `kanesim check`'s standard output byte for byte, JSON, URDF and MJCF."""
+        scenes = sorted(pathlib.Path(support.SCENES).glob("*.json"))
+        scenes += [support.TESTS / "urdf" / "double_pendulum.urdf", support.TESTS / "mjcf" / "four_bar.xml"]
+        for path in scenes:
+            with self.subTest(scene=path.name):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", kanesim.SceneWarning)
+                    m = kanesim.load(path)
+                self.assertEqual(m.report(), support.cli("check", path).stdout)
+
+    def test_check_known_answers(self):
+        """The rhombic linkage's report (the paper's counts, in the key order check prints): 3 bodies,
+        4 joints, 18 coordinates, 20 constraint rows of which the closure pin's 3 out-of-plane rows are
+        dependent, 1 dof, one loop block, planar."""
+        d = kanesim.load(support.RHOMBIC).check()
+        self.assertEqual(list(d), ["bodies", "joints", "coordinates", "constraints", "redundant", "dof",
+                                   "loop_blocks", "loop_closures", "formulation", "formulation_reason",
+                                   "integrator", "integrator_reason", "planar", "planar_reason", "redundant_rows"])
+        self.assertEqual({k: d[k] for k in ("bodies", "joints", "coordinates", "constraints", "redundant", "dof",
+                                            "loop_blocks", "loop_closures")},
+                         dict(bodies=3, joints=4, coordinates=18, constraints=20, redundant=3, dof=1,
+                              loop_blocks=1, loop_closures=1))
+        self.assertIs(d["planar"], True)
+        self.assertIsNone(d["planar_reason"])
+        self.assertEqual(d["redundant_rows"], ["pin3.fz", "pin3.mx", "pin3.my"])
+        self.assertEqual(d["formulation"], "joint")
+        self.assertIsInstance(d["formulation_reason"], str)
+        # a 3-D rope: not planar, with the reason as a str; no dependent rows
+        rope = kanesim.loads(kanesim.gen("rope", 3)).check()
+        self.assertIs(rope["planar"], False)
+        self.assertIsInstance(rope["planar_reason"], str)
+        self.assertTrue(rope["planar_reason"])
+        self.assertEqual((rope["bodies"], rope["dof"], rope["redundant_rows"]), (3, 9, []))
+
     def test_load_errors_name_file_and_path(self):
         path = self.write("bad_mass.json", BAD_MASS)
         with self.assertRaises(kanesim.Error) as cm:
