@@ -20,7 +20,10 @@
  *         largest |x|, and the backward error |J_c x − c| / (‖J_c‖ |x| + |c|)
  *         (∞-norms; the rope ladder's rods spin freely about their axes, axial
  *         inertia 1e-4, so x is 10^4 times τ there and |J_c x − c| relative to
- *         |c| alone would measure that cancellation, 1e-9).
+ *         |c| alone would measure that cancellation, 1e-9). Also J_c v by the
+ *         program's sweep against the dense product (1e-12 of Σ|J_ik v_k|), and
+ *         the identity metric (ks_jelim_set_metric(0, 1)): ν = (J_c J_cᵀ)⁻¹ c
+ *         and x = J_cᵀ ν against the dense solution (1e-10).
  * width   the program's widths: gen fourbars --n 40 (every crank on the ground,
  *         the closures eliminated at the virtual root as the cranks are merged)
  *         and gen ladder --n 40 on the model's tree: the most open rows at any
@@ -110,7 +113,7 @@ static void kkt_mode(const char *label, const ks_model *m, int planar) {
   double *xd = calloc((size_t)nu, sizeof(double)), *ld = calloc((size_t)nc, sizeof(double));
   double *t1 = calloc((size_t)nu, sizeof(double)), *t2 = calloc((size_t)nu, sizeof(double));
   unsigned long long seed = 2024;
-  double ex = 0, el = 0, r1 = 0, r2 = 0;
+  double ex = 0, el = 0, r1 = 0, r2 = 0, ej = 0, eg = 0;
   for (int trial = 0; trial < 3; trial++) {
     moved_state(&T, m, 0.05, &seed, q);
     for (int k = 0; k < nu; k++) tau[k] = tu_lcg(&seed);
@@ -172,10 +175,45 @@ static void kkt_mode(const char *label, const ks_model *m, int planar) {
       for (int i = 0; i < nu; i++) s += L.Jc[(size_t)r * nu + i] * x[i];
       r2 = fmax(r2, fabs(s) / (nj * vmax(x, nu) + vmax(c, nc)));
     }
+    /* J_c v against the dense product */
+    ks_jelim_rows_times(&E, tau, ld);
+    for (int r = 0; r < nc; r++) {
+      double s = 0, sa = 0;
+      for (int i = 0; i < nu; i++) {
+        s += L.Jc[(size_t)r * nu + i] * tau[i];
+        sa += fabs(L.Jc[(size_t)r * nu + i] * tau[i]);
+      }
+      ej = fmax(ej, fabs(ld[r] - s) / (sa + 1e-300));
+    }
+    /* the identity metric: ν = (J_c J_cᵀ)⁻¹ c, x = J_cᵀ ν */
+    ks_jelim_set_metric(&E, 0, 1);
+    CHECK(ks_jelim_factor(&E) == 0, "%s: factor (identity metric)", label);
+    memset(t1, 0, sizeof(double) * (size_t)nu);
+    ks_jelim_solve(&E, t1, c, x, lam);
+    ks_jelim_set_metric(&E, 1, 0);
+    for (int r = 0; r < nc; r++) {
+      for (int s2 = 0; s2 < nc; s2++) {
+        double s = 0;
+        for (int i = 0; i < nu; i++) s += L.Jc[(size_t)r * nu + i] * L.Jc[(size_t)s2 * nu + i];
+        S[(size_t)r * nc + s2] = s;
+      }
+      ld[r] = c[r];
+    }
+    CHECK(dense_solve(S, ld, nc) == 0, "%s: J_c J_cᵀ singular", label);
+    sl = vmax(ld, nc);
+    for (int r = 0; r < nc; r++) eg = fmax(eg, fabs(lam[r] - ld[r]) / sl);
+    for (int i = 0; i < nu; i++) {
+      double s = 0;
+      for (int r = 0; r < nc; r++) s += L.Jc[(size_t)r * nu + i] * ld[r];
+      t2[i] = s;
+    }
+    for (int i = 0; i < nu; i++) eg = fmax(eg, fabs(x[i] - t2[i]) / vmax(t2, nu));
   }
   printf("%s (%s): %d rows, %d closures, widths %d / %d: |x - x_dense| %.1e, |lam - lam_dense| %.1e, "
-         "residuals %.1e %.1e\n",
-         label, T.planar ? "planar" : "3-D", nc, E.ngroup, E.wmax, E.wfront, ex, el, r1, r2);
+         "residuals %.1e %.1e, J_c v %.1e, identity metric %.1e\n",
+         label, T.planar ? "planar" : "3-D", nc, E.ngroup, E.wmax, E.wfront, ex, el, r1, r2, ej, eg);
+  CHECK(ej <= 1e-12, "%s: J_c v against the dense product %.2e", label, ej);
+  CHECK(eg <= 1e-10, "%s: identity metric against the dense (J_c J_cᵀ)⁻¹ %.2e", label, eg);
   CHECK(ex <= 1e-10 && el <= 1e-10, "%s: elimination against dense: x %.2e, lam %.2e", label, ex, el);
   CHECK(r1 <= 1e-10 && r2 <= 1e-10, "%s: residuals %.2e %.2e", label, r1, r2);
   free(q); free(tau); free(c); free(x); free(lam); free(Minv); free(Z); free(S); free(xd); free(ld);

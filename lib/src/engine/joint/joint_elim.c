@@ -316,11 +316,16 @@ int ks_jelim_init(ks_jelim *E, ks_jtree *T, ks_jloops *L) {
   E->ut = calloc((size_t)T->nu + 1, sizeof(double));
   E->acc = calloc(6 * n1, sizeof(double));
   E->s0 = calloc(nc1, sizeof(double));
+  E->rho = calloc(nc1, sizeof(double));
+  E->Sf = calloc(36 * n1, sizeof(double));
+  E->own_coef = calloc(6 * ((size_t)E->own_end[n] + 1), sizeof(double));
+  E->inertia = 1;
+  E->armature = 0;
   E->Kw = calloc(6 * w1, sizeof(double));
   E->Ew = calloc(w1 * w1, sizeof(double));
   E->ew = calloc(w1, sizeof(double));
   if (!E->rec_data || !E->node_data || !E->rec_g || !E->Ia || !E->U || !E->Dinv || !E->dpar || !E->ppush ||
-      !E->epush || !E->ut || !E->acc || !E->s0 || !E->Kw || !E->Ew || !E->ew)
+      !E->epush || !E->ut || !E->acc || !E->s0 || !E->rho || !E->Sf || !E->own_coef || !E->Kw || !E->Ew || !E->ew)
     return KS_ERR_MEMORY;
   return 0;
 }
@@ -332,7 +337,7 @@ void ks_jelim_free(ks_jelim *E) {
                E->front_row, E->front_slot, E->map, E->nslot, E->rec_group, E->rec_node, E->rec_slot_adr,
                E->rec_slot, E->rec_rest_adr, E->rec_rest_slot, E->rec_rest_row, E->rec_off, E->rec_data,
                E->rec_g, E->node_off, E->node_data, E->Ia, E->U, E->Dinv, E->dpar, E->ppush, E->epush, E->ut,
-               E->acc, E->s0, E->Kw, E->Ew, E->ew};
+               E->acc, E->s0, E->rho, E->Sf, E->own_coef, E->Kw, E->Ew, E->ew};
   for (size_t k = 0; k < sizeof p / sizeof p[0]; k++) free(p[k]);
   memset(E, 0, sizeof *E);
 }
@@ -371,10 +376,8 @@ static inline void motion_shift(int dim, double *out, const double *a, const dou
   }
 }
 
-/* Node i's motion subspace (d x nu, column k at d k) at the current poses. */
-static const double *subspace(const ks_jelim *E, int i) {
-  return E->d == 6 ? E->T->S + 36 * i : E->T->pl.S + 9 * i;
-}
+/* Node i's motion subspace (d x nu, column k at d k) at the factorisation. */
+static const double *subspace(const ks_jelim *E, int i) { return E->Sf + 36 * i; }
 
 /* Row k's coefficients on the body at its end `side`, as a d-vector force. */
 static void row_coefficients(const ks_jelim *E, int k, int side, double *out) {
@@ -392,16 +395,19 @@ static void row_coefficients(const ks_jelim *E, int k, int side, double *out) {
 /* Ainv = pseudo-inverse of the symmetric positive semidefinite m x m block A
  * (m <= 6) on the rows Cholesky with symmetric pivoting keeps: a pivot at or
  * below KS_JELIM_DEPENDENT x s0 of its row ends the factorisation, the rows left
- * are dependent (zero rows and columns of Ainv). Returns the dependent rows. */
-static int pivoted_inverse(const double *A, int m, const double *s0, double *Ainv) {
+ * are dependent (zero rows and columns of Ainv). rho: each row's pivot over s0
+ * (0 for the rows left). Returns the dependent rows. */
+static int pivoted_inverse(const double *A, int m, const double *s0, double *Ainv, double *rho) {
   double Wk[36], sub[36], inv[36];
   int used[6] = {0}, perm[6], rank = 0;
   memcpy(Wk, A, sizeof(double) * (size_t)(m * m));
+  for (int a = 0; a < m; a++) rho[a] = 0;
   for (int step = 0; step < m; step++) {
     int p = -1;
     for (int a = 0; a < m; a++)
       if (!used[a] && (p < 0 || Wk[a * m + a] > Wk[p * m + p])) p = a;
     double piv = Wk[p * m + p];
+    rho[p] = s0[p] > 0 ? fmax(piv, 0) / s0[p] : 0;
     if (!(piv > KS_JELIM_DEPENDENT * s0[p]) || !isfinite(piv)) break;
     used[p] = 1;
     perm[rank++] = p;
@@ -429,12 +435,20 @@ static void eliminate(ks_jelim *E, int r, double *IA) {
   const int *G = E->rec_slot + E->rec_slot_adr[r], *R = E->rec_rest_slot + E->rec_rest_adr[r];
   int m = E->rec_slot_adr[r + 1] - E->rec_slot_adr[r], nr = E->rec_rest_adr[r + 1] - E->rec_rest_adr[r];
   double *Einv = E->rec_data + E->rec_off[r], *ER = Einv + m * m, *Kg = ER + (size_t)m * nr;
-  double A[36], s0[6], X[6 * 64];
+  double A[36], s0[6], X[6 * 64], rho[6], dmax = 0;
   for (int a = 0; a < m; a++) {
     s0[a] = E->s0[E->group_row[E->group_adr[g] + a]];
     for (int b = 0; b < m; b++) A[a * m + b] = E->Ew[G[a] * wm + G[b]];
+    dmax = fmax(dmax, A[a * m + a]);
   }
-  E->ndependent += pivoted_inverse(A, m, s0, Einv);
+  if (!(E->inertia > 0)) /* no mobilities in this metric: relative to the block */
+    for (int a = 0; a < m; a++) s0[a] = dmax;
+  E->ndependent += pivoted_inverse(A, m, s0, Einv, rho);
+  for (int a = 0; a < m; a++) {
+    int k = E->group_row[E->group_adr[g] + a];
+    E->rho[k] = rho[a];
+    E->rho_min = fmin(E->rho_min, rho[a]);
+  }
   for (int a = 0; a < m; a++)
     for (int j = 0; j < nr; j++) ER[a * nr + j] = E->Ew[G[a] * wm + R[j]];
   if (IA) {
@@ -488,12 +502,14 @@ static void eliminate(ks_jelim *E, int r, double *IA) {
 static void body_inertia(const ks_jelim *E, int i, double *IA) {
   if (E->d == 6) {
     ks_jtree_body_inertia(E->T, i, IA);
+    if (E->inertia != 1)
+      for (int a = 0; a < 36; a++) IA[a] *= E->inertia;
     return;
   }
   double mass = E->T->m->body_mass[E->T->node_body[i]];
   memset(IA, 0, 9 * sizeof(double));
-  IA[0] = E->T->pl.Inn[i];
-  IA[4] = IA[8] = mass;
+  IA[0] = E->inertia * E->T->pl.Inn[i];
+  IA[4] = IA[8] = E->inertia * mass;
 }
 
 /* Node i's joint: U = IA S, D⁻¹, and what it pushes to its parent: IA − U D⁻¹ Uᵀ,
@@ -516,8 +532,10 @@ static int joint_eliminate(ks_jelim *E, int i, const double *IA) {
       for (int r = 0; r < d; r++) s += S[d * k + r] * U[d * l + r];
       D[nu * k + l] = s;
     }
-  for (int k = 0; k < nu; k++)
+  for (int k = 0; k < nu; k++) {
     for (int l = 0; l < k; l++) D[nu * k + l] = D[nu * l + k] = 0.5 * (D[nu * k + l] + D[nu * l + k]);
+    D[nu * k + k] += E->armature;
+  }
   if (nu > 0 && ks_jtree_spd_inverse(Dinv, D, nu)) return KS_ERR_SINGULAR;
   double UD[36]; /* U D⁻¹ (d x nu, column l at d l) */
   for (int l = 0; l < nu; l++)
@@ -562,9 +580,12 @@ int ks_jelim_factor(ks_jelim *E) {
   E->d = T->planar ? 3 : 6;
   int d = E->d;
   E->ndependent = 0;
+  E->rho_min = 1;
   ks_jloops_free_mobility(E->L, E->s0);
+  for (int k = 0; k < E->nc; k++) E->rho[k] = 1;
   for (int i = 0; i < n; i++) {
-    int p = T->node_parent[i];
+    int p = T->node_parent[i], nsub = d * T->node_nu[i];
+    memcpy(E->Sf + 36 * i, d == 6 ? T->S + 36 * i : T->pl.S + 9 * i, sizeof(double) * (size_t)nsub);
     for (int a = 0; a < 3; a++) {
       double ri = d == 6 ? T->xr[3 * i + a] : (a < 2 ? T->pl.r[2 * i + a] : 0);
       double rp = p < 0 ? 0 : d == 6 ? T->xr[3 * p + a] : (a < 2 ? T->pl.r[2 * p + a] : 0);
@@ -577,7 +598,10 @@ int ks_jelim_factor(ks_jelim *E) {
     memset(E->Kw, 0, sizeof(double) * 6 * (size_t)ns);
     for (int a = 0; a < ns; a++) memset(E->Ew + (size_t)a * wm, 0, sizeof(double) * (size_t)ns);
     if (i < n) body_inertia(E, i, IA);
-    for (int a = E->own_beg[i]; a < E->own_end[i]; a++) row_coefficients(E, E->own_row[a], E->own_side[a], E->Kw + 6 * E->own_slot[a]);
+    for (int a = E->own_beg[i]; a < E->own_end[i]; a++) {
+      row_coefficients(E, E->own_row[a], E->own_side[a], E->own_coef + 6 * a);
+      memcpy(E->Kw + 6 * E->own_slot[a], E->own_coef + 6 * a, 6 * sizeof(double));
+    }
     for (int a = E->ev_beg[i]; a < E->ev_end[i]; a++) {
       int ev = E->ev[a];
       if (ev < 0) {
@@ -720,4 +744,33 @@ void ks_jelim_solve(ks_jelim *E, const double *tau, const double *c, double *x, 
     }
   }
   E->nsolve++;
+}
+
+/* The metric of the next factorisations (joint_elim.h). */
+void ks_jelim_set_metric(ks_jelim *E, double inertia, double armature) {
+  E->inertia = inertia;
+  E->armature = armature;
+}
+
+/* J_c v: the bodies' motion for speeds v outward (the factorisation's
+ * subspaces), each own row's coefficients on its body's motion. */
+void ks_jelim_rows_times(ks_jelim *E, const double *v, double *out) {
+  ks_jtree *T = E->T;
+  int d = E->d;
+  memset(out, 0, sizeof(double) * (size_t)E->nc);
+  for (int i = 0; i < E->n; i++) {
+    int pi = T->node_parent[i], nu = T->node_nu[i], o = T->node_uadr[i];
+    double *a = E->acc + 6 * i;
+    const double *S = subspace(E, i);
+    if (pi >= 0) motion_shift(d, a, E->acc + 6 * pi, E->dpar + 3 * i);
+    else memset(a, 0, 6 * sizeof(double));
+    for (int k = 0; k < nu; k++)
+      for (int q = 0; q < d; q++) a[q] += S[d * k + q] * v[o + k];
+    for (int e = E->own_beg[i]; e < E->own_end[i]; e++) {
+      const double *w = E->own_coef + 6 * e;
+      double s = 0;
+      for (int q = 0; q < d; q++) s += w[q] * a[q];
+      out[E->own_row[e]] += s;
+    }
+  }
 }

@@ -71,6 +71,11 @@ typedef struct {
   double *ut;                  /* (nu) τ − Sᵀ p per node */
   double *acc;                 /* (n x 6) accelerations of the outward sweep */
   double *s0;                  /* (nc) free-body mobilities at the factorisation */
+  double *rho;                 /* (nc) each row's pivot over its free-body mobility (joint_rank.h's ρ) */
+  double rho_min;              /* smallest ρ of the last factorisation */
+  double *Sf;                  /* (n x 36) the motion subspaces of the factorisation (d x nu) */
+  double *own_coef;            /* (own rows x 6) their coefficients at the factorisation */
+  double inertia, armature;    /* the metric: inertia x M(q) + armature x I (default 1, 0) */
   /* work at one node */
   double *Kw, *Ew, *ew;        /* (6 x wmax) by slot, (wmax x wmax), (wmax) */
   int ndependent;              /* rows found dependent at the last factorisation */
@@ -86,6 +91,15 @@ void ks_jelim_free(ks_jelim *E);
  * ks_jloops_rows at the same q). 0 or KS_ERR_SINGULAR (a joint with no inertia
  * outboard). */
 int ks_jelim_factor(ks_jelim *E);
+
+/* Use inertia x M(q) + armature x I in place of M(q) from the next
+ * factorisation on (armature > 0 allows inertia = 0: the identity metric of
+ * J_c J_cᵀ). With inertia = 0 the rows' mobilities are unknown: a pivot counts
+ * as dependent at 1e-12 of the largest diagonal of its closure's block. */
+void ks_jelim_set_metric(ks_jelim *E, double inertia, double armature);
+
+/* out (nc) = J_c v for speeds v (nu), at the last factorisation's poses. */
+void ks_jelim_rows_times(ks_jelim *E, const double *v, double *out);
 
 /* x (nu) and λ (nc) of the system above for τ (nu) and c (nc), after
  * ks_jelim_factor; rows found dependent get λ = 0. x may alias τ. */
