@@ -1,7 +1,7 @@
 /* The Python module kanesim (CPython C API over the public kanesim API only):
  * declarations shared by its three files, one per concern:
- *   module.c      the module, kanesim.Error, load / loads / gen
- *   model.c       kanesim.Model: a loaded scene and its compiled model
+ *   module.c      the module, kanesim.Error, load / loads, kanesim.gen
+ *   model.c       kanesim.Scene (= kanesim.Model): a loaded scene and its compiled model
  *   simulation.c  kanesim.Simulation: options, advance, rows, run, state, stats
  * Python.h comes first (it sets the feature macros); numpy's C API is
  * imported once, in module.c, and shared through PY_ARRAY_UNIQUE_SYMBOL. */
@@ -25,6 +25,11 @@ typedef struct {
 } ksp_model;
 
 extern PyTypeObject ksp_model_type;
+
+/* The Model (Scene) of scene after its load status rc: compiled with the GIL
+ * released and owning scene; kanesim.Error with err's message when rc or the
+ * compilation fails (scene freed). */
+PyObject *ksp_model_make(int rc, ks_scene *scene, ks_error *err);
 
 /* Model.check(): the structure report (ks_model_report's lines) as a dict. */
 PyObject *ksp_model_check(ksp_model *self, PyObject *unused);

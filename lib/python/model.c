@@ -61,6 +61,18 @@ static PyObject *model_wrap(int rc, ks_scene *scene, ks_model *model, const ks_e
   return (PyObject *)self;
 }
 
+/* The Model of scene after its load status rc (on success compiled with the
+ * GIL released; on failure kanesim.Error with err's message). */
+PyObject *ksp_model_make(int rc, ks_scene *scene, ks_error *err) {
+  ks_model *model = NULL;
+  if (!rc) {
+    Py_BEGIN_ALLOW_THREADS
+    rc = ks_model_compile(scene, &model, err);
+    Py_END_ALLOW_THREADS
+  }
+  return model_wrap(rc, scene, model, err);
+}
+
 /* kanesim.load(path) */
 PyObject *ksp_load(PyObject *mod, PyObject *args, PyObject *kw);
 PyObject *ksp_load(PyObject *mod, PyObject *args, PyObject *kw) {
@@ -95,6 +107,48 @@ PyObject *ksp_loads(PyObject *mod, PyObject *args, PyObject *kw) {
   if (!rc) rc = ks_model_compile(scene, &model, &err);
   Py_END_ALLOW_THREADS
   return model_wrap(rc, scene, model, &err);
+}
+
+/* json.dumps's default for Scene.from_dict: numpy arrays and scalars as
+ * their tolist(); anything else TypeError, as json.dumps says it. */
+static PyObject *dict_default(PyObject *unused, PyObject *o) {
+  if (PyObject_HasAttrString(o, "tolist")) return PyObject_CallMethod(o, "tolist", NULL);
+  return PyErr_Format(PyExc_TypeError, "Scene.from_dict: a %.100s is not a JSON value", Py_TYPE(o)->tp_name);
+}
+static PyMethodDef dict_default_def = {"default", dict_default, METH_O, NULL};
+
+/* Scene.from_dict(d, source="<dict>") */
+PyObject *ksp_from_dict(PyObject *cls, PyObject *args, PyObject *kw);
+PyObject *ksp_from_dict(PyObject *cls, PyObject *args, PyObject *kw) {
+  static char *kwlist[] = {"d", "source", NULL};
+  PyObject *d = NULL;
+  const char *source = "<dict>";
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "O!|s:from_dict", kwlist, &PyDict_Type, &d, &source)) return NULL;
+  PyObject *json = PyImport_ImportModule("json");
+  PyObject *dumps = json ? PyObject_GetAttrString(json, "dumps") : NULL;
+  PyObject *def = dumps ? PyCFunction_New(&dict_default_def, NULL) : NULL;
+  PyObject *dargs = def ? PyTuple_Pack(1, d) : NULL;
+  PyObject *dkw = dargs ? Py_BuildValue("{s:O,s:O}", "allow_nan", Py_False, "default", def) : NULL;
+  PyObject *text = dkw ? PyObject_Call(dumps, dargs, dkw) : NULL; /* NaN, inf: ValueError */
+  Py_XDECREF(dkw);
+  Py_XDECREF(dargs);
+  Py_XDECREF(def);
+  Py_XDECREF(dumps);
+  Py_XDECREF(json);
+  const char *utf8 = text ? PyUnicode_AsUTF8(text) : NULL;
+  if (!utf8) {
+    Py_XDECREF(text);
+    return NULL;
+  }
+  ks_scene *scene = NULL;
+  ks_error err = {0};
+  int rc;
+  Py_BEGIN_ALLOW_THREADS /* utf8 stays valid: text is held */
+  rc = ks_scene_load_string(utf8, source, &scene, &err);
+  Py_END_ALLOW_THREADS
+  PyObject *m = ksp_model_make(rc, scene, &err);
+  Py_DECREF(text);
+  return m;
 }
 
 /* ---- the type ---- */
@@ -266,7 +320,24 @@ static PyObject *model_repr(ksp_model *self) {
   return r;
 }
 
+PyDoc_STRVAR(cls_load_doc,
+             "Scene.load(path) -> Scene\n\n"
+             "A scene file, as kanesim.load(path): a JSON scene (apps/scenes/FORMAT.md), a URDF\n"
+             "(.urdf) or an MJCF (.xml, .mjcf) model -- every model `kanesim run` accepts.");
+PyDoc_STRVAR(cls_loads_doc,
+             "Scene.loads(text, source=\"<string>\") -> Scene\n\n"
+             "The text of a scene (JSON, or XML when it starts with '<'), as kanesim.loads.");
+PyDoc_STRVAR(cls_from_dict_doc,
+             "Scene.from_dict(d, source=\"<dict>\") -> Scene\n\n"
+             "A scene given as the dict json.load(scene_file) gives (the keys of apps/scenes/FORMAT.md);\n"
+             "numpy arrays and scalars are taken as lists and numbers. Errors name the JSON path as for a\n"
+             "file (\"<dict>: bodies[1].mass: ...\"); NaN or infinity: ValueError.");
+
 static PyMethodDef model_methods[] = {
+    {"load", (PyCFunction)(void (*)(void))ksp_load, METH_VARARGS | METH_KEYWORDS | METH_CLASS, cls_load_doc},
+    {"loads", (PyCFunction)(void (*)(void))ksp_loads, METH_VARARGS | METH_KEYWORDS | METH_CLASS, cls_loads_doc},
+    {"from_dict", (PyCFunction)(void (*)(void))ksp_from_dict, METH_VARARGS | METH_KEYWORDS | METH_CLASS,
+     cls_from_dict_doc},
     {"check", (PyCFunction)ksp_model_check, METH_NOARGS,
      "check() -> dict\n\n"
      "The structure `kanesim check` prints (report()'s lines), with the same keys in its\n"
@@ -283,12 +354,13 @@ static PyMethodDef model_methods[] = {
     {NULL, NULL, 0, NULL}};
 
 PyDoc_STRVAR(model_doc,
-             "A scene and the model compiled from it (made by kanesim.load, kanesim.loads).\n\n"
+             "A scene and the model compiled from it: kanesim.Scene and kanesim.Model are this one\n"
+             "type. Made by Scene.load(path), Scene.loads(text), Scene.from_dict(d), kanesim.gen.chain(n)\n"
+             "and the other generators (kanesim.load / kanesim.loads: the same as Scene.load / loads).\n\n"
              "Immutable. Properties: source, name, bodies, joints, dof, nq, nv, planar,\n"
              "planar_reason, formulation, formulation_reason, t_end, dt_out, warnings;\n"
              "check() gives the structure report of `kanesim check` as a dict, report() as its\n"
-             "text. A Simulation\n"
-             "keeps its Model alive.");
+             "text. A Sim (Simulation) keeps its Scene alive.");
 
 PyTypeObject ksp_model_type = {
     PyVarObject_HEAD_INIT(NULL, 0).tp_name = "kanesim.Model",

@@ -93,6 +93,61 @@ static int gen_size(PyObject *o, const char *what, long *out) {
   return 0;
 }
 
+/* The JSON text of generator kind (checked: one of gen_table or "tree") with
+ * size n, or depth and branching for a tree, into a new malloc'd *buf of *len
+ * bytes, written with the GIL released: 0, or -1 with ValueError (a size out
+ * of range) or MemoryError. */
+static int gen_buffer(const char *kind, long n, long depth, long branching, char **buf, size_t *len) {
+  int tree = !strcmp(kind, "tree");
+  int (*write)(FILE *, long) = NULL;
+  for (size_t i = 0; i < sizeof gen_table / sizeof gen_table[0]; i++)
+    if (!strcmp(kind, gen_table[i].name)) write = gen_table[i].write;
+  *buf = NULL;
+  *len = 0;
+  FILE *f = open_memstream(buf, len);
+  if (!f) {
+    PyErr_NoMemory();
+    return -1;
+  }
+  int rc;
+  Py_BEGIN_ALLOW_THREADS
+  rc = tree ? ks_gen_tree_write(f, depth, branching) : write(f, n);
+  if (fclose(f) && !rc) rc = KS_ERR_MEMORY;
+  Py_END_ALLOW_THREADS
+  if (!rc) return 0;
+  free(*buf);
+  *buf = NULL;
+  if (rc == KS_ERR_ARGUMENT) PyErr_Format(PyExc_ValueError, "gen: %s: size out of range", kind);
+  else PyErr_NoMemory(); /* the only write errors of a memory stream */
+  return -1;
+}
+
+/* Check a generator call's kind and sizes (what gen() takes): 0, or -1 with
+ * ValueError / TypeError. */
+static int gen_check(const char *kind, long n, long depth, long branching) {
+  int tree = !strcmp(kind, "tree"), known = tree;
+  for (size_t i = 0; i < sizeof gen_table / sizeof gen_table[0]; i++) known |= !strcmp(kind, gen_table[i].name);
+  if (!known) {
+    PyErr_Format(PyExc_ValueError, "gen: unknown kind '%s' (one of " GEN_NAMES ")", kind);
+    return -1;
+  }
+  if (tree && (depth < 0 || branching < 0 || n >= 0)) {
+    PyErr_Format(PyExc_TypeError, "gen: tree takes depth= and branching= (and no n)");
+    return -1;
+  }
+  if (!tree && (n < 0 || depth >= 0 || branching >= 0)) {
+    PyErr_Format(PyExc_TypeError, "gen: %s takes n (and no depth or branching)", kind);
+    return -1;
+  }
+  long nrod = 0;
+  if (tree && ks_gen_tree_size(depth, branching, &nrod)) {
+    PyErr_Format(PyExc_ValueError, "gen: tree depth=%ld branching=%ld has more than %ld rods", depth, branching,
+                 KS_GEN_MAX);
+    return -1;
+  }
+  return 0;
+}
+
 /* kanesim.gen(kind, n=None, depth=None, branching=None) -> str */
 static PyObject *ksp_gen(PyObject *self, PyObject *args, PyObject *kw) {
   static char *kwlist[] = {"kind", "n", "depth", "branching", NULL};
@@ -100,38 +155,110 @@ static PyObject *ksp_gen(PyObject *self, PyObject *args, PyObject *kw) {
   PyObject *on = NULL, *odepth = NULL, *obranch = NULL;
   if (!PyArg_ParseTupleAndKeywords(args, kw, "s|O$OO:gen", kwlist, &kind, &on, &odepth, &obranch)) return NULL;
   long n, depth, branching;
-  if (gen_size(on, "n", &n) || gen_size(odepth, "depth", &depth) || gen_size(obranch, "branching", &branching))
+  if (gen_size(on, "n", &n) || gen_size(odepth, "depth", &depth) || gen_size(obranch, "branching", &branching) ||
+      gen_check(kind, n, depth, branching))
     return NULL;
-  int tree = !strcmp(kind, "tree");
-  int (*write)(FILE *, long) = NULL;
-  for (size_t i = 0; i < sizeof gen_table / sizeof gen_table[0]; i++)
-    if (!strcmp(kind, gen_table[i].name)) write = gen_table[i].write;
-  if (!tree && !write)
-    return PyErr_Format(PyExc_ValueError, "gen: unknown kind '%s' (one of " GEN_NAMES ")", kind);
-  if (tree && (depth < 0 || branching < 0 || n >= 0))
-    return PyErr_Format(PyExc_TypeError, "gen: tree takes depth= and branching= (and no n)");
-  if (!tree && (n < 0 || depth >= 0 || branching >= 0))
-    return PyErr_Format(PyExc_TypeError, "gen: %s takes n (and no depth or branching)", kind);
-  long nrod = 0;
-  if (tree && ks_gen_tree_size(depth, branching, &nrod))
-    return PyErr_Format(PyExc_ValueError, "gen: tree depth=%ld branching=%ld has more than %ld rods", depth,
-                        branching, KS_GEN_MAX);
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *f = open_memstream(&buf, &len);
-  if (!f) return PyErr_NoMemory();
-  int rc;
-  Py_BEGIN_ALLOW_THREADS
-  rc = tree ? ks_gen_tree_write(f, depth, branching) : write(f, n);
-  if (fclose(f) && !rc) rc = KS_ERR_MEMORY;
-  Py_END_ALLOW_THREADS
-  PyObject *text = NULL;
-  if (rc == KS_ERR_ARGUMENT) PyErr_Format(PyExc_ValueError, "gen: %s: size out of range", kind);
-  else if (rc) PyErr_NoMemory(); /* the only write errors of a memory stream */
-  else text = PyUnicode_FromStringAndSize(buf, (Py_ssize_t)len);
+  char *buf;
+  size_t len;
+  if (gen_buffer(kind, n, depth, branching, &buf, &len)) return NULL;
+  PyObject *text = PyUnicode_FromStringAndSize(buf, (Py_ssize_t)len);
   free(buf);
   return text;
 }
+
+/* The Scene of generator kind, as `kanesim run gen:KIND:...` loads it: the
+ * chain built directly (source "<gen chain>"), the others through their JSON
+ * text (source "<gen KIND>"). */
+static PyObject *gen_scene(const char *kind, long n, long depth, long branching) {
+  if (gen_check(kind, n, depth, branching)) return NULL;
+  ks_scene *scene = NULL;
+  ks_error err = {0};
+  int rc;
+  if (!strcmp(kind, "chain")) {
+    Py_BEGIN_ALLOW_THREADS
+    rc = ks_gen_chain_scene(n, &scene, &err);
+    Py_END_ALLOW_THREADS
+    return ksp_model_make(rc, scene, &err);
+  }
+  char *buf, source[32];
+  size_t len;
+  if (gen_buffer(kind, n, depth, branching, &buf, &len)) return NULL;
+  snprintf(source, sizeof source, "<gen %s>", kind);
+  Py_BEGIN_ALLOW_THREADS
+  rc = ks_scene_load_string(buf, source, &scene, &err);
+  Py_END_ALLOW_THREADS
+  free(buf);
+  return ksp_model_make(rc, scene, &err);
+}
+
+/* gen.KIND(n) for the generators of one size. */
+static PyObject *gen_sized_scene(const char *kind, PyObject *args, PyObject *kw) {
+  static char *kwlist[] = {"n", NULL};
+  char fmt[32];
+  snprintf(fmt, sizeof fmt, "O:%s", kind);
+  PyObject *on = NULL;
+  long n;
+  if (!PyArg_ParseTupleAndKeywords(args, kw, fmt, kwlist, &on) || gen_size(on, "n", &n)) return NULL;
+  return gen_scene(kind, n, -1, -1);
+}
+
+#define GEN_SIZED(kind)                                                        \
+  static PyObject *gen_##kind(PyObject *self, PyObject *args, PyObject *kw) { \
+    return gen_sized_scene(#kind, args, kw);                                  \
+  }
+GEN_SIZED(chain)
+GEN_SIZED(ladder)
+GEN_SIZED(fourbars)
+GEN_SIZED(rope)
+GEN_SIZED(ropeladder)
+
+/* gen.tree(depth, branching) */
+static PyObject *gen_tree(PyObject *self, PyObject *args, PyObject *kw) {
+  static char *kwlist[] = {"depth", "branching", NULL};
+  PyObject *od = NULL, *ob = NULL;
+  long depth, branching;
+  if (!PyArg_ParseTupleAndKeywords(args, kw, "OO:tree", kwlist, &od, &ob) || gen_size(od, "depth", &depth) ||
+      gen_size(ob, "branching", &branching))
+    return NULL;
+  return gen_scene("tree", -1, depth, branching);
+}
+
+#define GEN_DEF(kind, doc) \
+  {#kind, (PyCFunction)(void (*)(void))gen_##kind, METH_VARARGS | METH_KEYWORDS, doc}
+static PyMethodDef gen_methods[] = {
+    GEN_DEF(chain, "chain(n) -> Scene\n\nn uniform rods on revolute joints hanging from the ground (the "
+                   "contract's chain; `kanesim run gen:chain:n=N`)."),
+    GEN_DEF(tree, "tree(depth, branching) -> Scene\n\nFull planar tree of rods on revolute joints."),
+    GEN_DEF(ladder, "ladder(n) -> Scene\n\nPlanar ladder of n rungs (n loops)."),
+    GEN_DEF(fourbars, "fourbars(n) -> Scene\n\nA row of n parallelogram four-bars sharing cranks."),
+    GEN_DEF(rope, "rope(n) -> Scene\n\n3-D chain of n rods on spherical joints."),
+    GEN_DEF(ropeladder, "ropeladder(n) -> Scene\n\n3-D twisted rope ladder of n rungs (3n bodies, n loops)."),
+    {NULL, NULL, 0, NULL}};
+
+PyDoc_STRVAR(gen_doc,
+             "kanesim.gen: the scene generators of `kanesim gen`.\n\n"
+             "  gen.chain(n)       n rods on revolute joints hanging from the ground\n"
+             "  gen.tree(depth, branching)  full planar tree of rods\n"
+             "  gen.ladder(n)      planar ladder of n rungs (n loops)\n"
+             "  gen.fourbars(n)    a row of n parallelogram four-bars\n"
+             "  gen.rope(n)        3-D chain of n rods on spherical joints\n"
+             "  gen.ropeladder(n)  3-D twisted rope ladder of n rungs (3n bodies, n loops)\n"
+             "each give a Scene, the one `kanesim run gen:KIND:n=N` runs (its source \"<gen KIND>\").\n"
+             "Sizes are ints from 1 to 1000000 (a tree: at most that many rods; a ropeladder\n"
+             "n <= 333333); out of range: ValueError.\n\n"
+             "Called, gen(kind, n=None, *, depth=None, branching=None) -> str gives the scene's JSON\n"
+             "text instead, as `kanesim gen KIND --n N` writes it: gen(\"chain\", 10),\n"
+             "gen(\"tree\", depth=3, branching=2).");
+
+/* The type of kanesim.gen: its one instance is called for text, its methods give Scenes. */
+static PyTypeObject gen_type = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "kanesim.Generators",
+    .tp_basicsize = sizeof(PyObject),
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = gen_doc,
+    .tp_call = ksp_gen,
+    .tp_methods = gen_methods,
+};
 
 /* ---- the module ---- */
 
@@ -139,29 +266,18 @@ PyObject *ksp_load(PyObject *self, PyObject *args, PyObject *kw);
 PyObject *ksp_loads(PyObject *self, PyObject *args, PyObject *kw);
 
 PyDoc_STRVAR(load_doc,
-             "load(path) -> Model\n\n"
-             "Load a scene file (JSON, apps/scenes/FORMAT.md) and compile it: topology, the\n"
+             "load(path) -> Scene\n\n"
+             "The same as Scene.load(path).\n"
+             "Load a scene file (JSON, apps/scenes/FORMAT.md; a URDF .urdf or MJCF .xml / .mjcf\n"
+             "model) and compile it: topology, the\n"
              "consistent initial state, the loop blocks' rank. path is a str, bytes or\n"
              "os.PathLike. The scene's warnings (unknown keys, an assembled initial state)\n"
              "are issued as kanesim.SceneWarning and kept in Model.warnings.\n"
              "Raises kanesim.Error with the library's message, which names the file and the\n"
              "JSON path (\"FILE: bodies[1].mass: ...\") or line and column for malformed JSON.");
 PyDoc_STRVAR(loads_doc,
-             "loads(text, source=\"<string>\") -> Model\n\n"
-             "The same as load() from the JSON text of a scene; source names it in messages.");
-PyDoc_STRVAR(gen_doc,
-             "gen(kind, n=None, *, depth=None, branching=None) -> str\n\n"
-             "The JSON text of a generated scene, as `kanesim gen` writes it:\n"
-             "  gen(\"chain\", n)      n rods on revolute joints hanging from the ground\n"
-             "  gen(\"tree\", depth=D, branching=B)  full planar tree of rods\n"
-             "  gen(\"ladder\", n)     planar ladder of n rungs (n loops)\n"
-             "  gen(\"fourbars\", n)   a row of n parallelogram four-bars\n"
-             "  gen(\"rope\", n)       3-D chain of n rods on spherical joints\n"
-             "  gen(\"ropeladder\", n) 3-D twisted rope ladder of n rungs (3n bodies, n loops)\n"
-             "Sizes are ints from 1 to 1000000 (a tree: at most that many rods; a ropeladder\n"
-             "n <= 333333); out of range: ValueError.\n"
-             "kanesim.loads(kanesim.gen(\"chain\", 10)) gives the model.");
-
+             "loads(text, source=\"<string>\") -> Scene\n\n"
+             "The same as load() from the text of a scene (Scene.loads); source names it in messages.");
 PyDoc_STRVAR(exact_pendulum_doc,
              "exact_pendulum(theta0, omega, t) -> (theta, theta_dot, theta_ddot)\n\n"
              "The exact solution of theta'' = -omega^2 sin(theta) released at rest from theta0 (rad),\n"
@@ -181,7 +297,6 @@ static PyMethodDef ksp_methods[] = {
     {"exact_pendulum", ksp_exact_pendulum, METH_VARARGS, exact_pendulum_doc},
     {"load", (PyCFunction)(void (*)(void))ksp_load, METH_VARARGS | METH_KEYWORDS, load_doc},
     {"loads", (PyCFunction)(void (*)(void))ksp_loads, METH_VARARGS | METH_KEYWORDS, loads_doc},
-    {"gen", (PyCFunction)(void (*)(void))ksp_gen, METH_VARARGS | METH_KEYWORDS, gen_doc},
     {NULL, NULL, 0, NULL}};
 
 PyDoc_STRVAR(module_doc,
@@ -220,12 +335,15 @@ PyMODINIT_FUNC PyInit_kanesim(void) {
   if (!m) return NULL;
   ksp_error_type = PyErr_NewExceptionWithDoc("kanesim.Error", error_doc, PyExc_RuntimeError, NULL);
   ksp_warning_type = PyErr_NewExceptionWithDoc("kanesim.SceneWarning", warning_doc, PyExc_UserWarning, NULL);
-  if (!ksp_error_type || !ksp_warning_type || PyModule_AddObjectRef(m, "Error", ksp_error_type) ||
+  PyObject *gen = PyType_Ready(&gen_type) ? NULL : PyType_GenericAlloc(&gen_type, 0);
+  if (!gen || !ksp_error_type || !ksp_warning_type || PyModule_AddObjectRef(m, "Error", ksp_error_type) ||
       PyModule_AddObjectRef(m, "SceneWarning", ksp_warning_type) || add_type(m, &ksp_model_type, "Model") ||
-      add_type(m, &ksp_sim_type, "Simulation") ||
-      PyModule_AddStringConstant(m, "__version__", KANESIM_VERSION_STRING)) {
+      add_type(m, &ksp_model_type, "Scene") || add_type(m, &ksp_sim_type, "Simulation") ||
+      PyModule_AddObjectRef(m, "gen", gen) || PyModule_AddStringConstant(m, "__version__", KANESIM_VERSION_STRING)) {
+    Py_XDECREF(gen);
     Py_DECREF(m);
     return NULL;
   }
+  Py_DECREF(gen);
   return m;
 }

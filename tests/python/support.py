@@ -38,6 +38,17 @@ def cli_run(scene, *args, env=None):
     return parse_csv(cli("run", scene, *args, "-o", "-", env=env).stdout)
 
 
+def write_temp(test, name, text):
+    """Write text to a file called name in a temporary folder removed after test (a unittest.TestCase)."""
+    import tempfile
+    tmp = tempfile.TemporaryDirectory()
+    test.addCleanup(tmp.cleanup)
+    path = os.path.join(tmp.name, name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
 def pendulum_scene(damping=False):
     """One uniform rod (1 kg, 1 m) on a revolute joint about z at its end,
     released from 60 degrees at rest under gravity 9.81 in -y: E = T + V is
