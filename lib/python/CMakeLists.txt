@@ -1,4 +1,4 @@
-# The Python module kanesim (module.c, model.c, simulation.c: the CPython C
+# The Python module kanesim (module.c, model.c, simulation.c, result.c: the CPython C
 # API over the public kanesim API only, numpy arrays), built when
 # KANESIM_BUILD_PYTHON is ON, or AUTO (the default) and a Python 3 interpreter
 # with its development files and NumPy is found; Debian's own /usr/bin/python3
@@ -47,7 +47,7 @@ endif()
 set(KANESIM_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/${_ks_python_dir}"
     CACHE PATH "Where cmake --install puts the Python module (relative: under the prefix)")
 
-Python3_add_library(kanesim_python MODULE WITH_SOABI module.c model.c simulation.c)
+Python3_add_library(kanesim_python MODULE WITH_SOABI module.c model.c simulation.c result.c)
 set_target_properties(kanesim_python PROPERTIES
   OUTPUT_NAME kanesim
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python

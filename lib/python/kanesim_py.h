@@ -1,8 +1,9 @@
 /* The Python module kanesim (CPython C API over the public kanesim API only):
- * declarations shared by its three files, one per concern:
+ * declarations shared by its four files, one per concern:
  *   module.c      the module, kanesim.Error, load / loads, kanesim.gen
  *   model.c       kanesim.Scene (= kanesim.Model): a loaded scene and its compiled model
- *   simulation.c  kanesim.Simulation: options, advance, rows, run, state, stats
+ *   simulation.c  kanesim.Simulation and kanesim.Sim: options, advance, rows, run, state, stats
+ *   result.c      kanesim.Result: Sim.run's rows indexed by column name
  * Python.h comes first (it sets the feature macros); numpy's C API is
  * imported once, in module.c, and shared through PY_ARRAY_UNIQUE_SYMBOL. */
 #ifndef KANESIM_PY_H
@@ -33,7 +34,14 @@ PyObject *ksp_model_make(int rc, ks_scene *scene, ks_error *err);
 
 /* Model.check(): the structure report (ks_model_report's lines) as a dict. */
 PyObject *ksp_model_check(ksp_model *self, PyObject *unused);
-extern PyTypeObject ksp_sim_type;
+
+extern PyTypeObject ksp_sim_type;    /* kanesim.Simulation */
+extern PyTypeObject ksp_simx_type;   /* kanesim.Sim: a Simulation whose run() gives a Result */
+extern PyTypeObject ksp_result_type; /* kanesim.Result */
+
+/* A kanesim.Result of columns (a sequence of str, copied) and rows (a 2-D
+ * float64 array of as many columns, kept). */
+PyObject *ksp_result_new(PyObject *columns, PyObject *rows);
 
 /* kanesim.Error (a RuntimeError): the library's one-line message, with the
  * attribute code (a ks_status value). */

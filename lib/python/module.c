@@ -302,13 +302,17 @@ static PyMethodDef ksp_methods[] = {
 PyDoc_STRVAR(module_doc,
              "kanesim: dynamics of constrained multibody systems (Kane's equations, PUTD).\n\n"
              "    import kanesim\n"
-             "    model = kanesim.load(\"apps/scenes/rhombic_linkage.json\")\n"
-             "    sim = kanesim.Simulation(model, reactions=True)\n"
-             "    columns, rows = sim.run(t_end=1.0, dt_out=0.01)   # rows: numpy (rows x columns)\n"
-             "    theta = rows[:, sim.column(\"pin1.q\")]\n\n"
-             "load / loads / gen make Models; Simulation integrates one. Library errors raise\n"
-             "kanesim.Error with the library's message. The rows of Simulation.run are those\n"
-             "`kanesim run -o` writes.");
+             "    scene = kanesim.Scene.load(\"apps/scenes/rhombic_linkage.json\")\n"
+             "    sim = kanesim.Sim(scene, reactions=True)\n"
+             "    res = sim.run(t_end=1.0, dt_out=0.01)   # a kanesim.Result\n"
+             "    theta, fy = res[\"pin1.q\"], res[\"pin4.Fy\"]  # numpy columns; res.rows: 2-D\n"
+             "    sim.stats[\"steps\"], sim.check()[\"dof\"]\n\n"
+             "Scenes: Scene.load(path) (JSON, URDF, MJCF), Scene.loads(text), Scene.from_dict(d),\n"
+             "kanesim.gen.chain(n) and the other generators. Sim integrates one; its rows are those\n"
+             "`kanesim run -o` writes. Library errors raise kanesim.Error with the library's message;\n"
+             "Ctrl-C raises KeyboardInterrupt before the integrator's next step.\n"
+             "The earlier names stay: Model (= Scene), load / loads, gen(kind, n) (JSON text),\n"
+             "Simulation (run() -> (columns, rows), stats()).");
 
 static struct PyModuleDef ksp_module = {
     PyModuleDef_HEAD_INIT, "kanesim", module_doc, -1, ksp_methods, NULL, NULL, NULL, NULL};
@@ -317,8 +321,9 @@ PyDoc_STRVAR(error_doc,
              "A kanesim library error: str(e) is the library's one-line message (it names the\n"
              "file and JSON path of a scene error, the time and joint of an integrator\n"
              "failure). Attributes: code (the ks_status value, e.g. -3 invalid scene),\n"
-             "status (that code's text). Errors of Simulation.run also carry columns, rows\n"
-             "(the rows computed before the failure, a 2-D numpy array) and time.");
+             "status (that code's text). Errors of Simulation.run / Sim.run also carry columns,\n"
+             "rows (the rows computed before the failure, a 2-D numpy array), time and result\n"
+             "(those rows as a kanesim.Result).");
 PyDoc_STRVAR(warning_doc,
              "A scene accepted with a warning (an unknown key, an initial state assembled onto "
              "the loop closures, ...): the library's one-line text.");
@@ -339,6 +344,7 @@ PyMODINIT_FUNC PyInit_kanesim(void) {
   if (!gen || !ksp_error_type || !ksp_warning_type || PyModule_AddObjectRef(m, "Error", ksp_error_type) ||
       PyModule_AddObjectRef(m, "SceneWarning", ksp_warning_type) || add_type(m, &ksp_model_type, "Model") ||
       add_type(m, &ksp_model_type, "Scene") || add_type(m, &ksp_sim_type, "Simulation") ||
+      add_type(m, &ksp_simx_type, "Sim") || add_type(m, &ksp_result_type, "Result") ||
       PyModule_AddObjectRef(m, "gen", gen) || PyModule_AddStringConstant(m, "__version__", KANESIM_VERSION_STRING)) {
     Py_XDECREF(gen);
     Py_DECREF(m);

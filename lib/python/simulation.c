@@ -430,8 +430,8 @@ static PyObject *first_rows(PyArrayObject *a, long written, int ncol) {
 }
 
 /* Give the pending exception (or, when err is set, a new kanesim.Error for it)
- * the attributes columns, rows (the first written rows of a) and time, and
- * raise it. Returns NULL. */
+ * the attributes columns, rows (the first written rows of a), time and
+ * result (a Result of those rows), and raise it. Returns NULL. */
 static PyObject *raise_with_rows(ksp_sim *self, const ks_error *err, PyObject *columns, PyArrayObject *a,
                                  long written) {
   PyObject *type = NULL, *value = NULL, *tb = NULL;
@@ -449,8 +449,11 @@ static PyObject *raise_with_rows(ksp_sim *self, const ks_error *err, PyObject *c
   }
   PyObject *rows = first_rows(a, written, (int)PyArray_DIM(a, 1));
   PyObject *time = PyFloat_FromDouble(ks_sim_time(self->sim));
-  if (!rows || !time || PyObject_SetAttrString(value, "columns", columns) ||
-      PyObject_SetAttrString(value, "rows", rows) || PyObject_SetAttrString(value, "time", time)) {
+  PyObject *result = rows ? ksp_result_new(columns, rows) : NULL;
+  if (!rows || !time || !result || PyObject_SetAttrString(value, "columns", columns) ||
+      PyObject_SetAttrString(value, "rows", rows) || PyObject_SetAttrString(value, "time", time) ||
+      PyObject_SetAttrString(value, "result", result)) {
+    Py_XDECREF(result);
     Py_XDECREF(rows);
     Py_XDECREF(time);
     Py_XDECREF(type);
@@ -458,6 +461,7 @@ static PyObject *raise_with_rows(ksp_sim *self, const ks_error *err, PyObject *c
     Py_XDECREF(tb);
     return NULL; /* the error of the failed step */
   }
+  Py_DECREF(result);
   Py_DECREF(rows);
   Py_DECREF(time);
   PyErr_Restore(type, value, tb);
@@ -726,4 +730,62 @@ PyTypeObject ksp_sim_type = {
     .tp_methods = sim_methods,
     .tp_getset = sim_getset,
     .tp_new = sim_new,
+};
+
+/* ---- kanesim.Sim: the names over the same Simulation ---- */
+
+/* Sim.run(t_end=None, dt_out=None) -> Result */
+static PyObject *simx_run(ksp_sim *self, PyObject *args, PyObject *kw) {
+  PyObject *pair = sim_run(self, args, kw);
+  if (!pair) return NULL;
+  PyObject *res = ksp_result_new(PyTuple_GET_ITEM(pair, 0), PyTuple_GET_ITEM(pair, 1));
+  Py_DECREF(pair);
+  return res;
+}
+
+/* Sim.check() -> dict */
+static PyObject *simx_check(ksp_sim *self, PyObject *unused) { return ksp_model_check(self->model, NULL); }
+
+static PyObject *simx_get_stats(ksp_sim *self, void *c) { return sim_stats(self, NULL); }
+
+static PyGetSetDef simx_getset[] = {
+    {"stats", (getter)simx_get_stats, NULL,
+     "The integrator's statistics so far, a dict (the keys of Simulation.stats(): steps, res_evals, ...,\n"
+     "formulation, integrator, linsol).",
+     NULL},
+    {"scene", (getter)get_model, NULL, "The Scene simulated (the same as model).", NULL},
+    {NULL, NULL, NULL, NULL, NULL}};
+
+static PyMethodDef simx_methods[] = {
+    {"run", (PyCFunction)(void (*)(void))simx_run, METH_VARARGS | METH_KEYWORDS,
+     "run(t_end=None, dt_out=None) -> Result\n\n"
+     "Simulation.run's rows as a kanesim.Result: res[\"pin1.q\"] is that column (numpy), res.rows the\n"
+     "2-D array, res.columns the names. The rows, their times, the t_stop rule, the GIL and the\n"
+     "exceptions are Simulation.run's (a failure's or Ctrl-C's exception also has .result: the\n"
+     "rows computed before it, as a Result)."},
+    {"check", (PyCFunction)simx_check, METH_NOARGS,
+     "check() -> dict\n\nThe scene's structure report, the keys `kanesim check` prints (Scene.check())."},
+    {NULL, NULL, 0, NULL}};
+
+PyDoc_STRVAR(simx_doc,
+             "Sim(scene, *, rtol=1e-6, atol=1e-8, formulation=\"auto\", integrator=\"auto\", threads=1,\n"
+             "    reactions=False, poses=False, energy=False, ...)\n\n"
+             "A simulation of a Scene with the names of the issue's API: the keywords are `kanesim run`'s\n"
+             "options (all those of Simulation: also fd_jacobian, max_steps, t_stop, ordering,\n"
+             "no_planar); run(t_end=, dt_out=) gives a kanesim.Result indexed by column name\n"
+             "(res[\"O1.q\"]), stats is a dict property, check() the structure report as a dict.\n"
+             "Everything else is Simulation's (a Sim is one): advance, time, columns, column, row, q, v,\n"
+             "energy, body_point, options.\n\n"
+             "    sim = kanesim.Sim(kanesim.Scene.load(\"apps/scenes/rhombic_linkage.json\"), reactions=True)\n"
+             "    res = sim.run(t_end=1.0, dt_out=0.01)\n"
+             "    res[\"pin4.Fy\"], sim.stats[\"steps\"], sim.check()[\"dof\"]");
+
+PyTypeObject ksp_simx_type = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "kanesim.Sim",
+    .tp_basicsize = sizeof(ksp_sim),
+    .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_BASETYPE,
+    .tp_doc = simx_doc,
+    .tp_methods = simx_methods,
+    .tp_getset = simx_getset,
+    .tp_base = &ksp_sim_type,
 };
