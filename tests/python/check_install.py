@@ -1,7 +1,8 @@
 """python.install: `cmake --install BUILD --prefix WORK/prefix`, then the
 module imported from WORK/prefix/INSTALL_DIR alone (a fresh interpreter,
 PYTHONPATH the installed folder only, run from an empty folder): it is the
-installed file, and its rows of the rhombic linkage equal the CLI's.
+installed file, and its rows of the rhombic linkage equal the CLI's, through
+Simulation.run and through Sim.run's Result.
 
     check_install.py CMAKE BUILD WORK INSTALL_DIR"""
 import io
@@ -29,6 +30,8 @@ import sys, numpy as np, kanesim
 assert kanesim.__file__.startswith({site!r}), kanesim.__file__
 sim = kanesim.Simulation(kanesim.load({support.RHOMBIC!r}), reactions=True)
 columns, rows = sim.run()
+res = kanesim.Sim(kanesim.Scene.load({support.RHOMBIC!r}), reactions=True).run()  # the issue's names
+assert res.columns == columns and np.array_equal(res.rows, rows) and np.array_equal(res["pin4.Fy"], rows[:, sim.column("pin4.Fy")])
 np.save(sys.stdout.buffer, rows)
 print(",".join(columns), file=sys.stderr)
 """

@@ -86,7 +86,7 @@ class TestInterruptChild(unittest.TestCase):
 
 
 class TestInterruptHere(unittest.TestCase):
-    T = 60.0  # about a second of the 40-rod chain
+    T = 30.0  # about half a second of the 40-rod chain (SIGINT comes at 0.1 s)
 
     @classmethod
     def setUpClass(cls):

@@ -17,11 +17,9 @@ scene = os.path.join(here, "..", "..", "..", "apps", "scenes", "rhombic_linkage.
 args = [a for a in sys.argv[1:] if a != "--no-plot"]
 out = args[0] if args else "rhombic_pin4.png"
 
-model = kanesim.load(scene)
-sim = kanesim.Simulation(model, reactions=True, rtol=1e-8, atol=1e-10)
-columns, rows = sim.run(t_end=1.0, dt_out=0.01)
-t = rows[:, 0]
-fx, fy = rows[:, sim.column("pin4.Fx")], rows[:, sim.column("pin4.Fy")]
+sim = kanesim.Sim(kanesim.Scene.load(scene), reactions=True, rtol=1e-8, atol=1e-10)
+res = sim.run(t_end=1.0, dt_out=0.01)  # a kanesim.Result: columns by name
+t, fx, fy = res["t"], res["pin4.Fx"], res["pin4.Fy"]
 for k in range(0, len(t), 25):
     print(f"t = {t[k]:.2f} s: pin4 F = ({fx[k]: .6f}, {fy[k]: .6f}) N")
 
