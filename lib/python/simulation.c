@@ -165,7 +165,8 @@ static int in_main_thread(void) {
 }
 
 /* Clear self's cancel flag and, in the main thread, put on_sigint in front of
- * Python's SIGINT handler for self: 1 when it did (sigint_unwatch undoes it). */
+ * Python's SIGINT handler for self: 1 when it did (sigint_unwatch undoes it).
+ * Once per call (advance, run), not per row: sigaction costs a system call. */
 static int sigint_watch(ksp_sim *self) {
   self->cancel = 0;
   if (!in_main_thread()) return 0;
@@ -180,10 +181,11 @@ static int sigint_watch(ksp_sim *self) {
   return 1;
 }
 
-/* Give SIGINT back to the handler sigint_watch stood in front of. */
+/* Give SIGINT back to the handler sigint_watch stood in front of (unless a
+ * Python handler run meanwhile, by PyErr_CheckSignals, set another). */
 static void sigint_unwatch(int watched) {
   if (!watched) return;
-  PyOS_setsig(SIGINT, sigint_prev);
+  if (PyOS_getsig(SIGINT) == on_sigint) PyOS_setsig(SIGINT, sigint_prev);
   sigint_cancel = NULL;
 }
 
@@ -206,15 +208,17 @@ static int create(ksp_sim *self, ks_sim **out) {
 /* Integrate to t (when after the current time) and, when row is given, take
  * the output row there (ncol values; a non-finite value is an error naming
  * its column), with the GIL released and the Simulation marked busy. A SIGINT
- * meanwhile (main thread) stops the integrator before its next step and runs
- * Python's handler: an exception from it (KeyboardInterrupt) gives KSP_PYERR
- * with the state at the last time reached; a handler that returns lets the
- * integration go on, with the steps of a run without the signal.
+ * meanwhile (main thread, the caller inside sigint_watch) stops the
+ * integrator before its next step and runs Python's handler: an exception
+ * from it (KeyboardInterrupt) gives KSP_PYERR with the state at the last time
+ * reached; a handler that returns lets the integration go on, with the steps
+ * of a run without the signal.
  * Returns 0, KSP_PYERR (a Python error set) or the library's status (err). */
 static int integrate(ksp_sim *self, double t, double *row, int ncol, ks_error *err) {
   if (t > ks_sim_time(self->sim)) self->advanced = 1;
   for (;;) {
-    int rc = 0, bad = -1, watched = sigint_watch(self);
+    int rc = 0, bad = -1;
+    self->cancel = 0; /* a signal before this was seen by Python's handler too: the caller checks it */
     self->busy = 1;
     Py_BEGIN_ALLOW_THREADS
     if (t > ks_sim_time(self->sim)) rc = ks_sim_advance(self->sim, t, err);
@@ -223,7 +227,6 @@ static int integrate(ksp_sim *self, double t, double *row, int ncol, ks_error *e
       if (!isfinite(row[i])) bad = i;
     Py_END_ALLOW_THREADS
     self->busy = 0;
-    sigint_unwatch(watched);
     if (bad >= 0)
       return ks_error_set(err, KS_ERR_SOLVER, "%s: non-finite %s at t = %.9g; the integration diverged there",
                           self->model->scene->source, ks_sim_column_name(self->sim, bad), t);
@@ -329,7 +332,9 @@ static PyObject *sim_advance(ksp_sim *self, PyObject *arg) {
   if (t == -1 && PyErr_Occurred()) return NULL;
   if (sim_busy(self) || check_target(self, t, "advance")) return NULL;
   ks_error err = {0};
+  int watched = sigint_watch(self);
   int rc = integrate(self, t, NULL, 0, &err);
+  sigint_unwatch(watched);
   if (rc == KSP_PYERR) return NULL;
   if (rc) return ksp_raise(&err);
   Py_RETURN_NONE;
@@ -511,6 +516,7 @@ static PyObject *sim_run(ksp_sim *self, PyObject *args, PyObject *kw) {
   double *data = PyArray_DATA(a);
   long written = 0;
   PyObject *result = NULL;
+  int watched = sigint_watch(self);
   for (long k = k0; k < nrows; k++) {
     double t = row_time(k, nrows, t_end, dt), *row = data + (size_t)written * (size_t)ncol;
     ks_error err = {0};
@@ -527,6 +533,7 @@ static PyObject *sim_run(ksp_sim *self, PyObject *args, PyObject *kw) {
   }
   result = PyTuple_Pack(2, columns, (PyObject *)a);
 done:
+  sigint_unwatch(watched);
   Py_DECREF(columns);
   Py_DECREF(a);
   return result;
