@@ -42,7 +42,8 @@ static const char run_usage[] =
     "  --poses              add each body's orientation BODY.qw BODY.qx BODY.qy BODY.qz\n"
     "  --energy             add the kinetic and potential energy T, V (last)\n"
     "  --threads N          OpenMP threads (default 1; a warning above the cores available)\n"
-    "  --formulation F      joint | maximal | auto (default auto)\n"
+    "  --formulation F      joint | maximal | reduced | auto (default auto; reduced: joint\n"
+    "                       coordinates with the loop closures eliminated where they close, O(N))\n"
     "  --integrator I       bdf | erk | auto (default auto: bdf; erk runs on the joint path, and\n"
     "                       check's integrator_reason says whether a scene is stiff)\n"
     "  --no-planar          the maximal path in 3-D even for a planar scene\n"
@@ -141,7 +142,7 @@ static int pick(const char *opt, const char *val, const char *const *allowed, co
 
 /* Parse the command line of `run`: 0, 1 after an error line, 2 after the help or version. */
 static int parse_args(int argc, char **argv, run_args *a) {
-  static const char *const forms[] = {"joint", "maximal", "auto", NULL};
+  static const char *const forms[] = {"joint", "maximal", "reduced", "auto", NULL};
   static const char *const integs[] = {"bdf", "erk", "auto", NULL};
   static const char *const orders[] = {"auto", "metis", "amd", "colamd", "natural", NULL};
   const ks_optspec spec = {"run", run_long, "ho:V", 0};
@@ -170,7 +171,7 @@ static int parse_args(int argc, char **argv, run_args *a) {
       a->threads = (int)n;
       break;
     case OPT_FORMULATION:
-      if (pick("--formulation", v, forms, "joint, maximal or auto", &a->formulation)) return 1;
+      if (pick("--formulation", v, forms, "joint, maximal, reduced or auto", &a->formulation)) return 1;
       break;
     case OPT_INTEGRATOR:
       if (pick("--integrator", v, integs, "bdf, erk or auto", &a->integrator)) return 1;
@@ -462,6 +463,7 @@ int ks_cmd_run(int argc, char **argv) {
   o.ordering = a.ordering ? ks_ordering_parse_name(a.ordering) : 0;
   o.formulation = !strcmp(a.formulation, "joint")     ? KS_FORMULATION_JOINT
                   : !strcmp(a.formulation, "maximal") ? KS_FORMULATION_MAXIMAL
+                  : !strcmp(a.formulation, "reduced") ? KS_FORMULATION_REDUCED
                                                       : KS_FORMULATION_AUTO;
   o.integrator = !strcmp(a.integrator, "bdf") ? KS_INTEGRATOR_BDF
                  : !strcmp(a.integrator, "erk") ? KS_INTEGRATOR_ERK

@@ -26,7 +26,7 @@ static const char usage[] =
     "      --poses, --energy        add each body's orientation quaternion; T and V last\n"
     "      --threads N              OpenMP threads (default 1; 2 splits the maximal path's Newton\n"
     "                               matrix over two cores from 20000 unknowns on; needs free cores)\n"
-    "      --formulation F          joint | maximal | auto (default auto)\n"
+    "      --formulation F          joint | maximal | reduced | auto (default auto)\n"
     "      --integrator I           bdf | erk | auto (default auto: bdf; erk runs on the joint path)\n"
     "      --no-planar              the maximal path in 3-D even for a planar scene (planar=1 in check)\n"
     "      --ordering O             KLU ordering of the maximal path: auto (COLAMD) | metis | amd |\n"

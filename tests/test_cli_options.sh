@@ -131,7 +131,7 @@ one_error)
   k run "$rhombic" --t-end -o x.csv; one_error "^error: run: --t-end needs a positive number, got '-o'$" "--t-end -o"
   k run "$rhombic" --max-rows 0;    one_error "^error: run: --max-rows needs a whole number 1\\.\\." "--max-rows 0"
   k run "$rhombic" --progress=0;    one_error "^error: run: --progress needs a positive number, got '0'$" "--progress=0"
-  k run "$rhombic" --formulation x; one_error "^error: run: --formulation must be joint, maximal or auto, got 'x'$" "--formulation x"
+  k run "$rhombic" --formulation x; one_error "^error: run: --formulation must be joint, maximal, reduced or auto, got 'x'$" "--formulation x"
   k run "$rhombic" "$rhombic";      one_error "^error: run: more than one scene given" "two scenes"
   k check;                          one_error "^error: check: usage: kanesim check SCENE.json$" "check without a scene"
   [ -e x.csv ] && fail "--t-end -o x.csv wrote x.csv"

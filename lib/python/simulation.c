@@ -108,7 +108,7 @@ static int choice(PyObject *o, const char *what, const char *const *names, int n
 }
 
 /* The enums' values by name (index = value). */
-static const char *const formulation_names[] = {"auto", "maximal", "joint"};
+static const char *const formulation_names[] = {"auto", "maximal", "joint", "reduced"};
 static const char *const integrator_names[] = {"auto", "bdf", "erk"};
 static const char *const ordering_names[] = {"auto", "metis", "amd", "colamd", "natural"};
 
@@ -301,7 +301,7 @@ static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
   if (truth_of(o_reactions, &o.reactions) || truth_of(o_fd, &o.fd_jacobian) || truth_of(o_no_planar, &o.no_planar) ||
       truth_of(o_poses, &o.poses) || truth_of(o_energy, &o.energy))
     return NULL;
-  if ((o_form && choice(o_form, "formulation", formulation_names, 3, &o.formulation)) ||
+  if ((o_form && choice(o_form, "formulation", formulation_names, 4, &o.formulation)) ||
       (o_integ && choice(o_integ, "integrator", integrator_names, 3, &o.integrator)) ||
       (o_ordering && choice(o_ordering, "ordering", ordering_names, 5, &o.ordering)))
     return NULL;

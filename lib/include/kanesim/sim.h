@@ -16,7 +16,9 @@ extern "C" {
 typedef enum {
   KS_FORMULATION_AUTO = 0,    /* the joint-coordinate path where it applies, else maximal */
   KS_FORMULATION_MAXIMAL = 1, /* maximal coordinates, sparse GGL on IDA + KLU */
-  KS_FORMULATION_JOINT = 2    /* joint coordinates, O(N) recursions */
+  KS_FORMULATION_JOINT = 2,   /* joint coordinates, O(N) recursions */
+  KS_FORMULATION_REDUCED = 3  /* joint coordinates, the loop closures eliminated at their lowest common
+                                 ancestor: O(N) with many loops (the paper's reduction, per closure) */
 } ks_formulation;
 
 /* Integrators (CONTRACT.md --integrator). */
@@ -66,7 +68,7 @@ typedef struct {
   double wall_s;
   double max_position_violation, max_velocity_violation; /* over all steps, every row */
   double t;
-  int formulation;  /* the one in use: KS_FORMULATION_MAXIMAL or KS_FORMULATION_JOINT */
+  int formulation;  /* the one in use: KS_FORMULATION_MAXIMAL, _JOINT or _REDUCED */
   int planar;       /* 1: the maximal path ran in planar mode (issue #4) */
   long long unknowns, newton_nnz; /* the integrated DAE's unknowns; entries of its Newton matrix (0: matrix-free) */
   int ordering;     /* the Newton matrix's KLU ordering (the option's values; -1: none or KLU's own) */

@@ -11,8 +11,9 @@ int ks_model_closure_row(const ks_model *m, int r) {
   return m->row_active[r] >= 0 && !m->joint_in_tree[m->row_joint[r]];
 }
 
-/* Whether the joint-coordinate engine can simulate m; why not into why. */
-static int joint_path(const ks_model *m, char *why, size_t nwhy) {
+/* Whether the joint-coordinate engine with the closures eliminated
+ * (formulation reduced) can simulate m: the joint path without the dense cap. */
+int ks_model_reduced_path(const ks_model *m, char *why, size_t nwhy) {
   const ks_scene *sc = m->scene;
   why[0] = 0;
   if (m->nbody < 1) {
@@ -25,6 +26,12 @@ static int joint_path(const ks_model *m, char *why, size_t nwhy) {
                sc->bodies[b].name, sc->joints[m->body_tree_joint[b]].name);
       return 0;
     }
+  return 1;
+}
+
+/* Whether the joint-coordinate engine can simulate m with its dense closure rows; why not into why. */
+static int joint_path(const ks_model *m, char *why, size_t nwhy) {
+  if (!ks_model_reduced_path(m, why, nwhy)) return 0;
   int nc = m->nclosure_row;
   if ((double)nc * m->nv > KS_JOINT_MAX_DENSE) {
     snprintf(why, nwhy, "%d loop-closure rows: the dense %d x %d closure Jacobian is too large (cap %.0e entries)", nc,

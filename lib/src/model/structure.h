@@ -14,6 +14,11 @@
 /* Whether row r is an active row of a joint outside the spanning tree. */
 int ks_model_closure_row(const ks_model *m, int r);
 
+/* Whether the reduced formulation (the joint engine with the loop closures
+ * eliminated, joint_elim.h: no dense closure Jacobian) can simulate m; why not
+ * into why. */
+int ks_model_reduced_path(const ks_model *m, char *why, size_t nwhy);
+
 /* Record the structure fields of m (after its topology and initial state). */
 void ks_model_record_structure(ks_model *m);
 

@@ -21,9 +21,12 @@
 #define KS_AUTO_MAX_CLOSURE_ROWS 40
 #define KS_AUTO_MAX_CLOSURE_ROWS_PLANAR 24
 
-/* "auto", "maximal", "joint". */
+/* "auto", "maximal", "joint", "reduced". */
 const char *ks_formulation_name(int f) {
-  return f == KS_FORMULATION_JOINT ? "joint" : f == KS_FORMULATION_MAXIMAL ? "maximal" : "auto";
+  return f == KS_FORMULATION_JOINT     ? "joint"
+         : f == KS_FORMULATION_MAXIMAL ? "maximal"
+         : f == KS_FORMULATION_REDUCED ? "reduced"
+                                       : "auto";
 }
 
 /* The formulation auto picks: the joint-coordinate path wherever it applies and
@@ -119,9 +122,9 @@ int ks_integrator_choose(const ks_model *m, const ks_sim_options *o, char *why, 
   }
   char fwhy[256];
   int form = o->formulation == KS_FORMULATION_AUTO ? ks_formulation_choose(m, fwhy, sizeof fwhy) : o->formulation;
-  if (form != KS_FORMULATION_JOINT || !m->joint_path) {
+  if ((form != KS_FORMULATION_JOINT && form != KS_FORMULATION_REDUCED) || !m->joint_path) {
     snprintf(why, (size_t)nwhy, "the explicit integrator runs on the joint-coordinate path only (formulation %s)",
-             ks_formulation_name(form == KS_FORMULATION_JOINT ? KS_FORMULATION_JOINT : KS_FORMULATION_MAXIMAL));
+             ks_formulation_name(form == KS_FORMULATION_AUTO ? KS_FORMULATION_MAXIMAL : form));
     return KS_INTEGRATOR_BDF;
   }
   if (m->nclosure_row > 0) {

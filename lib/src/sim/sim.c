@@ -15,6 +15,7 @@
 #include "engine/maximal/maximal_engine.h"
 #include "engine/planar/planar_engine.h"
 #include "model/planar.h"
+#include "model/structure.h"
 
 /* Default options. */
 void ks_sim_options_default(ks_sim_options *o) {
@@ -45,6 +46,13 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
     ks_sim_free(&s);
     return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: --formulation joint declines this scene: %s",
                         m->scene->source, m->joint_path_why);
+  } else if (form == KS_FORMULATION_REDUCED) {
+    char why[192];
+    if (!ks_model_reduced_path(m, why, sizeof why)) {
+      ks_sim_free(&s);
+      return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: --formulation reduced declines this scene: %s",
+                          m->scene->source, why);
+    }
   }
   s->formulation = form;
   int integ = s->opt.integrator;
@@ -53,7 +61,7 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
     ks_sim_options c = s->opt;
     c.formulation = form;
     integ = ks_integrator_choose(m, &c, why, sizeof why);
-  } else if (integ == KS_INTEGRATOR_ERK && form != KS_FORMULATION_JOINT) {
+  } else if (integ == KS_INTEGRATOR_ERK && form != KS_FORMULATION_JOINT && form != KS_FORMULATION_REDUCED) {
     ks_sim_free(&s);
     return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: --integrator erk runs on the joint-coordinate path only, and "
                         "this run takes the maximal one (%s)", m->scene->source,
@@ -70,8 +78,11 @@ int ks_sim_create(const ks_model *m, const ks_sim_options *o, ks_sim **out, ks_e
   memcpy(plane.n, m->plane, sizeof plane.n);
   memcpy(plane.e1, m->plane + 3, sizeof plane.e1);
   memcpy(plane.e2, m->plane + 6, sizeof plane.e2);
-  if (form == KS_FORMULATION_JOINT)
-    rc = ks_joint_engine_create(m, &s->eng, &s->opt, &s->engine, err);
+  if (form == KS_FORMULATION_JOINT || form == KS_FORMULATION_REDUCED) {
+    ks_sim_options jo = s->opt;
+    jo.formulation = form; /* the joint engine eliminates the closures when reduced */
+    rc = ks_joint_engine_create(m, &s->eng, &jo, &s->engine, err);
+  }
   else if (!s->opt.no_planar && m->planar)
     rc = ks_planar_engine_create(m, &plane, &s->eng, &s->opt, &s->engine, err);
   else

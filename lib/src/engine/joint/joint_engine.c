@@ -42,11 +42,13 @@
 #include <nvector/nvector_serial.h>
 
 #include "integrate/ida_driver.h"
+#include "engine/joint/joint_elim.h"
 #include "engine/joint/joint_linsol.h"
 #include "engine/joint/joint_loops.h"
 #include "engine/joint/joint_rank.h"
 #include "engine/joint/joint_tree.h"
 #include "model/kinematics.h"
+#include "model/structure.h"
 #include "solver/parallel.h"
 #include "base/spatial.h"
 
@@ -60,6 +62,8 @@ struct ks_joint_engine {
   ks_jtree T;
   ks_jlinsol ls;
   ks_jloops L;
+  int reduced;           /* formulation reduced: the closures eliminated (joint_elim.h), no dense J_c */
+  ks_jelim E, EI;        /* their elimination in the metrics M (dynamics, projections) and I (Newton's μ_c rows) */
   long ny;
   int off_u, off_mu, off_lam, off_muc, nc;
   ks_maximal_output out; /* the minimum-norm loads of scenes with dependent rows (maximal_output.h) */
@@ -90,6 +94,14 @@ struct ks_joint_engine {
  * 1e-3, a flat four-bar within θ ~ 0.02 rad; Bricard's linkage stays above 2.7e-3,
  * Andrews' squeezer above 1.7e-2. */
 #define KS_JOINT_RHO_SINGULAR 1e-3
+
+/* Whether the engine can simulate m with its closures eliminated (formulation reduced). */
+static int reduced_supports(const ks_model *m, char *why, int nwhy) {
+  char w[192];
+  int ok = ks_model_reduced_path(m, w, sizeof w);
+  if (why && nwhy > 0) snprintf(why, (size_t)nwhy, "%s", w);
+  return ok;
+}
 
 /* Whether the engine can simulate m (the compile's record, model/structure.h); why not into why. */
 int ks_joint_engine_supports(const ks_model *m, char *why, int nwhy) {
@@ -169,7 +181,8 @@ static void closure_schur(ks_joint_engine *je) {
 
 /* u̇ (nu) and the closure loads lam (nc) at (t, q, u) from [M, −J_cᵀ; J_c, 0]
  * [u̇; λ] = [f − C; −J̇_c u], by the tree's forward dynamics and the Schur
- * complement J_c M⁻¹ J_cᵀ (nc O(N) solves); leaves the closure rows at q.
+ * complement J_c M⁻¹ J_cᵀ (nc O(N) solves), or when reduced by one KKT solve
+ * of the correction on the elimination (O(N)); leaves the closure rows at q.
  * Returns 0 or KS_ERR_SINGULAR. */
 static int accel_solve(ks_joint_engine *je, double t, const double *q, const double *u, double *ud, double *lam) {
   ks_jtree *T = &je->T;
@@ -178,6 +191,14 @@ static int accel_solve(ks_joint_engine *je, double t, const double *q, const dou
   if (!nc) return 0;
   size_t nu = (size_t)T->nu;
   ks_jloops_accel(&je->L, je->acc);
+  if (je->reduced) { /* [M, −J_cᵀ; J_c, 0] [δ; λ] = [0; −J_c u̇0 − J̇_c u], u̇ = u̇0 + δ */
+    if (ks_jelim_factor(&je->E)) return KS_ERR_SINGULAR;
+    for (int k = 0; k < nc; k++) je->acc[k] = -je->acc[k];
+    memset(je->pdu, 0, sizeof(double) * nu);
+    ks_jelim_solve(&je->E, je->pdu, je->acc, je->pdu, lam);
+    for (size_t i = 0; i < nu; i++) ud[i] += je->pdu[i];
+    return 0;
+  }
   ks_jloops_jacobian(&je->L);
   closure_schur(je);
   for (int k = 0; k < nc; k++) lam[k] = -je->acc[k];
@@ -263,11 +284,16 @@ static void schur_solve(const ks_joint_engine *je, double *b) {
   }
 }
 
-/* The closure rows, J_c, Z = M⁻¹ J_cᵀ, S and its factors at coordinates q.
+/* The closure rows, J_c, Z = M⁻¹ J_cᵀ, S and its factors at coordinates q
+ * (reduced: the rows and their elimination).
  * Returns 0 or KS_ERR_SINGULAR (no inertia outboard of a joint). */
 static int projection_system(ks_joint_engine *je, const double *q) {
   ks_jtree *T = &je->T;
   ks_jtree_positions(T, q);
+  if (je->reduced) {
+    ks_jloops_rows(&je->L);
+    return ks_jelim_factor(&je->E) ? KS_ERR_SINGULAR : 0;
+  }
   if (ks_jtree_factor(T)) return KS_ERR_SINGULAR;
   ks_jloops_rows(&je->L);
   ks_jloops_jacobian(&je->L);
@@ -288,8 +314,12 @@ static double closure_violation(const ks_joint_engine *je, const double *r) {
   return v;
 }
 
-/* Closure velocities J_c u (nc) from the dense J_c. */
-static void closure_rates(const ks_joint_engine *je, const double *u, double *vel) {
+/* Closure velocities J_c u (nc) from the dense J_c (reduced: the elimination's sweep). */
+static void closure_rates(ks_joint_engine *je, const double *u, double *vel) {
+  if (je->reduced) {
+    ks_jelim_rows_times(&je->E, u, vel);
+    return;
+  }
   size_t nu = (size_t)je->T.nu;
   for (int k = 0; k < je->nc; k++) {
     const double *Jr = je->L.Jc + nu * (size_t)k;
@@ -325,11 +355,15 @@ static int project(void *data, double *y) {
     if (!isfinite(viol)) return 1;
     if (viol <= tol || it == KS_JOINT_PROJECT_ITERS) break;
     for (int k = 0; k < je->nc; k++) je->pb[k] = -je->L.phi[k];
-    schur_solve(je, je->pb);
     memset(je->pdu, 0, sizeof(double) * nu);
-    for (int k = 0; k < je->nc; k++) {
-      const double *z = je->Z + nu * (size_t)k;
-      for (size_t i = 0; i < nu; i++) je->pdu[i] += z[i] * je->pb[k];
+    if (je->reduced) {
+      ks_jelim_solve(&je->E, je->pdu, je->pb, je->pdu, je->lam); /* δ = M⁻¹ J_cᵀ ν, J_c δ = −φ */
+    } else {
+      schur_solve(je, je->pb);
+      for (int k = 0; k < je->nc; k++) {
+        const double *z = je->Z + nu * (size_t)k;
+        for (size_t i = 0; i < nu; i++) je->pdu[i] += z[i] * je->pb[k];
+      }
     }
     ks_jtree_qdot(T, q, je->pdu, je->pdq);
     for (int i = 0; i < T->nq; i++) q[i] += je->pdq[i];
@@ -337,10 +371,16 @@ static int project(void *data, double *y) {
   }
   closure_rates(je, u, je->pb);
   for (int k = 0; k < je->nc; k++) je->pb[k] = -je->pb[k];
-  schur_solve(je, je->pb);
-  for (int k = 0; k < je->nc; k++) {
-    const double *z = je->Z + nu * (size_t)k;
-    for (size_t i = 0; i < nu; i++) u[i] += z[i] * je->pb[k];
+  if (je->reduced) {
+    memset(je->pdu, 0, sizeof(double) * nu);
+    ks_jelim_solve(&je->E, je->pdu, je->pb, je->pdu, je->lam);
+    for (size_t i = 0; i < nu; i++) u[i] += je->pdu[i];
+  } else {
+    schur_solve(je, je->pb);
+    for (int k = 0; k < je->nc; k++) {
+      const double *z = je->Z + nu * (size_t)k;
+      for (size_t i = 0; i < nu; i++) u[i] += z[i] * je->pb[k];
+    }
   }
   closure_rates(je, u, je->pb);
   double pv = closure_violation(je, je->L.phi), vv = closure_violation(je, je->pb);
@@ -555,7 +595,9 @@ static SUNLinearSolver linsol(void *data, SUNContext ctx, void *ida) {
    * KS_JOINT_REFRESH=K (at most K steps old): experiments. */
   je->ls.every = je->tune.joint_refresh;
   if (ks_jlinsol_init_springs(&je->ls)) return NULL;
-  if (ks_jlinsol_init_loops(&je->ls, &je->L, je->off_lam, je->off_muc)) return NULL;
+  if (je->reduced ? ks_jlinsol_init_loops_reduced(&je->ls, &je->L, &je->E, &je->EI, je->off_lam, je->off_muc)
+                  : ks_jlinsol_init_loops(&je->ls, &je->L, je->off_lam, je->off_muc))
+    return NULL;
   return ks_jlinsol_new(ctx, &je->ls);
 }
 
@@ -587,7 +629,7 @@ static void stats(const void *data, ks_sim_stats *st) {
   st->max_position_violation = je->max_pos;
   st->max_velocity_violation = je->max_vel;
   st->rank_checks = je->ls.rk.checks; /* conditioning checks of the closure rows (joint_rank.h) */
-  st->formulation = KS_FORMULATION_JOINT;
+  st->formulation = je->reduced ? KS_FORMULATION_REDUCED : KS_FORMULATION_JOINT;
 }
 
 static void maximal_state(void *data, const double *y, const double **q, const double **v);
@@ -609,7 +651,8 @@ int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_opti
                            ks_error *err) {
   memset(out, 0, sizeof *out);
   char why[KS_ERROR_TEXT];
-  if (!ks_joint_engine_supports(m, why, sizeof why))
+  int reduced = o && o->formulation == KS_FORMULATION_REDUCED;
+  if (!(reduced ? reduced_supports(m, why, sizeof why) : ks_joint_engine_supports(m, why, sizeof why)))
     return ks_error_set(err, KS_ERR_UNSUPPORTED, "%s: joint-coordinate formulation: %s", m->scene->source, why);
   ks_joint_engine *je = calloc(1, sizeof *je);
   if (!je) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
@@ -621,8 +664,13 @@ int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_opti
   if (!je->tune.joint_planar) ks_jtree_set_planar(T, 0); /* experiments: the 3-D recursions */
   je->off_u = T->nq;
   je->off_mu = T->nq + T->nu;
-  if (ks_jloops_init(&je->L, T)) goto nomem;
+  if (reduced ? ks_jloops_init_rows(&je->L, T) : ks_jloops_init(&je->L, T)) goto nomem;
   je->nc = je->L.nc;
+  je->reduced = reduced && je->nc > 0;
+  if (je->reduced) {
+    if (ks_jelim_init(&je->E, T, &je->L) || ks_jelim_init(&je->EI, T, &je->L)) goto nomem;
+    ks_jelim_set_metric(&je->EI, 0, 1);
+  }
   je->off_lam = je->off_mu + T->nquat;
   je->off_muc = je->off_lam + je->nc;
   je->ny = (long)T->nq + T->nu + T->nquat + 2L * je->nc;
@@ -630,8 +678,9 @@ int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_opti
   je->ud = calloc((size_t)T->nu + 1, sizeof(double));
   je->qbody = calloc(4 * (size_t)m->nbody + 1, sizeof(double));
   je->lam = calloc(nc1, sizeof(double));
-  je->Z = calloc(nc1 * ((size_t)T->nu + 1), sizeof(double));
-  je->S = calloc(nc1 * nc1, sizeof(double));
+  size_t ncd = je->reduced ? 1 : nc1; /* the dense closure blocks: not when reduced */
+  je->Z = calloc(ncd * ((size_t)T->nu + 1), sizeof(double));
+  je->S = calloc(ncd * ncd, sizeof(double));
   je->piv = calloc(nc1, sizeof(int));
   je->acc = calloc(nc1, sizeof(double));
   je->wu = calloc((size_t)T->nu + 1, sizeof(double));
@@ -656,7 +705,7 @@ int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_opti
     goto nomem;
   /* explicit runs project after each step where there is something to project */
   int erk = o && o->integrator == KS_INTEGRATOR_ERK;
-  if (erk && je->nc && ks_jrank_init(&je->prk, je->nc)) goto nomem;
+  if (erk && je->nc && !je->reduced && ks_jrank_init(&je->prk, je->nc)) goto nomem;
   je->s0 = calloc(nc1, sizeof(double));
   je->pb = calloc(nc1, sizeof(double));
   je->pdu = calloc((size_t)T->nu + 1, sizeof(double));
@@ -816,6 +865,8 @@ static void destroy(void *data) {
   free(je->qmax); free(je->vmax); free(je->vdot); free(je->qprev);
   free(je->s0); free(je->pb); free(je->pdu); free(je->pdq);
   ks_jrank_free(&je->prk);
+  ks_jelim_free(&je->E);
+  ks_jelim_free(&je->EI);
   ks_jloops_free(&je->L);
   ks_maximal_output_free(&je->out);
   free(je);

@@ -460,6 +460,102 @@ static int loops_schur(ks_jlinsol *d, double cj) {
 
 static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double *b, double *x);
 
+/* The reduced formulation's refresh: the closure rows at the factorisation's
+ * poses, both eliminations, the rows' ρ for the error weights, the state Ĥ is
+ * differenced at. */
+static int loops_refresh_reduced(ks_jlinsol *d, const double *y) {
+  ks_jtree *T = d->T;
+  ks_jloops_rows(d->L);
+  if (ks_jelim_factor(d->E) || ks_jelim_factor(d->EI)) return SUNLS_PACKAGE_FAIL_REC;
+  memcpy(d->rk.rho, d->E->rho, sizeof(double) * (size_t)d->nc);
+  d->rk.rho_min = d->E->rho_min;
+  int n3 = 3 * d->ns;
+  for (int col = 0; col < n3; col++) { /* K0⁻¹ [Gᵀ e; 0] and G of its u part */
+    double *z = d->ZK + (size_t)col * T->nu, e[3] = {0, 0, 0};
+    e[col % 3] = 1;
+    memset(z, 0, sizeof(double) * (size_t)T->nu);
+    spring_Gt(d, col / 3, e, z);
+    memset(d->lt, 0, sizeof(double) * (size_t)d->nc);
+    ks_jelim_solve(d->E, z, d->lt, z, d->LK + (size_t)col * d->nc);
+    for (int s = 0; s < d->ns; s++) spring_G(d, s, z, d->HK + (size_t)col * n3 + 3 * s);
+  }
+  d->rk.checks++;
+  memcpy(d->qref, y, sizeof(double) * (size_t)T->nq);
+  memcpy(d->uref, y + d->off_u, sizeof(double) * (size_t)T->nu);
+  if (!ks_jtree_at(T, d->qref, d->uref)) ks_jtree_velocities(T, d->qref, d->uref);
+  ks_jloops_velocity(d->L, d->vref);
+  return 0;
+}
+
+/* (x_u, x_λ) := K'⁻¹ r for K' = [M + Gᵀ W G, −J_cᵀ; J_c, 0], W = C/c_j + S/c_j²,
+ * from x = K0⁻¹ r on entry (K0 without the springs), by the push-through
+ * identity K'⁻¹ = K0⁻¹ − ZK W (I + HK W)⁻¹ [G 0] K0⁻¹. */
+static int springs_kkt_correct(ks_jlinsol *d, double cj, double *xu, double *xl) {
+  int n3 = 3 * d->ns, one = 1, info = 0;
+  double *W = d->sp_W, *A = d->sp_A, *h = d->sp_h;
+  for (int s = 0; s < d->ns; s++)
+    for (int a = 0; a < 9; a++) W[9 * s + a] = d->sp_C[9 * s + a] / cj + d->sp_S[9 * s + a] / (cj * cj);
+  for (int c = 0; c < n3; c++)
+    for (int r = 0; r < n3; r++) {
+      int s = c / 3, bc = c % 3;
+      double v = r == c ? 1.0 : 0.0;
+      for (int a = 0; a < 3; a++) v += d->HK[(size_t)(3 * s + a) * n3 + r] * W[9 * s + 3 * a + bc];
+      A[(size_t)c * n3 + r] = v;
+    }
+  for (int s = 0; s < d->ns; s++) spring_G(d, s, xu, h + 3 * s);
+  dgesv_(&n3, &one, A, &n3, d->sp_piv, h, &n3, &info);
+  if (info) return SUNLS_PACKAGE_FAIL_REC;
+  for (int s = 0; s < d->ns; s++) {
+    double w[3];
+    for (int a = 0; a < 3; a++)
+      w[a] = W[9 * s + 3 * a] * h[3 * s] + W[9 * s + 3 * a + 1] * h[3 * s + 1] + W[9 * s + 3 * a + 2] * h[3 * s + 2];
+    for (int a = 0; a < 3; a++) {
+      const double *z = d->ZK + (size_t)(3 * s + a) * d->T->nu, *l = d->LK + (size_t)(3 * s + a) * d->nc;
+      for (int k = 0; k < d->T->nu; k++) xu[k] -= z[k] * w[a];
+      for (int k = 0; k < d->nc; k++) xl[k] -= l[k] * w[a];
+    }
+  }
+  return 0;
+}
+
+/* The loop block of approx_solve by KKT solves (ks_jlinsol_init_loops_reduced):
+ * δu0 = (c_j M)⁻¹ b_u, then with t = K⁺ b_q
+ *   g = (J_c J_cᵀ)⁻¹ (c_j b_μc − J_c t − J_c δu0), Ĥ (t + δu0 + J_cᵀ g),
+ *   [c_j M, −J_cᵀ; J_c, 0] [δu; δλ] = [b_u; b_λ − Ĥ (...) / c_j],
+ *   δμ_c = (J_c J_cᵀ)⁻¹ (c_j b_μc − J_c t − J_c δu);
+ * leaves δu, δλ, δμ_c in x and w = δu + J_cᵀ δμ_c. */
+static int loops_solve_reduced(ks_jlinsol *d, double cj, const double *y, const double *b, double *x, double *w) {
+  ks_jtree *T = d->T;
+  int nc = d->nc;
+  size_t nu = (size_t)T->nu;
+  double *t = d->lt, *xu = x + d->off_u, *xlam = x + d->off_lam, *xmuc = x + d->off_muc;
+  double *jt = d->lr, *ju = d->lr + nc, *ha = d->lr + 2 * nc, *g = d->lr + 3 * nc;
+  kplus(T, y, b, t);
+  if (d->ns) springs_rhs(d, cj, t, b, d->bu2); /* b_u − Gᵀ S G t / c_j */
+  else memcpy(d->bu2, b + d->off_u, sizeof(double) * nu);
+  ks_jtree_solve(T, d->bu2, xu);
+  for (size_t k = 0; k < nu; k++) xu[k] /= cj;
+  if (d->ns && springs_correct(d, cj, xu)) return SUNLS_PACKAGE_FAIL_REC;
+  ks_jelim_rows_times(d->E, t, jt);
+  ks_jelim_rows_times(d->E, xu, ju);
+  for (int k = 0; k < nc; k++) ha[k] = cj * b[d->off_muc + k] - jt[k] - ju[k];
+  memset(w, 0, sizeof(double) * nu);
+  ks_jelim_solve(d->EI, w, ha, w, g); /* w = J_cᵀ g */
+  for (size_t k = 0; k < nu; k++) w[k] += t[k] + xu[k];
+  hdir(d, w, ha);
+  for (int k = 0; k < nc; k++) ha[k] = b[d->off_lam + k] - ha[k] / cj;
+  for (size_t k = 0; k < nu; k++) w[k] = d->bu2[k] / cj;
+  ks_jelim_solve(d->E, w, ha, xu, xlam); /* (M + Gᵀ W G) δu − J_cᵀ (δλ / c_j) = b_u / c_j */
+  if (d->ns && springs_kkt_correct(d, cj, xu, xlam)) return SUNLS_PACKAGE_FAIL_REC;
+  for (int k = 0; k < nc; k++) xlam[k] *= cj;
+  ks_jelim_rows_times(d->E, xu, ju);
+  for (int k = 0; k < nc; k++) ha[k] = cj * b[d->off_muc + k] - jt[k] - ju[k];
+  memset(w, 0, sizeof(double) * nu);
+  ks_jelim_solve(d->EI, w, ha, w, xmuc); /* w = J_cᵀ δμ_c */
+  for (size_t k = 0; k < nu; k++) w[k] += xu[k];
+  return 0;
+}
+
 /* Solve J x = b with the approximate (recursive) or exact (dense) Newton matrix. */
 static int ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector xv, N_Vector bv, realtype tol) {
   (void)A;
@@ -492,7 +588,7 @@ static int ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector xv, N_Vector bv, re
       ks_jtree_positions(T, y);
     if (ks_jtree_factor(T)) return SUNLS_PACKAGE_FAIL_REC;
     if (d->ns) springs_refresh(d, y);
-    if (d->L && loops_refresh(d, y)) return SUNLS_PACKAGE_FAIL_REC;
+    if (d->L && (d->E ? loops_refresh_reduced(d, y) : loops_refresh(d, y))) return SUNLS_PACKAGE_FAIL_REC;
     d->fresh = 1;
     d->nrefresh++;
   }
@@ -507,7 +603,10 @@ static int approx_solve(ks_jlinsol *d, double cj, const double *y, const double 
   double *xu = x + d->off_u, *xmu = x + d->off_mu;
   const double *bu = b + d->off_u, *bmu = b + d->off_mu;
   const double *w = xu; /* the speeds whose K w enters δq */
-  if (d->L) {
+  if (d->L && d->E) {
+    if (loops_solve_reduced(d, cj, y, b, x, d->lw)) return SUNLS_PACKAGE_FAIL_REC;
+    w = d->lw;
+  } else if (d->L) {
     /* with the loop rows (F_λ: (J_c + Ĥ/c_j) δu + Ĥ (t + J_cᵀ δμ_c)/c_j = b_λ − ..., see
      * ks_jlinsol_init_loops): δu = δu0 + Y δλ, δμ_c from J_c J_cᵀ, δλ from S2 */
     int nc = d->nc, info = 0;
@@ -703,6 +802,40 @@ int ks_jlinsol_init_loops(ks_jlinsol *d, ks_jloops *L, int off_lam, int off_muc)
   return 0;
 }
 
+/* Carry the loop rows by elimination (the reduced formulation): only O(nc + nu) workspaces. */
+int ks_jlinsol_init_loops_reduced(ks_jlinsol *d, ks_jloops *L, ks_jelim *E, ks_jelim *EI, int off_lam, int off_muc) {
+  if (!L || L->nc == 0) return 0;
+  size_t nc = (size_t)L->nc, nu = (size_t)d->T->nu + 1;
+  d->L = L;
+  d->E = E;
+  d->EI = EI;
+  d->nc = L->nc;
+  d->off_lam = off_lam;
+  d->off_muc = off_muc;
+  memset(&d->rk, 0, sizeof d->rk);
+  d->rk.nc = L->nc;
+  d->rk.rho_lam = ks_tuning_from_env().joint_rho_lam;
+  d->rk.rho_min = 1;
+  d->rk.rho = malloc(sizeof(double) * nc);
+  d->lt = malloc(sizeof(double) * nu);
+  d->lw = malloc(sizeof(double) * nu);
+  d->lr = malloc(sizeof(double) * 4 * nc);
+  d->qref = malloc(sizeof(double) * ((size_t)d->T->nq + 1));
+  d->qtmp = malloc(sizeof(double) * ((size_t)d->T->nq + 1));
+  d->uref = malloc(sizeof(double) * nu);
+  d->vref = malloc(sizeof(double) * nc);
+  d->bu2 = malloc(sizeof(double) * nu);
+  size_t n3 = 3 * (size_t)d->ns + 1;
+  d->ZK = malloc(sizeof(double) * nu * n3);
+  d->LK = malloc(sizeof(double) * nc * n3);
+  d->HK = malloc(sizeof(double) * n3 * n3);
+  if (!d->rk.rho || !d->lt || !d->lw || !d->lr || !d->qref || !d->qtmp || !d->uref || !d->vref || !d->bu2 || !d->ZK ||
+      !d->LK || !d->HK)
+    return KS_ERR_MEMORY;
+  for (size_t k = 0; k < nc; k++) d->rk.rho[k] = 1;
+  return 0;
+}
+
 /* Make the next solve refresh. */
 void ks_jlinsol_invalidate(ks_jlinsol *d) { d->fresh = 0; }
 
@@ -718,7 +851,8 @@ void ks_jlinsol_free(ks_jlinsol *d) {
   d->ns = 0;
   free(d->Y); free(d->Sc); free(d->Gc); free(d->Sc_piv); free(d->Gc_piv); free(d->lt); free(d->lw); free(d->lr);
   free(d->HJ); free(d->HY); free(d->S2); free(d->GB); free(d->S2_piv); free(d->qref); free(d->qtmp); free(d->uref);
-  free(d->vref); free(d->s0);
+  free(d->vref); free(d->s0); free(d->ZK); free(d->LK); free(d->HK); free(d->bu2);
+  d->ZK = d->LK = d->HK = d->bu2 = NULL;
   ks_jrank_free(&d->rk);
   d->s0 = NULL;
   d->Y = d->Sc = d->Gc = d->lt = d->lw = d->lr = d->HJ = d->HY = d->S2 = d->GB = NULL;

@@ -32,6 +32,7 @@
 
 #include <sundials/sundials_linearsolver.h>
 
+#include "engine/joint/joint_elim.h"
 #include "engine/joint/joint_loops.h"
 #include "engine/joint/joint_rank.h"
 #include "engine/joint/joint_tree.h"
@@ -86,6 +87,9 @@ typedef struct {
   double cj_S2;         /* c_j of S2, GB; 0: stale */
   int hfull;            /* 1: Ĥ Y and Ĥ J_cᵀ in S2 too (2 nc more sweeps per refresh; KS_JOINT_HFULL=1) */
   char dense_drop[64];  /* blocks zeroed in the dense matrix (KS_JOINT_DENSE_DROP, tuning.h; experiments) */
+  ks_jelim *E, *EI;     /* reduced formulation: the closures eliminated in the metrics M and I (else NULL) */
+  double *ZK, *LK, *HK; /* reduced with springs: K0⁻¹ [Gᵀ; 0] (u part nu x 3ns, λ part nc x 3ns), G ZK (3ns x 3ns) */
+  double *bu2;          /* (nu) reduced: the u rows' right-hand side after the springs' coupling */
   double *qref, *uref, *vref, *qtmp; /* refresh state (nq, nu), its J_c u (nc), scratch (nq) */
   double *lt, *lw, *lr; /* scratch: nu, nu, 4 nc */
   long nrefresh, nsolve, nres_fd; /* counters */
@@ -123,6 +127,14 @@ int ks_jlinsol_init_springs(ks_jlinsol *d);
  * refresh), δμ_c from J_c J_cᵀ, δλ from a dense nc x nc reduced system (LU),
  * then δq. 0 or KS_ERR_MEMORY. */
 int ks_jlinsol_init_loops(ks_jlinsol *d, ks_jloops *L, int off_lam, int off_muc);
+
+/* The same Newton matrix with the closures eliminated (formulation reduced):
+ * the dense J_c, Y, Sc and J_c J_cᵀ replaced by KKT solves on E (metric M) and
+ * EI (metric I, for the μ_c rows), O(N) per refresh and per solve, the same
+ * iterates up to round-off (Ĥ only as the default applies it, on the known
+ * part of the correction); the springs' terms by the push-through identity
+ * around the KKT solves (3 ns of them per refresh). 0 or KS_ERR_MEMORY. */
+int ks_jlinsol_init_loops_reduced(ks_jlinsol *d, ks_jloops *L, ks_jelim *E, ks_jelim *EI, int off_lam, int off_muc);
 
 /* Make the next solve refresh its matrix (the factorisation workspace was reused). */
 void ks_jlinsol_invalidate(ks_jlinsol *d);

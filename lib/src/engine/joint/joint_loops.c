@@ -15,8 +15,8 @@
 /* Number of active closure rows (the compile's record). */
 int ks_jloops_count(const ks_model *m) { return m->nclosure_row; }
 
-/* Set up the row list, the bodies they touch and the workspaces. */
-int ks_jloops_init(ks_jloops *L, ks_jtree *T) {
+/* Set up the row list, the bodies they touch and the workspaces (the dense J_c when dense). */
+static int jloops_setup(ks_jloops *L, ks_jtree *T, int dense) {
   const ks_model *m = T->m;
   memset(L, 0, sizeof *L);
   L->m = m;
@@ -31,7 +31,7 @@ int ks_jloops_init(ks_jloops *L, ks_jtree *T) {
   L->xomw = calloc(3 * nb, sizeof(double));
   L->phi = calloc(nc, sizeof(double));
   L->W = calloc(12 * nc, sizeof(double));
-  L->Jc = calloc(nc * ((size_t)T->nu + 1), sizeof(double));
+  L->Jc = calloc(dense ? nc * ((size_t)T->nu + 1) : 1, sizeof(double));
   L->gen = calloc(6 * nb, sizeof(double));
   L->gamma = calloc((size_t)m->nrow_active + 1, sizeof(double));
   int *seen = calloc(nb, sizeof(int));
@@ -55,6 +55,12 @@ int ks_jloops_init(ks_jloops *L, ks_jtree *T) {
   free(seen);
   return 0;
 }
+
+/* Set up with the dense J_c. */
+int ks_jloops_init(ks_jloops *L, ks_jtree *T) { return jloops_setup(L, T, 1); }
+
+/* Set up without it (ks_jloops_jacobian must not be called). */
+int ks_jloops_init_rows(ks_jloops *L, ks_jtree *T) { return jloops_setup(L, T, 0); }
 
 /* Free the workspaces. */
 void ks_jloops_free(ks_jloops *L) {

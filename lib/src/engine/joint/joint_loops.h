@@ -34,6 +34,9 @@ int ks_jloops_count(const ks_model *m);
 
 /* Set up for tree T (its model). 0 or KS_ERR_MEMORY. */
 int ks_jloops_init(ks_jloops *L, ks_jtree *T);
+/* The same without the dense J_c (nc x nu: the reduced formulation's many
+ * closures; ks_jloops_jacobian must not be called then). */
+int ks_jloops_init_rows(ks_jloops *L, ks_jtree *T);
 /* Free. */
 void ks_jloops_free(ks_jloops *L);
 
