@@ -512,6 +512,39 @@ static void body_inertia(const ks_jelim *E, int i, double *IA) {
   IA[4] = IA[8] = E->inertia * mass;
 }
 
+/* joint_eliminate for a joint of one speed (the common case): scalar pivot. */
+static int joint_eliminate_one(ks_jelim *E, int i, const double *IA) {
+  int d = E->d, wm = E->wmax;
+  int f0 = E->front_beg[i], w = E->front_end[i] - f0;
+  const double *S = subspace(E, i);
+  double *U = E->U + 36 * i, *Dinv = E->Dinv + 36 * i, *Ia = E->Ia + 36 * i;
+  double *Kp = E->node_data + E->node_off[i], *Ep = Kp + 6 * (size_t)w, *SK = Ep + (size_t)w * w;
+  double D = E->armature;
+  for (int r = 0; r < d; r++) {
+    double s = 0;
+    for (int c = 0; c < d; c++) s += IA[d * r + c] * S[c];
+    U[r] = s;
+    D += S[r] * s;
+  }
+  if (!(D > 0) || !isfinite(D)) return KS_ERR_SINGULAR;
+  double di = 1.0 / D;
+  Dinv[0] = di;
+  for (int r = 0; r < d; r++)
+    for (int c = 0; c < d; c++) Ia[d * r + c] = IA[d * r + c] - U[r] * U[c] * di;
+  for (int p = 0; p < w; p++) {
+    const double *Kc = E->Kw + 6 * E->front_slot[f0 + p];
+    double s = 0;
+    for (int r = 0; r < d; r++) s += S[r] * Kc[r];
+    SK[p] = s;
+    for (int r = 0; r < d; r++) Kp[6 * p + r] = Kc[r] - U[r] * di * s;
+  }
+  for (int p = 0; p < w; p++) {
+    const double *Er = E->Ew + (size_t)E->front_slot[f0 + p] * wm;
+    for (int q = 0; q < w; q++) Ep[p * w + q] = Er[E->front_slot[f0 + q]] + SK[p] * di * SK[q];
+  }
+  return 0;
+}
+
 /* Node i's joint: U = IA S, D⁻¹, and what it pushes to its parent: IA − U D⁻¹ Uᵀ,
  * K − U D⁻¹ Sᵀ K, E + Kᵀ S D⁻¹ Sᵀ K over its frontier. 0 or KS_ERR_SINGULAR. */
 static int joint_eliminate(ks_jelim *E, int i, const double *IA) {
@@ -520,6 +553,7 @@ static int joint_eliminate(ks_jelim *E, int i, const double *IA) {
   const double *S = subspace(E, i);
   double *U = E->U + 36 * i, *Dinv = E->Dinv + 36 * i, *Ia = E->Ia + 36 * i, D[36];
   double *Kp = E->node_data + E->node_off[i], *Ep = Kp + 6 * (size_t)w, *SK = Ep + (size_t)w * w;
+  if (nu == 1) return joint_eliminate_one(E, i, IA);
   for (int k = 0; k < nu; k++)
     for (int r = 0; r < d; r++) {
       double s = 0;
@@ -581,7 +615,7 @@ int ks_jelim_factor(ks_jelim *E) {
   int d = E->d;
   E->ndependent = 0;
   E->rho_min = 1;
-  ks_jloops_free_mobility(E->L, E->s0);
+  if (E->inertia > 0) ks_jloops_free_mobility(E->L, E->s0); /* the identity metric has none */
   for (int k = 0; k < E->nc; k++) E->rho[k] = 1;
   for (int i = 0; i < n; i++) {
     int p = T->node_parent[i], nsub = d * T->node_nu[i];
