@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "kanesim/scene.h"
+#include "kanesim/exact.h"
 #include "kanesim/sim.h"
 #include "testsim.h"
 
@@ -118,12 +119,83 @@ static void case_paths(const char *dir) {
   }
 }
 
+/* The rhombic linkage on the reduced path against eq. (83). */
+static void case_rhombic(const char *dir) {
+  char *path = tu_strf("%s/rhombic_linkage.json", dir);
+  tu_run r;
+  ks_sim_options o = tu_options(1e-10, 1e-12);
+  o.formulation = KS_FORMULATION_REDUCED;
+  int rc = tu_open(&r, path, 1, &o);
+  free(path);
+  if (rc) return;
+  const double ell = 0.5, g = 9.81, theta0 = 0.3490658503988659, omega = sqrt(6 * g / (5 * ell));
+  double worst = 0;
+  for (int k = 0; k <= 100; k++) {
+    if (k > 0 && tu_advance(&r, k * 0.01)) break;
+    double e[3];
+    ks_exact_pendulum(theta0, omega, k * 0.01, e, e + 1, e + 2);
+    worst = fmax(worst, fabs(tu_get(&r, "pin1.q") - e[0]));
+  }
+  ks_sim_stats st;
+  ks_sim_get_stats(r.sim, &st);
+  printf("rhombic reduced, rtol 1e-10: max |theta - eq. (83)| %.2e, %ld steps, closure |phi| %.2e, |J u| %.2e\n",
+         worst, st.steps, st.max_position_violation, st.max_velocity_violation);
+  CHECK(st.formulation == KS_FORMULATION_REDUCED, "ran on %d", st.formulation);
+  CHECK(worst <= 1e-8, "theta against eq. (83): %.2e", worst);
+  CHECK(st.max_position_violation < 1e-12 && st.max_velocity_violation < 1e-11, "violations %.2e %.2e",
+        st.max_position_violation, st.max_velocity_violation);
+  CHECK(r.model->nrow - r.model->nrow_active == 3, "dependent rows %d", r.model->nrow - r.model->nrow_active);
+  tu_close(&r);
+}
+
+/* gen fourbars --n 40 over 20 s through its flat configurations: closure
+ * violations and the spread of the crank angles (all equal in exact motion). */
+static void case_fourbars(void) {
+  char *text = tu_gen_text("fourbars", 40, 0);
+  tu_run r;
+  ks_sim_options o = tu_options(1e-8, 1e-10);
+  o.formulation = KS_FORMULATION_REDUCED;
+  o.reactions = 0;
+  if (!text || tu_open(&r, text, 0, &o)) {
+    free(text);
+    return;
+  }
+  int col[41];
+  for (int k = 0; k <= 40; k++) {
+    char name[32];
+    snprintf(name, sizeof name, "ground%d.q", k);
+    col[k] = tu_col(&r, name);
+  }
+  double spread = 0;
+  for (int k = 0; k <= 2000; k++) {
+    if (k > 0 && tu_advance(&r, k * 0.01)) break;
+    double lo = 1e300, hi = -1e300;
+    for (int c = 0; c <= 40; c++) {
+      lo = fmin(lo, r.row[col[c]]);
+      hi = fmax(hi, r.row[col[c]]);
+    }
+    spread = fmax(spread, hi - lo);
+  }
+  ks_sim_stats st;
+  ks_sim_get_stats(r.sim, &st);
+  printf("fourbars 40 reduced, 20 s at rtol 1e-8: t %.3g, %ld steps, crank spread %.2e rad, closure |phi| %.2e, "
+         "|J u| %.2e\n", ks_sim_time(r.sim), st.steps, spread, st.max_position_violation, st.max_velocity_violation);
+  CHECK(ks_sim_time(r.sim) >= 20 - 1e-9, "stopped at t = %.6g", ks_sim_time(r.sim));
+  CHECK(st.max_position_violation <= 1e-8 && st.max_velocity_violation <= 1e-8, "violations %.2e %.2e",
+        st.max_position_violation, st.max_velocity_violation);
+  CHECK(spread <= 2.1e-4, "crank spread %.2e rad (the maximal path's today: 2.1e-4)", spread);
+  tu_close(&r);
+  free(text);
+}
+
 int main(int argc, char **argv) {
   if (argc < 3) {
     fprintf(stderr, "usage: test_reduced paths|rhombic|fourbars SCENE_DIR\n");
     return 2;
   }
   if (!strcmp(argv[1], "paths")) case_paths(argv[2]);
+  else if (!strcmp(argv[1], "rhombic")) case_rhombic(argv[2]);
+  else if (!strcmp(argv[1], "fourbars")) case_fourbars();
   else {
     fprintf(stderr, "unknown case %s\n", argv[1]);
     return 2;
