@@ -1,6 +1,7 @@
 /* Rank decisions of a large loop block by SuiteSparseQR. */
 #include "linalg/block_rank.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include <SuiteSparseQR_C.h>
@@ -43,5 +44,30 @@ long ks_block_rank_sparse(int64_t n, int64_t m, const int64_t *colptr, const int
   if (R) cholmod_l_free_sparse(&R, &cc);
   if (E) cholmod_l_free((size_t)m, sizeof(SuiteSparse_long), E, &cc);
   cholmod_l_finish(&cc);
+  return rank;
+}
+
+/* The same in a given column order (SPQR's fixed order on the permuted matrix). */
+long ks_block_rank_sparse_order(int64_t n, int64_t m, const int64_t *colptr, const int64_t *rowind,
+                                const double *val, double tol, const int *order, int *dependent) {
+  int64_t nnz = colptr[m];
+  int64_t *cp = malloc(sizeof(int64_t) * (size_t)(m + 1)), *ri = calloc((size_t)(nnz + 1), sizeof(int64_t));
+  double *vx = calloc((size_t)(nnz + 1), sizeof(double));
+  int *dep = malloc(sizeof(int) * (size_t)(m + 1));
+  long rank = -1;
+  if (cp && ri && vx && dep && nnz >= 0) {
+    int64_t z = 0;
+    for (int64_t k = 0; k < m; k++) {
+      cp[k] = z;
+      for (int64_t p = colptr[order[k]]; p < colptr[order[k] + 1]; p++, z++) {
+        ri[z] = rowind[p];
+        vx[z] = val[p];
+      }
+    }
+    cp[m] = z;
+    rank = ks_block_rank_sparse(n, m, cp, ri, vx, tol, 0, dep);
+    for (int64_t k = 0; k < m && rank >= 0; k++) dependent[order[k]] = dep[k];
+  }
+  free(cp); free(ri); free(vx); free(dep);
   return rank;
 }

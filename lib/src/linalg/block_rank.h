@@ -18,4 +18,9 @@
 long ks_block_rank_sparse(int64_t n, int64_t m, const int64_t *colptr, const int64_t *rowind,
                           const double *val, double tol, int fill_reducing, int *dependent);
 
+/* The same in the fixed column order `order` (order[k]: the k-th column taken;
+ * a permutation of 0..m-1), dependent[] indexed by the original columns. */
+long ks_block_rank_sparse_order(int64_t n, int64_t m, const int64_t *colptr, const int64_t *rowind,
+                                const double *val, double tol, const int *order, int *dependent);
+
 #endif

@@ -13,6 +13,7 @@
 #include "model/kinematics.h"
 #include "model/maximal.h"
 #include "model/projection.h"
+#include "model/structure.h"
 #include "base/spatial.h"
 #include "base/tuning.h"
 
@@ -67,13 +68,22 @@ static int sparse_block_rank(ks_model *m, int k, int n, const int *col, const do
   }
   cp[nr] = nnz;
   /* COLAMD order first; a spanning tree never has dependent rows, so if that
-   * order calls a tree row dependent, decide again in the given order (tree rows
-   * first), where only closure rows can be */
+   * order calls a tree row dependent, decide again with the tree rows first,
+   * where only closure rows can be (ks_tree_row_order: along the tree, which
+   * keeps the QR's fill small; in joint order a comb-shaped ladder tree of
+   * 1000 rungs filled R until the compile took 100 s) */
   long rank = ks_block_rank_sparse(n, nr, cp, ri, val, KS_RANK_TOL * sqrt(maxnorm), 1, dep);
   int tree_dropped = 0;
   for (int i = 0; i < nr && rank >= 0; i++)
     if (dep[i] && m->joint_in_tree[m->row_joint[m->block_rows[r0 + i]]]) tree_dropped = 1;
-  if (tree_dropped) rank = ks_block_rank_sparse(n, nr, cp, ri, val, KS_RANK_TOL * sqrt(maxnorm), 0, dep);
+  if (tree_dropped) {
+    int *jr = malloc(sizeof(int) * ((size_t)nr + 1)), *order = NULL;
+    for (int i = 0; jr && i < nr; i++) jr[i] = m->row_joint[m->block_rows[r0 + i]];
+    if (jr) order = ks_tree_row_order(m, jr, nr);
+    free(jr);
+    rank = order ? ks_block_rank_sparse_order(n, nr, cp, ri, val, KS_RANK_TOL * sqrt(maxnorm), order, dep) : -1;
+    free(order);
+  }
   int rc = 0;
   if (rank < 0) {
     rc = ks_error_set(err, KS_ERR_MEMORY, "sparse QR of loop block %d failed (out of memory?)", k);

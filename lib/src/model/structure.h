@@ -19,6 +19,16 @@ int ks_model_closure_row(const ks_model *m, int r);
  * into why. */
 int ks_model_reduced_path(const ks_model *m, char *why, size_t nwhy);
 
+/* The order of n rows (joint[i]: row i's joint) in which the loop elimination
+ * takes them: tree rows leaves first, each closure's where its lowest common
+ * ancestor's subtree is complete. The fixed order of the loop blocks' rank
+ * decisions when COLAMD's would drop a tree row: only closure rows can then be
+ * dependent (a tree joint's rows touch its parent body, which no earlier row
+ * reaches but a sibling's), and the sparse QR's fill is the elimination's
+ * (tree rows first in joint order filled R until a 1000-rung ladder on its comb
+ * tree took 100 s to compile). malloc'd, NULL when out of memory. */
+int *ks_tree_row_order(const ks_model *m, const int *joint, int n);
+
 /* Record the structure fields of m (after its topology and initial state). */
 void ks_model_record_structure(ks_model *m);
 

@@ -12,6 +12,7 @@
 #include "kanesim/putd.h"
 #include "linalg/block_rank.h"
 #include "linalg/dense_limits.h"
+#include "model/structure.h"
 #include "integrate/error_weights.h"
 #include "integrate/ida_driver.h"
 #include "solver/klu_solver.h"
@@ -175,7 +176,14 @@ static int rank_decide_sparse(ks_planar_engine *pe, const int *rows, int nr, int
     int tree_dropped = 0;
     for (int i = 0; i < nr && rank >= 0; i++)
       if (dep[i] && m->joint_in_tree[p->rows[rows[i]].joint]) tree_dropped = 1;
-    if (tree_dropped) rank = ks_block_rank_sparse(n, nr, cp, ri, val, tol, 0, dep);
+    if (tree_dropped) { /* again with the tree rows first, along the tree (ks_tree_row_order) */
+      int *jr = malloc(sizeof(int) * ((size_t)nr + 1)), *order = NULL;
+      for (int i = 0; jr && i < nr; i++) jr[i] = p->rows[rows[i]].joint;
+      if (jr) order = ks_tree_row_order(m, jr, nr);
+      rank = order ? ks_block_rank_sparse_order(n, nr, cp, ri, val, tol, order, dep) : -1;
+      free(jr);
+      free(order);
+    }
     if (rank < 0) rc = KS_ERR_MEMORY;
     for (int i = 0; i < nr && !rc; i++)
       if (dep[i]) on[rows[i]] = 0;
