@@ -113,19 +113,20 @@ interrupt)
   done
   ;;
 formulation)
-  # auto takes the joint path on a tree and on a small loop (with the reason), the
-  # maximal one above 24 closure rows on planar scenes; joint declines nothing here
-  # but a ladder too large for its dense closure Jacobian, at once with one
-  # error line; both paths give the same chain and the same rhombic linkage
+  # auto takes the joint path on a tree, the reduced one on loops on a tree of
+  # small elimination width (with the reason), whatever their number on planar
+  # scenes; joint declines nothing here but a ladder too large for its dense
+  # closure Jacobian, at once with one error line; both paths give the same
+  # chain and the same rhombic linkage
   "$cli" gen chain --n 3 > chain3.json
   "$cli" check chain3.json | grep -qx 'formulation=joint' || fail "check: auto does not pick joint for a chain"
   "$cli" check "$scenes/rhombic_linkage.json" > rh.txt
-  grep -qx 'formulation=joint' rh.txt || fail "check: rhombic not joint: $(cat rh.txt)"
-  grep -q '^formulation_reason=.*2 loop-closure rows' rh.txt || fail "check: rhombic reason: $(cat rh.txt)"
+  grep -qx 'formulation=reduced' rh.txt || fail "check: rhombic not reduced: $(cat rh.txt)"
+  grep -q '^formulation_reason=2 loop-closure rows eliminated' rh.txt || fail "check: rhombic reason: $(cat rh.txt)"
   "$cli" gen ladder --n 30 > ladder30.json
   "$cli" check ladder30.json > lad.txt
-  grep -qx 'formulation=maximal' lad.txt && grep -q '^formulation_reason=60 loop-closure rows' lad.txt \
-    || fail "check: ladder 30 not maximal: $(cat lad.txt)"
+  grep -qx 'formulation=reduced' lad.txt && grep -q '^formulation_reason=60 loop-closure rows eliminated' lad.txt \
+    || fail "check: ladder 30 not reduced: $(cat lad.txt)"
   "$cli" gen ladder --n 600 > ladder600.json
   "$cli" run ladder600.json --formulation joint -o x.csv 2> err.txt && fail "joint accepted a 1200-row closure"
   [ "$(wc -l < err.txt)" = 1 ] && grep -q "^error: .*--formulation joint declines this scene: 1200 loop-closure rows" err.txt \

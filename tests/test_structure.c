@@ -68,22 +68,24 @@ static void check_case(const case_t *c) {
 }
 
 int main(void) {
-  const int J = KS_FORMULATION_JOINT, M = KS_FORMULATION_MAXIMAL;
+  const int J = KS_FORMULATION_JOINT, M = KS_FORMULATION_MAXIMAL, R = KS_FORMULATION_REDUCED;
   const case_t cases[] = {
       {"chain", 5, 0, 1, 1, J, "no loop closures"},
       {"rope", 3, 0, 0, 1, J, "no loop closures"},
-      {"fourbars", 1, 2, 1, 1, J, "2 loop-closure rows <= 24"},
-      {"fourbars", 12, 24, 1, 1, J, "24 loop-closure rows <= 24"},
-      {"fourbars", 13, 26, 1, 1, M, "26 loop-closure rows: above 24"},
-      {"ladder", 5, 10, 1, 1, J, "10 loop-closure rows <= 24"},
-      {"ropeladder", 13, 39, 0, 1, J, "39 loop-closure rows <= 40"},
-      {"ropeladder", 14, 42, 0, 1, M, "42 loop-closure rows: above 40"},
-      {"ropeladder", 430, 1290, 0, 1, M, "1290 loop-closure rows: above 40"},
-      {"ropeladder", 431, 1293, 0, 0, M, "joint-coordinate path declines"},
+      {"fourbars", 1, 2, 1, 1, R, "2 loop-closure rows eliminated where they close (at most 2 open"},
+      {"fourbars", 12, 24, 1, 1, R, "24 loop-closure rows eliminated where they close (at most 4 open"},
+      {"fourbars", 13, 26, 1, 1, R, "26 loop-closure rows eliminated where they close (at most 4 open"},
+      {"fourbars", 5000, 10000, 1, 0, R, "10000 loop-closure rows eliminated where they close (at most 4 open"},
+      {"ladder", 5, 10, 1, 1, R, "10 loop-closure rows eliminated where they close (at most 4 open"},
+      {"ladder", 600, 1200, 1, 0, R, "1200 loop-closure rows eliminated where they close (at most 4 open"},
+      {"ropeladder", 13, 39, 0, 1, R, "39 loop-closure rows eliminated where they close (at most 6 open"},
+      {"ropeladder", 14, 42, 0, 1, M, "42 loop-closure rows in 3-D: above 40"},
+      {"ropeladder", 430, 1290, 0, 1, M, "1290 loop-closure rows in 3-D: above 40"},
+      {"ropeladder", 431, 1293, 0, 0, M, "1293 loop-closure rows in 3-D: above 40"},
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) check_case(&cases[i]);
   CHECK(!strcmp(ks_formulation_name(KS_FORMULATION_AUTO), "auto") && !strcmp(ks_formulation_name(J), "joint") &&
-            !strcmp(ks_formulation_name(M), "maximal"),
+            !strcmp(ks_formulation_name(M), "maximal") && !strcmp(ks_formulation_name(R), "reduced"),
         "formulation names");
   return tu_result("structure");
 }

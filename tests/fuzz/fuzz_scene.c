@@ -101,8 +101,9 @@ static int run(const ks_model *m, int f, int no_planar, int *planar) {
   ks_sim_energy(s, &kinetic, &potential);
   ks_sim_stats st;
   ks_sim_get_stats(s, &st);
-  if (st.formulation != KS_FORMULATION_MAXIMAL && st.formulation != KS_FORMULATION_JOINT)
-    broken("ks_sim_get_stats", "formulation in use is neither maximal nor joint", NULL);
+  if (st.formulation != KS_FORMULATION_MAXIMAL && st.formulation != KS_FORMULATION_JOINT &&
+      st.formulation != KS_FORMULATION_REDUCED)
+    broken("ks_sim_get_stats", "formulation in use is neither maximal, joint nor reduced", NULL);
   *planar = st.planar;
   if (ks_fuzz_verbose)
     printf("  %s%s%s: %d of %d advances, %ld steps, t = %.9g%s%s\n", ks_formulation_name(st.formulation),
@@ -146,6 +147,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     (void)ks_formulation_choose(m, why, (int)sizeof why);
     int planar = 0;
     (void)run(m, KS_FORMULATION_JOINT, 0, &planar);
+    if (m->nclosure_row > 0) (void)run(m, KS_FORMULATION_REDUCED, 0, &planar);
     int created = run(m, KS_FORMULATION_MAXIMAL, 0, &planar);
     /* A maximal run created but not planar was already the 3-D path. */
     if (!created || planar) (void)run(m, KS_FORMULATION_MAXIMAL, 1, &planar);

@@ -111,7 +111,7 @@ class TestLoad(unittest.TestCase):
         self.assertIs(d["planar"], True)
         self.assertIsNone(d["planar_reason"])
         self.assertEqual(d["redundant_rows"], ["pin3.fz", "pin3.mx", "pin3.my"])
-        self.assertEqual(d["formulation"], "joint")
+        self.assertEqual(d["formulation"], "reduced")
         self.assertIsInstance(d["formulation_reason"], str)
         # a 3-D rope: not planar, with the reason as a str; no dependent rows
         rope = kanesim.loads(kanesim.gen("rope", 3)).check()

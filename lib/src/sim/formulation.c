@@ -5,6 +5,7 @@
 
 #include "engine/joint/joint_engine.h"
 #include "kanesim/sim.h"
+#include "model/structure.h"
 
 /* Most active loop-closure rows for which auto takes the joint path. Its cost per
  * Newton refresh grows as nc solves of O(N) plus dense nc x nu products (nc² N),
@@ -29,14 +30,32 @@ const char *ks_formulation_name(int f) {
                                        : "auto";
 }
 
-/* The formulation auto picks: the joint-coordinate path wherever it applies and
- * has at most KS_AUTO_MAX_CLOSURE_ROWS (planar: _PLANAR) closure rows (trees: two
- * states per degree of freedom instead of ~24 unknowns per body; small loops:
- * faster measured on the rhombic linkage, the four-bars and ladders up to 20
- * rows), the maximal path otherwise. */
+/* Most open closure rows (joint_elim.h's width) for which auto takes the
+ * reduced formulation: its factorisation costs ~w³ a node; the generators'
+ * trees have 4 (ladder, fourbars) and 6 (ropeladder). */
+#define KS_AUTO_MAX_ELIM_WIDTH 24
+
+/* The formulation auto picks (measured, whole runs of stat.wall_s at rtol 1e-6,
+ * 0.05 s or 2 s, one run each beside other work):
+ *  - trees: the joint path (two states per degree of freedom);
+ *  - loop closures on a spanning tree of small elimination width: the reduced
+ *    formulation — the joint path's own iterates, its closure solves in O(N)
+ *    (joint_elim.h): gen ladder --n 6 / 12 / 20 over 2 s 0.011 / 0.028 / 0.046 s
+ *    against the dense joint path's 0.012 / 0.042 / 0.115 s and the maximal
+ *    path's 0.067 / 0.259 / 0.185 s; --n 10^4 over 0.05 s 2.5 s against the
+ *    maximal path's 8.6 s; gen fourbars --n 10^4 0.75 against 2.0 s;
+ *  - except above KS_AUTO_MAX_CLOSURE_ROWS rows in 3-D, where the joint path's
+ *    Newton iterations fail on the rope ladder (gen ropeladder --n 3333: 640
+ *    steps for 0.05 s, 46.7 s, against the maximal path's 83 steps, 14.4 s; the
+ *    dense joint path takes the same 58 steps and 5 failures as the reduced one
+ *    at --n 400): the maximal path;
+ *  - a wide tree (elimination width above KS_AUTO_MAX_ELIM_WIDTH): the joint
+ *    path's dense closures up to the caps below, else the maximal path. */
 int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
-  if (!m->joint_path) {
-    snprintf(why, (size_t)nwhy, "joint-coordinate path declines: %s", m->joint_path_why);
+  if (!m->joint_path && !ks_model_reduced_path(m, why, (size_t)nwhy)) {
+    char w[192];
+    snprintf(w, sizeof w, "%s", why);
+    snprintf(why, (size_t)nwhy, "joint-coordinate path declines: %s", w);
     return KS_FORMULATION_MAXIMAL;
   }
   int nc = m->nclosure_row;
@@ -44,17 +63,26 @@ int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
     snprintf(why, (size_t)nwhy, "the joint-coordinate path applies (no loop closures)");
     return KS_FORMULATION_JOINT;
   }
-  int planar = m->planar;
-  int cap = planar ? KS_AUTO_MAX_CLOSURE_ROWS_PLANAR : KS_AUTO_MAX_CLOSURE_ROWS;
-  if (nc > cap) {
+  int planar = m->planar, width = ks_joint_engine_elim_width(m);
+  if (width >= 0 && width <= KS_AUTO_MAX_ELIM_WIDTH && (planar || nc <= KS_AUTO_MAX_CLOSURE_ROWS)) {
     snprintf(why, (size_t)nwhy,
-             "%d loop-closure rows: above %d the joint path's dense closure solves cost more than the maximal "
-             "path%s (measured crossover ~%d)", nc, cap, planar ? " in planar mode" : "", planar ? 30 : 60);
+             "%d loop-closure rows eliminated where they close (at most %d open at a node of the spanning tree): "
+             "the joint path's iterates in O(N)", nc, width);
+    return KS_FORMULATION_REDUCED;
+  }
+  int cap = planar ? KS_AUTO_MAX_CLOSURE_ROWS_PLANAR : KS_AUTO_MAX_CLOSURE_ROWS;
+  if (nc > cap || !m->joint_path) {
+    if (width > KS_AUTO_MAX_ELIM_WIDTH)
+      snprintf(why, (size_t)nwhy, "%d loop-closure rows, %d open at once on the spanning tree: the maximal path (the "
+               "joint path's dense closure solves cost more above %d%s)", nc, width, cap, planar ? " in planar mode" : "");
+    else
+      snprintf(why, (size_t)nwhy, "%d loop-closure rows in 3-D: above %d the joint path's Newton iterations fail "
+               "more often than the maximal path's (gen ropeladder)", nc, cap);
     return KS_FORMULATION_MAXIMAL;
   }
   snprintf(why, (size_t)nwhy,
-           "the joint-coordinate path applies (%d loop-closure rows <= %d: tree coordinates plus closure rows)", nc,
-           cap);
+           "the joint-coordinate path applies (%d loop-closure rows <= %d: tree coordinates plus closure rows; %d "
+           "open at once on the spanning tree)", nc, cap, width);
   return KS_FORMULATION_JOINT;
 }
 

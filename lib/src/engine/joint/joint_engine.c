@@ -491,6 +491,22 @@ int ks_joint_engine_fast_rate(const ks_model *m, double *omega, int *force) {
   return rc;
 }
 
+/* The elimination's width on m's tree (joint_engine.h). */
+int ks_joint_engine_elim_width(const ks_model *m) {
+  if (m->nclosure_row == 0) return 0;
+  ks_jtree T;
+  ks_jloops L;
+  ks_jelim E;
+  memset(&L, 0, sizeof L);
+  memset(&E, 0, sizeof E);
+  int w = -1;
+  if (!ks_jtree_init(&T, m) && !ks_jloops_init_rows(&L, &T) && !ks_jelim_init(&E, &T, &L)) w = E.wmax;
+  ks_jelim_free(&E);
+  ks_jloops_free(&L);
+  ks_jtree_free(&T);
+  return w;
+}
+
 /* Absolute tolerances: atol for q and u; μ (zero on the exact solution, out of
  * the error test) 1 for the quaternions' (a rate-sized value keeps it from
  * deciding Newton convergence) and 1e6 x the length scale for μ_c (as the

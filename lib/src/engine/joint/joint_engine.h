@@ -44,6 +44,11 @@ int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_opti
  * 0 or KS_ERR_MEMORY / KS_ERR_SINGULAR. */
 int ks_joint_engine_fast_rate(const ks_model *m, double *omega, int *force);
 
+/* The most closure rows the loop elimination keeps open at any node of m's
+ * spanning tree (joint_elim.h's wmax: its cost grows with the cube), from the
+ * symbolic analysis alone; 0 without closures, −1 when out of memory. */
+int ks_joint_engine_elim_width(const ks_model *m);
+
 /* Newton matrix: a ks_jnewton_mode of joint_linsol.h (default KS_JNEWTON_RECURSIVE,
  * the O(N) approximate one; KS_JNEWTON_DENSE_FD the exact dense one, small N only),
  * before the integrator is created. The environment variable
