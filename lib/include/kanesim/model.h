@@ -50,6 +50,8 @@ typedef struct ks_model {
   int *body_tree_parent; /* (nbody) body it hangs from in the tree (-1 ground), -2: not in the tree */
   int *tree_order;       /* (nbody) bodies in breadth-first order from the ground; unattached last */
   int ntree;             /* bodies placed by the tree */
+  int tree_width;        /* elimination width of the tree: the most loop-closure rows open at once in a
+                            tip-to-base sweep (the joint path's loop elimination costs its cube a node) */
 
   /* joints */
   int *joint_type;       /* (njoint) ks_joint_type */

@@ -1,8 +1,10 @@
-/* Spanning tree and loop blocks of the body-joint graph. */
+/* Spanning tree (of small elimination width) and loop blocks of the body-joint graph. */
 #include "model/topology.h"
 
 #include <stdlib.h>
 #include <string.h>
+
+#include "model/tree_width.h"
 
 /* Adjacency of the graph: vertex 0 is the ground, vertex b+1 body b. */
 typedef struct {
@@ -45,8 +47,19 @@ static void graph_free(graph *g) {
   free(g->edge);
 }
 
-/* Breadth-first spanning forest from the ground, then from each body left. */
-static int spanning_tree(ks_model *m, const graph *g) {
+/* The next ground edge (from *cursor in the ground's adjacency) to a body not
+ * yet seen, over a joint that may be in the tree: its slot, or -1. */
+static int next_ground_edge(const ks_model *m, const graph *g, const char *seen, int *cursor) {
+  for (; *cursor < g->adr[1]; (*cursor)++)
+    if (!seen[g->nbr[*cursor]] && m->joint_type[g->edge[*cursor]] != KS_JOINT_DISTANCE) return (*cursor)++;
+  return -1;
+}
+
+/* Breadth-first spanning forest from the ground, then from each body left.
+ * ground_all: the ground expands all its edges at once (the default tree);
+ * else one (its lowest-index joint to an unseen body), and the next one only
+ * when the queue empties with bodies still unreached (the candidate tree). */
+static int spanning_tree(ks_model *m, const graph *g, int ground_all) {
   int *queue = malloc(sizeof(int) * (size_t)g->nv);
   char *seen = calloc((size_t)g->nv, 1);
   if (!queue || !seen) {
@@ -62,7 +75,7 @@ static int spanning_tree(ks_model *m, const graph *g) {
     m->joint_in_tree[j] = 0;
     m->joint_reversed[j] = 0;
   }
-  int norder = 0;
+  int norder = 0, ground_cursor = g->adr[0];
   m->ntree = 0;
   for (int root = 0; root < g->nv; root++) {
     if (seen[root]) continue;
@@ -70,9 +83,24 @@ static int spanning_tree(ks_model *m, const graph *g) {
     queue[tail++] = root;
     seen[root] = 1;
     if (root > 0) m->tree_order[norder++] = root - 1; /* a floating root: placed by its given state */
-    while (head < tail) {
-      int v = queue[head++];
-      for (int k = g->adr[v]; k < g->adr[v + 1]; k++) {
+    for (;;) {
+      int v, kbeg, kend;
+      if (head < tail) {
+        v = queue[head++];
+        kbeg = g->adr[v];
+        kend = g->adr[v + 1];
+        if (v == 0 && !ground_all) { /* the lazy ground's turn: its first edge only */
+          kbeg = next_ground_edge(m, g, seen, &ground_cursor);
+          if (kbeg < 0) continue;
+          kend = kbeg + 1;
+        }
+      } else { /* the queue has run dry: the lazy ground adds its next edge to an unreached body */
+        kbeg = root == 0 && !ground_all ? next_ground_edge(m, g, seen, &ground_cursor) : -1;
+        if (kbeg < 0) break;
+        v = 0;
+        kend = kbeg + 1;
+      }
+      for (int k = kbeg; k < kend; k++) {
         int w = g->nbr[k], j = g->edge[k];
         if (seen[w] || m->joint_type[j] == KS_JOINT_DISTANCE) continue;
         seen[w] = 1;
@@ -152,12 +180,32 @@ static int loop_blocks(ks_model *m, const graph *g) {
   return 0;
 }
 
+/* The breadth-first tree's width (rows) up to which it is kept without trying
+ * the candidate (every scene of apps/scenes and tests/scenes keeps its tree:
+ * test_tree_width). */
+#define KEEP_TREE_WIDTH 8
+
+/* The spanning tree: breadth-first from the ground, or, when its elimination
+ * width exceeds KEEP_TREE_WIDTH rows and the lazy-ground tree's is smaller,
+ * that one (the loop elimination's cost grows with the cube of the width). */
+static int choose_tree(ks_model *m, const graph *g) {
+  int rc = spanning_tree(m, g, 1);
+  if (!rc) rc = ks_tree_width(m, &m->tree_width);
+  if (rc || m->tree_width <= KEEP_TREE_WIDTH) return rc;
+  int bfs_width = m->tree_width;
+  rc = spanning_tree(m, g, 0);
+  if (!rc) rc = ks_tree_width(m, &m->tree_width);
+  if (rc || m->tree_width < bfs_width) return rc;
+  m->tree_width = bfs_width;
+  return spanning_tree(m, g, 1); /* the default again: rebuilt, as cheap as a copy */
+}
+
 /* Spanning tree, loop closures and loop blocks. */
 int ks_topology_build(ks_model *m, ks_error *err) {
   graph g;
   memset(&g, 0, sizeof g);
   int rc = graph_build(m, &g);
-  if (!rc) rc = spanning_tree(m, &g);
+  if (!rc) rc = choose_tree(m, &g);
   if (!rc) rc = loop_blocks(m, &g);
   graph_free(&g);
   if (rc) return ks_error_set(err, rc, "out of memory building the topology");

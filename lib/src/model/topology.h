@@ -6,8 +6,9 @@
 
 #include "kanesim/model.h"
 
-/* Fill body_tree_joint, body_tree_parent, tree_order, ntree, joint_in_tree,
- * joint_reversed, joint_block, nblock (arrays already allocated in m). */
+/* Fill body_tree_joint, body_tree_parent, tree_order, ntree, tree_width,
+ * joint_in_tree, joint_reversed, joint_block, nblock (arrays already
+ * allocated in m; joint_nrow filled: the width counts rows). */
 int ks_topology_build(ks_model *m, ks_error *err);
 
 #endif
