@@ -100,11 +100,10 @@ static void kkt_mode(const char *label, const ks_model *m, int planar) {
   ks_jtree T;
   ks_jloops L;
   ks_jelim E;
-  if (ks_jtree_init(&T, m) || ks_jloops_init(&L, &T) || ks_jelim_init(&E, &T, &L)) {
+  if (ks_jtree_init(&T, m) || (ks_jtree_set_planar(&T, planar), ks_jloops_init(&L, &T)) || ks_jelim_init(&E, &T, &L)) {
     CHECK(0, "%s: init", label);
     return;
   }
-  ks_jtree_set_planar(&T, planar);
   int nq = T.nq, nu = T.nu, nc = L.nc;
   double *q = calloc((size_t)nq, sizeof(double)), *tau = calloc((size_t)nu, sizeof(double));
   double *c = calloc((size_t)nc, sizeof(double)), *x = calloc((size_t)nu, sizeof(double));

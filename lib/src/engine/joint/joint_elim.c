@@ -250,6 +250,8 @@ int ks_jelim_init(ks_jelim *E, ks_jtree *T, ks_jloops *L) {
   E->L = L;
   E->n = T->n;
   E->nc = L->nc;
+  E->d = T->planar ? 3 : 6; /* the tree's mode now: the blocks are stored at its size */
+  E->s2 = E->d * E->d;
   int n = E->n, nc = E->nc, rc = 0;
   size_t n1 = (size_t)n + 1, nc1 = (size_t)nc + 1;
   E->group_adr = calloc(nc1 + 1, sizeof(int));
@@ -307,9 +309,9 @@ int ks_jelim_init(ks_jelim *E, ks_jtree *T, ks_jloops *L) {
   E->node_data = malloc(sizeof(double) * (off + 1));
   size_t w1 = (size_t)E->wmax + 1;
   E->rec_g = calloc(nc1, sizeof(double));
-  E->Ia = calloc(36 * n1, sizeof(double));
-  E->U = calloc(36 * n1, sizeof(double));
-  E->Dinv = calloc(36 * n1, sizeof(double));
+  E->Ia = calloc((size_t)E->s2 * n1, sizeof(double));
+  E->U = calloc((size_t)E->s2 * n1, sizeof(double));
+  E->Dinv = calloc((size_t)E->s2 * n1, sizeof(double));
   E->dpar = calloc(3 * n1, sizeof(double));
   E->ppush = calloc(6 * n1, sizeof(double));
   E->epush = calloc((size_t)E->front_end[n] + 1, sizeof(double));
@@ -317,7 +319,7 @@ int ks_jelim_init(ks_jelim *E, ks_jtree *T, ks_jloops *L) {
   E->acc = calloc(6 * n1, sizeof(double));
   E->s0 = calloc(nc1, sizeof(double));
   E->rho = calloc(nc1, sizeof(double));
-  E->Sf = calloc(36 * n1, sizeof(double));
+  E->Sf = calloc((size_t)E->s2 * n1, sizeof(double));
   E->own_coef = calloc(6 * ((size_t)E->own_end[n] + 1), sizeof(double));
   E->inertia = 1;
   E->armature = 0;
@@ -377,7 +379,7 @@ static inline void motion_shift(int dim, double *out, const double *a, const dou
 }
 
 /* Node i's motion subspace (d x nu, column k at d k) at the factorisation. */
-static const double *subspace(const ks_jelim *E, int i) { return E->Sf + 36 * i; }
+static const double *subspace(const ks_jelim *E, int i) { return E->Sf + E->s2 * i; }
 
 /* Row k's coefficients on the body at its end `side`, as a d-vector force. */
 static void row_coefficients(const ks_jelim *E, int k, int side, double *out) {
@@ -517,7 +519,7 @@ static int joint_eliminate_one(ks_jelim *E, int i, const double *IA) {
   int d = E->d, wm = E->wmax;
   int f0 = E->front_beg[i], w = E->front_end[i] - f0;
   const double *S = subspace(E, i);
-  double *U = E->U + 36 * i, *Dinv = E->Dinv + 36 * i, *Ia = E->Ia + 36 * i;
+  double *U = E->U + E->s2 * i, *Dinv = E->Dinv + E->s2 * i, *Ia = E->Ia + E->s2 * i;
   double *Kp = E->node_data + E->node_off[i], *Ep = Kp + 6 * (size_t)w, *SK = Ep + (size_t)w * w;
   double D = E->armature;
   for (int r = 0; r < d; r++) {
@@ -551,7 +553,7 @@ static int joint_eliminate(ks_jelim *E, int i, const double *IA) {
   int d = E->d, nu = E->T->node_nu[i], wm = E->wmax;
   int f0 = E->front_beg[i], w = E->front_end[i] - f0;
   const double *S = subspace(E, i);
-  double *U = E->U + 36 * i, *Dinv = E->Dinv + 36 * i, *Ia = E->Ia + 36 * i, D[36];
+  double *U = E->U + E->s2 * i, *Dinv = E->Dinv + E->s2 * i, *Ia = E->Ia + E->s2 * i, D[36];
   double *Kp = E->node_data + E->node_off[i], *Ep = Kp + 6 * (size_t)w, *SK = Ep + (size_t)w * w;
   if (nu == 1) return joint_eliminate_one(E, i, IA);
   for (int k = 0; k < nu; k++)
@@ -611,15 +613,15 @@ static int joint_eliminate(ks_jelim *E, int i, const double *IA) {
 int ks_jelim_factor(ks_jelim *E) {
   ks_jtree *T = E->T;
   int n = E->n, wm = E->wmax;
-  E->d = T->planar ? 3 : 6;
   int d = E->d;
+  if ((T->planar ? 3 : 6) != d) return KS_ERR_UNSUPPORTED; /* the tree changed mode after ks_jelim_init */
   E->ndependent = 0;
   E->rho_min = 1;
   if (E->inertia > 0) ks_jloops_free_mobility(E->L, E->s0); /* the identity metric has none */
   for (int k = 0; k < E->nc; k++) E->rho[k] = 1;
   for (int i = 0; i < n; i++) {
     int p = T->node_parent[i], nsub = d * T->node_nu[i];
-    memcpy(E->Sf + 36 * i, d == 6 ? T->S + 36 * i : T->pl.S + 9 * i, sizeof(double) * (size_t)nsub);
+    memcpy(E->Sf + E->s2 * i, d == 6 ? T->S + 36 * i : T->pl.S + 9 * i, sizeof(double) * (size_t)nsub);
     for (int a = 0; a < 3; a++) {
       double ri = d == 6 ? T->xr[3 * i + a] : (a < 2 ? T->pl.r[2 * i + a] : 0);
       double rp = p < 0 ? 0 : d == 6 ? T->xr[3 * p + a] : (a < 2 ? T->pl.r[2 * p + a] : 0);
@@ -645,8 +647,8 @@ int ks_jelim_factor(ks_jelim *E) {
       int c = ev, f0 = E->front_beg[c], w = E->front_end[c] - f0;
       const double *Kp = E->node_data + E->node_off[c], *Ep = Kp + 6 * (size_t)w, *dp = E->dpar + 3 * c;
       if (i < n) {
-        if (d == 6) ks_jtree_inertia_shift_add(IA, E->Ia + 36 * c, dp);
-        else ks_jtree_planar_shift_add(IA, E->Ia + 36 * c, dp);
+        if (d == 6) ks_jtree_inertia_shift_add(IA, E->Ia + E->s2 * c, dp);
+        else ks_jtree_planar_shift_add(IA, E->Ia + E->s2 * c, dp);
         for (int p = 0; p < w; p++) force_shift_add(d, E->Kw + 6 * E->map[f0 + p], Kp + 6 * p, dp);
       }
       for (int p = 0; p < w; p++) {
@@ -702,7 +704,7 @@ void ks_jelim_solve(ks_jelim *E, const double *tau, const double *c, double *x, 
     }
     if (i == n) break;
     int nu = T->node_nu[i], o = T->node_uadr[i], f0 = E->front_beg[i], w = E->front_end[i] - f0;
-    const double *S = subspace(E, i), *U = E->U + 36 * i, *Dinv = E->Dinv + 36 * i;
+    const double *S = subspace(E, i), *U = E->U + E->s2 * i, *Dinv = E->Dinv + E->s2 * i;
     const double *SK = E->node_data + E->node_off[i] + 6 * (size_t)w + (size_t)w * w;
     double y[6];
     for (int k = 0; k < nu; k++) {
@@ -734,7 +736,7 @@ void ks_jelim_solve(ks_jelim *E, const double *tau, const double *c, double *x, 
     if (i < n) {
       int pi = T->node_parent[i], nu = T->node_nu[i], o = T->node_uadr[i], f0 = E->front_beg[i];
       int w = E->front_end[i] - f0;
-      const double *S = subspace(E, i), *U = E->U + 36 * i, *Dinv = E->Dinv + 36 * i;
+      const double *S = subspace(E, i), *U = E->U + E->s2 * i, *Dinv = E->Dinv + E->s2 * i;
       const double *SK = E->node_data + E->node_off[i] + 6 * (size_t)w + (size_t)w * w;
       double y[6], xi[6];
       if (pi >= 0) motion_shift(d, a, E->acc + 6 * pi, E->dpar + 3 * i);

@@ -41,7 +41,8 @@ typedef struct {
   ks_jtree *T;
   ks_jloops *L;
   int n, nc, ngroup;     /* tree nodes (node n: the virtual root), closure rows, closures */
-  int d;                 /* spatial dimension of the last factorisation: 6, or 3 (planar) */
+  int d;                 /* spatial dimension: 6, or 3 when the tree was in planar mode at ks_jelim_init */
+  int s2;                /* d², the stride of the per-node blocks below */
   int wmax;              /* most slots (open rows) at any node */
   int wfront;            /* most open rows across any tree joint */
   /* closures: the rows of each cut joint */
@@ -66,14 +67,14 @@ typedef struct {
   /* per node (0..n−1) numeric data */
   size_t *node_off;            /* (n+1) into node_data: pushed K (6 x w), pushed E (w x w), Sᵀ K (6 x w) */
   double *node_data;
-  double *Ia, *U, *Dinv, *dpar; /* (n x 36) pushed articulated inertia, IA S, (Sᵀ IA S)⁻¹; (n x 3) */
+  double *Ia, *U, *Dinv, *dpar; /* (n x s2) pushed articulated inertia, IA S, (Sᵀ IA S)⁻¹; (n x 3) */
   double *ppush, *epush;       /* solve: pushed bias (n x 6), pushed row terms (by frontier position) */
   double *ut;                  /* (nu) τ − Sᵀ p per node */
   double *acc;                 /* (n x 6) accelerations of the outward sweep */
   double *s0;                  /* (nc) free-body mobilities at the factorisation */
   double *rho;                 /* (nc) each row's pivot over its free-body mobility (joint_rank.h's ρ) */
   double rho_min;              /* smallest ρ of the last factorisation */
-  double *Sf;                  /* (n x 36) the motion subspaces of the factorisation (d x nu) */
+  double *Sf;                  /* (n x s2) the motion subspaces of the factorisation (d x nu) */
   double *own_coef;            /* (own rows x 6) their coefficients at the factorisation */
   double inertia, armature;    /* the metric: inertia x M(q) + armature x I (default 1, 0) */
   /* work at one node */
@@ -82,14 +83,15 @@ typedef struct {
   long nfactor, nsolve;
 } ks_jelim;
 
-/* The symbolic program for tree T and closure rows L. 0 or KS_ERR_MEMORY. */
+/* The symbolic program for tree T (in the planar or 3-D mode it will keep)
+ * and closure rows L. 0 or KS_ERR_MEMORY. */
 int ks_jelim_init(ks_jelim *E, ks_jtree *T, ks_jloops *L);
 /* Free it. */
 void ks_jelim_free(ks_jelim *E);
 
 /* Factor at the tree's current poses (after ks_jtree_positions and
- * ks_jloops_rows at the same q). 0 or KS_ERR_SINGULAR (a joint with no inertia
- * outboard). */
+ * ks_jloops_rows at the same q). 0, KS_ERR_SINGULAR (a joint with no inertia
+ * outboard) or KS_ERR_UNSUPPORTED (the tree changed mode since init). */
 int ks_jelim_factor(ks_jelim *E);
 
 /* Use inertia x M(q) + armature x I in place of M(q) from the next
