@@ -225,29 +225,6 @@ static void warn_settings(const run_args *a) {
   }
 }
 
-/* The number of output rows into *nrows: times k·dt for k = 0.. while below
- * t_end, then t_end. Counted in double; more rows than a double counts
- * exactly (2^53) or than a long holds is an error. A k·dt within 1e-12 of
- * t_end (relative) is t_end itself, within 1e-3 dt when there are more than
- * 10^9 rows (else the margin would add rows after t_end). Returns 0, or 1
- * after an error line. */
-static int count_rows(double t_end, double dt, long *nrows) {
-  double r = t_end / dt;
-  double n = r < 1e9 ? floor(r * (1 + 1e-12)) : floor(r + 1e-3);
-  const double max_rows = fmin(0x1p53, (double)(LONG_MAX / 2));
-  if (!(n < max_rows))
-    return ks_cli_error("run: t_end %g / dt_out %g gives %.3g output rows, more than %.0f", t_end,
-                        dt, n, max_rows);
-  if (n * dt < t_end * (1 - 1e-12)) n++;
-  *nrows = (long)n + 1;
-  return 0;
-}
-
-/* Time of output row k. */
-static double row_time(long k, long nrows, double t_end, double dt) {
-  return k == nrows - 1 ? t_end : k * dt;
-}
-
 /* First non-finite entry of a row, -1 if none. */
 static int first_nonfinite(const double *row, int n) {
   for (int i = 0; i < n; i++)
@@ -474,7 +451,8 @@ int ks_cmd_run(int argc, char **argv) {
   ks_sink *out = NULL;
   double *row = NULL;
   long nrows = 0;
-  if (count_rows(t_end, dt, &nrows)) {
+  ks_error cerr = {0};
+  if (ks_output_count(t_end, dt, &nrows, &cerr) && ks_cli_error("run: %s", cerr.text)) {
     status = 1;
     goto done;
   }
@@ -523,13 +501,13 @@ int ks_cmd_run(int argc, char **argv) {
   pr.tty = isatty(2);
   pr.on = a.progress == 1 || (a.progress == -1 && pr.tty);
   pr.period = a.progress_s > 0 ? a.progress_s : pr.tty ? 0.2 : 2.0;
-  pr.t_goal = row_time(last - 1, nrows, t_end, dt);
+  pr.t_goal = ks_output_time(last - 1, nrows, t_end, dt);
   int table_tty = !out && isatty(1);
   if (!out) table_header(&tb, sim, ncol);
   progress_start(&pr);
   long written = 0;
   for (long k = first; k < last; k++) {
-    double t = row_time(k, nrows, t_end, dt);
+    double t = ks_output_time(k, nrows, t_end, dt);
     if (k > 0 && advance(sim, t, &pr, &err)) {
       progress_clear(&pr);
       if (stop_sig)

@@ -187,7 +187,30 @@ static void check_extras(const char *dir) {
   free(path);
 }
 
+/* The output times (ks_output_count, ks_output_time) against known answers. */
+static void check_output_times(void) {
+  struct { double t_end, dt; long rows; double t_last_but_one; } c[] = {
+      {1, 0.01, 101, 0.99}, {1, 0.3, 5, 0.8999999999999999}, {0.3, 0.1, 4, 0.2}, {0, 0.1, 1, 0}, {2.5, 1, 4, 2}};
+  for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+    long n = -1;
+    ks_error err = {0};
+    CHECK(ks_output_count(c[i].t_end, c[i].dt, &n, &err) == 0 && n == c[i].rows, "t_end %g dt %g: %ld rows (%s)",
+          c[i].t_end, c[i].dt, n, err.text);
+    if (n != c[i].rows) continue;
+    CHECK(ks_output_time(n - 1, n, c[i].t_end, c[i].dt) == c[i].t_end, "t_end %g dt %g: last row", c[i].t_end, c[i].dt);
+    if (n > 1)
+      CHECK(ks_output_time(n - 2, n, c[i].t_end, c[i].dt) == c[i].t_last_but_one, "t_end %g dt %g: row %ld at %.17g",
+            c[i].t_end, c[i].dt, n - 2, ks_output_time(n - 2, n, c[i].t_end, c[i].dt));
+  }
+  long n = 7;
+  ks_error err = {0};
+  CHECK(ks_output_count(1, 0, &n, &err) == KS_ERR_ARGUMENT && n == 7, "dt 0 accepted");
+  CHECK(ks_output_count(1e300, 1e-300, &n, &err) == KS_ERR_ARGUMENT && strstr(err.text, "output rows"),
+        "10^600 rows accepted: %s", err.text);
+}
+
 int main(int argc, char **argv) {
+  check_output_times();
   if (argc < 2) {
     fprintf(stderr, "usage: test_output SCENE_DIR\n");
     return 2;

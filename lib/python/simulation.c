@@ -405,25 +405,15 @@ static PyObject *sim_body_point(ksp_sim *self, PyObject *args, PyObject *kw) {
 
 /* ---- run ---- */
 
-/* The rows of `kanesim run` (apps/cmd_run.c count_rows, row_time): times
- * k dt for k = 0.. while below t_end, then t_end; a k dt within 1e-12 of
- * t_end (relative) is t_end itself (1e-3 dt beyond 10^9 rows). 0, or -1 with
- * ValueError when the rows are more than a double counts exactly. */
+/* The rows of `kanesim run` (ks_output_count): 0, or -1 with ValueError. */
 static int count_rows(double t_end, double dt, long *nrows) {
-  double r = t_end / dt;
-  double n = r < 1e9 ? floor(r * (1 + 1e-12)) : floor(r + 1e-3);
-  const double max_rows = fmin(0x1p53, (double)(LONG_MAX / 2));
-  if (!(n < max_rows)) {
-    value_error("run: t_end %g / dt_out %g gives %.3g output rows, more than %.0f", t_end, dt, n, max_rows);
+  ks_error err = {0};
+  if (ks_output_count(t_end, dt, nrows, &err)) {
+    value_error("run: %s", err.text);
     return -1;
   }
-  if (n * dt < t_end * (1 - 1e-12)) n++;
-  *nrows = (long)n + 1;
   return 0;
 }
-
-/* Time of output row k of nrows. */
-static double row_time(long k, long nrows, double t_end, double dt) { return k == nrows - 1 ? t_end : k * dt; }
 
 /* The first written rows of the (nrows x ncol) array a, as a new array. */
 static PyObject *first_rows(PyArrayObject *a, long written, int ncol) {
@@ -503,8 +493,8 @@ static PyObject *sim_run(ksp_sim *self, PyObject *args, PyObject *kw) {
   if (check_target(self, t_end, "run")) return NULL;
   double now = ks_sim_time(self->sim);
   long k0 = (long)fmin(floor(now / dt), (double)(nrows - 1)); /* rows before the current time are left out */
-  while (k0 > 0 && row_time(k0 - 1, nrows, t_end, dt) >= now) k0--;
-  while (k0 < nrows && row_time(k0, nrows, t_end, dt) < now) k0++;
+  while (k0 > 0 && ks_output_time(k0 - 1, nrows, t_end, dt) >= now) k0--;
+  while (k0 < nrows && ks_output_time(k0, nrows, t_end, dt) < now) k0++;
   int ncol = ks_sim_ncolumns(self->sim);
   PyObject *columns = get_columns(self, NULL);
   npy_intp dims[2] = {nrows - k0, ncol};
@@ -518,7 +508,7 @@ static PyObject *sim_run(ksp_sim *self, PyObject *args, PyObject *kw) {
   PyObject *result = NULL;
   int watched = sigint_watch(self);
   for (long k = k0; k < nrows; k++) {
-    double t = row_time(k, nrows, t_end, dt), *row = data + (size_t)written * (size_t)ncol;
+    double t = ks_output_time(k, nrows, t_end, dt), *row = data + (size_t)written * (size_t)ncol;
     ks_error err = {0};
     int rc = integrate(self, t, row, ncol, &err);
     if (rc) { /* a failure, or Ctrl-C inside the interval: the rows so far kept */

@@ -117,6 +117,15 @@ KANESIM_API int ks_sim_output_row(ks_sim *s, double *row, ks_error *err);
  * when n < ks_sim_ncolumns. */
 KANESIM_API int ks_sim_output_row_n(ks_sim *s, double *row, int n, ks_error *err);
 
+/* The output rows of a run to t_end every dt (what `kanesim run` writes):
+ * times k dt for k = 0, 1, .. while below t_end, then t_end itself (a k dt
+ * within 1e-12 of t_end, relative, is t_end). Their number into *nrows; 0, or
+ * KS_ERR_ARGUMENT for dt <= 0, t_end < 0 or more rows than a double counts
+ * exactly. */
+KANESIM_API int ks_output_count(double t_end, double dt, long *nrows, ks_error *err);
+/* Time of output row k (0 <= k < nrows) of that run. */
+KANESIM_API double ks_output_time(long k, long nrows, double t_end, double dt);
+
 /* Body b's pose at the current state: mass-centre position x (world, m) and
  * orientation quat = [w, x, y, z] (body axes -> world; [1, 0, 0, 0] for a
  * particle). b from ks_scene_body_index. */
