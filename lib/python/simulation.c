@@ -279,10 +279,25 @@ static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
   PyObject *model = NULL, *o_rtol = NULL, *o_atol = NULL, *o_threads = NULL, *o_reactions = NULL, *o_fd = NULL,
            *o_max_steps = NULL, *o_t_stop = NULL, *o_form = NULL, *o_ordering = NULL, *o_no_planar = NULL,
            *o_integ = NULL, *o_poses = NULL, *o_energy = NULL;
-  if (!PyArg_ParseTupleAndKeywords(args, kw, "O!|$OOOOOOOOOOOOO:Simulation", kwlist, &ksp_model_type, &model,
-                                   &o_rtol, &o_atol, &o_threads, &o_reactions, &o_fd, &o_max_steps, &o_t_stop,
-                                   &o_form, &o_ordering, &o_no_planar, &o_integ, &o_poses, &o_energy))
-    return NULL;
+  PyObject *kw2 = NULL, *scene = kw ? PyDict_GetItemString(kw, "scene") : NULL; /* scene= names the model too */
+  if (scene) {
+    if (PyDict_GetItemString(kw, "model")) {
+      PyErr_SetString(PyExc_TypeError, "Simulation: give scene= or model=, not both");
+      return NULL;
+    }
+    kw2 = PyDict_Copy(kw);
+    if (!kw2 || PyDict_SetItemString(kw2, "model", scene) || PyDict_DelItemString(kw2, "scene")) {
+      Py_XDECREF(kw2);
+      return NULL;
+    }
+    kw = kw2;
+  }
+  int parsed = PyArg_ParseTupleAndKeywords(args, kw, "O!|$OOOOOOOOOOOOO:Simulation", kwlist, &ksp_model_type, &model,
+                                           &o_rtol, &o_atol, &o_threads, &o_reactions, &o_fd, &o_max_steps,
+                                           &o_t_stop, &o_form, &o_ordering, &o_no_planar, &o_integ, &o_poses,
+                                           &o_energy);
+  Py_XDECREF(kw2); /* the objects parsed stay referenced by the caller's dict */
+  if (!parsed) return NULL;
   ks_sim_options o;
   ks_sim_options_default(&o);
   long v = 0;

@@ -55,6 +55,17 @@ class TestSim(unittest.TestCase):
         self.assertLess(err, 1e-8, f"theta error {err:.3g}")
         self.assertEqual(res["t"][-1], 1.0)
 
+    def test_scene_keyword_and_reduced(self):
+        """Sim(scene=...) names the scene as the issue writes it (model= still works, not both); the
+        reduced formulation runs from Python with the joint path's rows (same iterates: 1e-12)."""
+        a = kanesim.Sim(scene=self.scene, formulation="reduced").run(t_end=0.2, dt_out=0.05)
+        b = kanesim.Sim(model=self.scene, formulation="joint").run(t_end=0.2, dt_out=0.05)
+        self.assertEqual(a.columns, b.columns)
+        self.assertLess(np.abs(a.rows - b.rows).max(), 1e-12 * (1 + np.abs(b.rows).max()))
+        self.assertEqual(kanesim.Sim(scene=self.scene, formulation="reduced").stats["formulation"], "reduced")
+        with self.assertRaises(TypeError):
+            kanesim.Sim(scene=self.scene, model=self.scene)
+
     def test_stats_and_check(self):
         sim = kanesim.Sim(self.scene)
         self.assertEqual(sim.stats["steps"], 0)
