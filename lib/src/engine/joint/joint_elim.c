@@ -180,7 +180,8 @@ static int analyse(ks_jelim *E, const int *gend) {
       }
     }
     E->own_end[i] = y.own_row.n;
-    if (!rc && i < n) rc = eliminate_complete(E, &s, &y, y.own_row.v + E->own_beg[i], E->own_end[i] - E->own_beg[i], i);
+    if (!rc && i < n && E->own_end[i] > E->own_beg[i]) /* (a null list takes no offset) */
+      rc = eliminate_complete(E, &s, &y, y.own_row.v + E->own_beg[i], E->own_end[i] - E->own_beg[i], i);
     for (int a = E->child_adr[i]; a < E->child_adr[i + 1] && !rc; a++) {
       int c = E->child[a];
       rc |= ivec_push(&y.ev, c);
@@ -189,7 +190,8 @@ static int analyse(ks_jelim *E, const int *gend) {
         y.map.v[p] = s.row_slot[k] >= 0 ? s.row_slot[k] : slot_alloc(&s, k);
         if (E->group_row[E->group_adr[E->row_group[k]]] == k) group_bump(&s, E->row_group[k], i);
       }
-      if (!rc) rc = eliminate_complete(E, &s, &y, y.front_row.v + E->front_beg[c], E->front_end[c] - E->front_beg[c], i);
+      if (!rc && E->front_end[c] > E->front_beg[c])
+        rc = eliminate_complete(E, &s, &y, y.front_row.v + E->front_beg[c], E->front_end[c] - E->front_beg[c], i);
     }
     E->ev_end[i] = y.ev.n;
     /* the frontier: the rows still open, in slot order */
