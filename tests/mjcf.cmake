@@ -13,3 +13,12 @@ endforeach()
 ks_test_program(test_xml_models ${KANESIM_TEST_DIR}/test_xml_models.c)
 add_test(NAME mjcf.importers COMMAND test_xml_models)
 set_tests_properties(mjcf.importers PROPERTIES LABELS unit)
+
+# Default classes, several joints in one body, <include> (test_mjcf_import.sh): each model against
+# one writing the same scene out in full, and the refusals.
+foreach(case defaults defaults_bad)
+  add_test(NAME mjcf.${case}
+    COMMAND sh ${KANESIM_TEST_DIR}/test_mjcf_import.sh ${KANESIM_CLI} ${KANESIM_TEST_DIR}/scenes/mjcf
+            ${CMAKE_CURRENT_BINARY_DIR}/mjcf_${case} ${case})
+  set_tests_properties(mjcf.${case} PROPERTIES LABELS scene)
+endforeach()

@@ -110,7 +110,7 @@ urdf_warnings)
   warnings_at "$models/urdf/warnings.urdf" "15:5 16:5 17:5 4:3 7:5 8:5 19:3 20:3 21:3"
   ;;
 mjcf_warnings)
-  warnings_at "$models/mjcf/warnings.xml" "17:30 3:3 4:3 5:3 6:3 6:48 8:5 10:7 11:7 12:7 15:3 16:3"
+  warnings_at "$models/mjcf/warnings.xml" "17:30 3:3 4:3 5:12 6:3 6:48 8:5 10:7 11:7 12:7 15:3 16:3"
   ;;
 *) fail "unknown case $case" ;;
 esac

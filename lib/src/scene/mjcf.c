@@ -4,8 +4,9 @@
  * <compiler angle eulerseq> settings), <inertial> or the inertia of sphere,
  * capsule, cylinder, box and ellipsoid geoms, one joint per body (hinge,
  * slide, ball, free; none: welded), <option gravity timestep>, the first
- * <keyframe><key qpos qvel> as the initial state, and <equality> connect /
- * weld as hard loop-closure joints (spherical / fixed).
+ * <keyframe><key qpos qvel> as the initial state, <equality> connect /
+ * weld as hard loop-closure joints (spherical / fixed), and <default>
+ * classes (class, childclass) for the attributes read here.
  *
  * A kanesim body's frame is the MJCF body frame moved to the mass centre
  * (the same axes). Names of unnamed elements: body_<id> (MuJoCo's body id,
@@ -45,6 +46,10 @@ typedef struct {
   mj_body *bodies;
   int nbody;
   xml_name *by_name;       /* (nbody) sorted by name */
+  xml_doc *doc;            /* the document (defaults add attributes to its elements) */
+  struct mj_class *classes; /* (nclass) the <default> classes, the top-level one first */
+  int nclass;
+  xml_name *class_by_name; /* (nclass) sorted by name */
 } mjcf;
 
 /* Joint kinds of the subset. */
@@ -54,10 +59,13 @@ enum { MJ_NONE, MJ_HINGE, MJ_SLIDE, MJ_BALL, MJ_FREE };
  * Orientations.
  * ------------------------------------------------------------------------- */
 
+/* The attributes that give an orientation: at most one on an element. */
+static const char *const orientation_keys[5] = {"quat", "euler", "axisangle", "xyaxes", "zaxis"};
+
 /* The orientation attributes of n (quat, euler, axisangle, xyaxes, zaxis; at most one) into q. */
 static int read_orientation(mjcf *m, xml_node *n, double q[4]) {
   xml_ctx *c = m->c;
-  static const char *const keys[] = {"quat", "euler", "axisangle", "xyaxes", "zaxis"};
+  static const char *const *keys = orientation_keys;
   const char *given = NULL;
   for (int k = 0; k < 5; k++)
     for (int i = 0; i < n->nattr; i++)
@@ -299,7 +307,6 @@ static const char *mjcf_hint(const xml_node *n) {
                {"visual", "not part of the dynamics"},
                {"statistic", "not part of the dynamics"},
                {"size", "not part of the dynamics"},
-               {"default", "default classes are not applied: give the values on the elements"},
                {"actuator", "no actuators in kanesim (a drive or joint_torque in the JSON scene instead)"},
                {"sensor", "no sensors in kanesim"},
                {"tendon", "no tendons in kanesim"},
@@ -457,6 +464,172 @@ static int add_bodies(mjcf *m, xml_node *wb) {
     b->parent = n->parent == wb ? -1 : n->parent->user;
     if ((rc = add_body(m, bi))) return rc;
     m->by_name[bi] = (xml_name){c->s->bodies[bi].name, bi};
+  }
+  return KS_OK;
+}
+
+/* ---------------------------------------------------------------------------
+ * Default classes (MuJoCo's <default>): a nested <default class="NAME">
+ * inherits every attribute of its parent class and overrides some; the
+ * class of an element is its class attribute, else the childclass of its
+ * nearest ancestor body that has one, else the top-level class. Only the
+ * attributes the importer reads are taken from a class (copied onto the
+ * element when it does not give them itself); the others stay on the
+ * class's element and are warned about there.
+ * ------------------------------------------------------------------------- */
+
+/* The elements a class gives defaults to, and the attributes read of each
+ * (a geom's orientation, one of orientation_keys, is taken as one value). */
+enum { DK_JOINT, DK_GEOM, DK_EQUALITY, DK_N };
+static const char *const dk_element[DK_N] = {"joint", "geom", "equality"};
+static const char *const dk_attrs[DK_N][7] = {{"type", "pos", "axis", NULL},
+                                              {"type", "size", "fromto", "density", "mass", "pos", NULL},
+                                              {"active", NULL}};
+
+/* A default class. */
+typedef struct mj_class {
+  const char *name;
+  xml_node *node;           /* its <default> */
+  int parent;               /* index of the parent class, -1: the top-level class */
+  xml_node *elem[DK_N];     /* its <joint>, <geom>, <equality> (NULL: none) */
+} mj_class;
+
+/* The value of attribute name of n without marking it read; NULL if absent. */
+static const char *attr_of(const xml_node *n, const char *name) {
+  for (int i = 0; i < n->nattr; i++)
+    if (!strcmp(n->attr[i].name, name)) return n->attr[i].value;
+  return NULL;
+}
+
+/* The orientation attribute n gives (index into orientation_keys), -1 none. */
+static int orientation_of(const xml_node *n) {
+  for (int k = 0; k < 5; k++)
+    if (attr_of(n, orientation_keys[k])) return k;
+  return -1;
+}
+
+/* One class's <default> element d (its parent class already read). */
+static int read_class(mjcf *m, xml_node *d, int parent) {
+  xml_ctx *c = m->c;
+  int ci = m->nclass++;
+  mj_class *k = &m->classes[ci];
+  d->known = 1;
+  d->user = ci;
+  k->node = d;
+  k->parent = parent;
+  k->name = xml_get(d, "class");
+  if (!k->name) {
+    if (parent >= 0) return xml_fail(c, d, "a nested <default> needs a class attribute");
+    k->name = "main";
+  }
+  for (xml_node *e = d->first; e; e = e->next)
+    for (int t = 0; t < DK_N; t++) {
+      if (strcmp(e->name, dk_element[t])) continue;
+      if (k->elem[t])
+        return xml_fail(c, e, "a second <%s> in default class '%s' (the first at line %d)", e->name, k->name,
+                        k->elem[t]->line);
+      k->elem[t] = e;
+      e->known = 1;
+      for (int a = 0; dk_attrs[t][a]; a++) xml_get(e, dk_attrs[t][a]);
+      if (t == DK_GEOM) {
+        int first = orientation_of(e);
+        for (int o = 0; o < 5; o++)
+          if (xml_get(e, orientation_keys[o]) && o != first)
+            return xml_fail(c, e, "attributes %s and %s both give the orientation: use one", orientation_keys[first],
+                            orientation_keys[o]);
+      }
+    }
+  return KS_OK;
+}
+
+/* The <default> tree below <mujoco> (at most one top-level <default>): every class, parents first. */
+static int read_defaults(mjcf *m, xml_node *root) {
+  xml_ctx *c = m->c;
+  xml_node *top = NULL;
+  for (xml_node *n = root->first; n; n = n->next)
+    if (!strcmp(n->name, "default")) {
+      if (top) return xml_fail(c, n, "a second top-level <default> (the first at line %d): nest the classes in one", top->line);
+      top = n;
+    }
+  if (!top) return KS_OK;
+  int count = 0, rc;
+  for (xml_node *n = top; n; n = xml_next(n, top, !strcmp(n->name, "default"))) count += !strcmp(n->name, "default");
+  m->classes = calloc((size_t)count, sizeof *m->classes);
+  m->class_by_name = calloc((size_t)count, sizeof *m->class_by_name);
+  if (!m->classes || !m->class_by_name) return xml_fail_memory(c);
+  for (xml_node *n = top; n; n = xml_next(n, top, !strcmp(n->name, "default"))) {
+    if (strcmp(n->name, "default")) continue;
+    if ((rc = read_class(m, n, n == top ? -1 : n->parent->user))) return rc;
+    m->class_by_name[m->nclass - 1] = (xml_name){m->classes[m->nclass - 1].name, m->nclass - 1};
+  }
+  xml_names_sort(m->class_by_name, m->nclass);
+  for (int i = 1; i < m->nclass; i++)
+    if (!strcmp(m->class_by_name[i].name, m->class_by_name[i - 1].name)) {
+      const mj_class *k = &m->classes[m->class_by_name[i].index];
+      return xml_fail(c, k->node, "default class '%s' is defined twice (first at line %d)", k->name,
+                      m->classes[m->class_by_name[i - 1].index].node->line);
+    }
+  return KS_OK;
+}
+
+/* The class named by attribute attr of n (class or childclass) into *ci;
+ * absent: *ci unchanged. */
+static int class_attr(mjcf *m, xml_node *n, const char *attr, int *ci) {
+  const char *nm = xml_get(n, attr);
+  if (!nm) return KS_OK;
+  int k = m->nclass ? xml_names_find(m->class_by_name, m->nclass, nm) : -1;
+  if (k < 0) return xml_fail(m->c, n, "attribute %s: unknown default class '%s'", attr, nm);
+  *ci = k;
+  return KS_OK;
+}
+
+/* Element n of kind t takes the attributes it does not give from class ci
+ * (-1: none) and the classes above it, the nearest first. */
+static int apply_class(mjcf *m, xml_node *n, int t, int ci) {
+  for (int a = 0; dk_attrs[t][a]; a++) {
+    const char *name = dk_attrs[t][a];
+    if (attr_of(n, name)) continue;
+    for (int k = ci; k >= 0; k = m->classes[k].parent) {
+      const xml_node *e = m->classes[k].elem[t];
+      const char *v = e ? attr_of(e, name) : NULL;
+      if (!v) continue;
+      if (xml_attr_add(m->doc, n, name, v)) return xml_fail_memory(m->c);
+      break;
+    }
+  }
+  if (t != DK_GEOM || orientation_of(n) >= 0) return KS_OK;
+  for (int k = ci; k >= 0; k = m->classes[k].parent) {
+    const xml_node *e = m->classes[k].elem[t];
+    int o = e ? orientation_of(e) : -1;
+    if (o < 0) continue;
+    if (xml_attr_add(m->doc, n, orientation_keys[o], attr_of(e, orientation_keys[o]))) return xml_fail_memory(m->c);
+    break;
+  }
+  return KS_OK;
+}
+
+/* The classes applied to the joints and geoms of <worldbody> and the
+ * elements of <equality> (each element's user field holds the class its
+ * children take, a body's childclass or its parent's, until add_bodies
+ * numbers the bodies). */
+static int apply_defaults(mjcf *m, xml_node *root, xml_node *wb) {
+  int rc, top = m->nclass ? 0 : -1;
+  wb->user = top;
+  for (xml_node *n = wb->first; n; n = xml_next(n, wb, 1)) {
+    int ci = n->parent->user;
+    if (!strcmp(n->name, "body") && (rc = class_attr(m, n, "childclass", &ci))) return rc;
+    n->user = ci; /* what the elements below take */
+    int t = !strcmp(n->name, "joint") ? DK_JOINT : !strcmp(n->name, "geom") ? DK_GEOM : -1;
+    if (t < 0) continue;
+    if ((rc = class_attr(m, n, "class", &ci)) || (rc = apply_class(m, n, t, ci))) return rc;
+  }
+  for (xml_node *n = root->first; n; n = n->next) {
+    if (strcmp(n->name, "equality")) continue;
+    for (xml_node *e = n->first; e; e = e->next) {
+      if (strcmp(e->name, "connect") && strcmp(e->name, "weld")) continue;
+      int ci = top;
+      if ((rc = class_attr(m, e, "class", &ci)) || (rc = apply_class(m, e, DK_EQUALITY, ci))) return rc;
+    }
   }
   return KS_OK;
 }
@@ -691,6 +864,7 @@ static int import(mjcf *m, xml_node *root) {
       n->known = 1;
     }
   if (!wb) return xml_fail(c, root, "no <worldbody>");
+  if ((rc = read_defaults(m, root)) || (rc = apply_defaults(m, root, wb))) return rc;
   if ((rc = add_bodies(m, wb))) return rc;
   xml_names_sort(m->by_name, m->nbody);
 
@@ -734,10 +908,12 @@ static int import(mjcf *m, xml_node *root) {
 
 /* Import an MJCF document (root <mujoco>) into c->s. */
 int ks_mjcf_import(xml_doc *d, xml_ctx *c) {
-  mjcf m = {c, 1, "xyz", 2, NULL, 0, NULL};
+  mjcf m = {c, 1, "xyz", 2, NULL, 0, NULL, d, NULL, 0, NULL};
   c->s->gravity[2] = -MJCF_GRAVITY;
   int rc = import(&m, xml_root(d));
   free(m.bodies);
   free(m.by_name);
+  free(m.classes);
+  free(m.class_by_name);
   return rc;
 }

@@ -212,6 +212,17 @@ void xml_ignore(xml_node *n) {
   }
 }
 
+/* Add an attribute (arena copy of the array, the strings shared). */
+int xml_attr_add(xml_doc *d, xml_node *n, const char *name, const char *value) {
+  xml_attr *a = arena_alloc(d, (size_t)(n->nattr + 1) * sizeof *a);
+  if (!a) return KS_ERR_MEMORY;
+  if (n->nattr) memcpy(a, n->attr, (size_t)n->nattr * sizeof *a);
+  a[n->nattr] = (xml_attr){name, value, 1};
+  n->attr = a;
+  n->nattr++;
+  return KS_OK;
+}
+
 /* The value of attribute name without marking it. */
 static const char *peek(const xml_node *n, const char *name) {
   for (int i = 0; i < n->nattr; i++)

@@ -64,6 +64,11 @@ const char *xml_get(xml_node *n, const char *name);
 /* Mark n and its whole subtree known and read (an element the importer
  * ignores with a warning of its own). */
 void xml_ignore(xml_node *n);
+/* Give n the attribute name = value (both kept as pointers: strings that
+ * live as long as d, e.g. another node's attribute), marked used (a value
+ * taken from an MJCF default class, whose own element reports it unread).
+ * 0, or KS_ERR_MEMORY. */
+int xml_attr_add(xml_doc *d, xml_node *n, const char *name, const char *value);
 
 /* Start an import: an empty scene with source src. 0 or KS_ERR_MEMORY. */
 int xml_ctx_init(xml_ctx *c, const char *src, ks_error *err);

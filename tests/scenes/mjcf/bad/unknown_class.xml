@@ -1,0 +1,9 @@
+<mujoco>
+  <default><default class="arm"><joint axis="0 1 0"/></default></default>
+  <worldbody>
+    <body name="a">
+      <joint class="leg"/>
+      <inertial mass="1" diaginertia="1 1 1"/>
+    </body>
+  </worldbody>
+</mujoco>
