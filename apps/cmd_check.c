@@ -5,27 +5,45 @@
 #include "cli_opts.h"
 #include "commands.h"
 #include "kanesim/model.h"
+#include "kanesim/scene.h"
 #include "kanesim/sim.h"
 #include "scene_cli.h"
 
 static const char check_usage[] =
-    "usage: kanesim check SCENE\n"
+    "usage: kanesim check SCENE [--strict]\n"
     "Validate SCENE (a .json file, '-' for JSON on standard input, or a generated scene\n"
     "gen:NAME:KEY=V.. as kanesim run takes it) and print its structure, one key=value a\n"
     "line: bodies, joints, coordinates, constraints, redundant, dof, loop_blocks,\n"
     "loop_closures, formulation (the one run's auto picks) and its reason, integrator\n"
     "and its reason, planar, then one redundant_row=JOINT.C line per dependent row.\n"
+    "  --strict        an unknown key in the scene is an error, not a warning\n"
     "  -h, --help      this text;  -V, --version  the version\n";
 
 static const struct option check_long[] = {
-    {"help", no_argument, NULL, 'h'}, {"version", no_argument, NULL, 'V'}, {NULL, 0, NULL, 0}};
+    {"help", no_argument, NULL, 'h'}, {"version", no_argument, NULL, 'V'},
+    {"strict", no_argument, NULL, 'S'}, {NULL, 0, NULL, 0}};
+
+/* --strict: an unknown key of the scene file is an error (its one line, with
+ * the file and the JSON path) before the scene is loaded as usual. A file is
+ * read twice then (scene_cli.c's loader takes no flags yet); generated and
+ * embedded scenes have only known keys; standard input cannot be read twice. */
+static int strict_check(const char *cmd, const char *path) {
+  if (!path || ks_cli_is_gen(path)) return 0;
+  if (!strcmp(path, "-"))
+    return ks_cli_error("%s: --strict needs a scene file, not standard input ('-')", cmd);
+  ks_scene *s = NULL;
+  ks_error err = {0};
+  if (ks_scene_load_file_flags(path, KS_SCENE_STRICT, &s, &err)) return ks_cli_error("%s", err.text);
+  ks_scene_free(&s);
+  return 0;
+}
 
 /* kanesim check SCENE */
 int ks_cmd_check(int argc, char **argv) {
   const ks_optspec spec = {"check", check_long, "hV", 0};
   if (ks_opt_prescan(&spec, argc, argv)) return 1;
   const char *path = NULL;
-  int started = 0, c, nscene = 0;
+  int started = 0, c, nscene = 0, strict = 0;
   while ((c = ks_opt_next(&spec, argc, argv, &started)) != -1) {
     if (c == 'h') {
       fputs(check_usage, stdout);
@@ -35,6 +53,10 @@ int ks_cmd_check(int argc, char **argv) {
       ks_cli_print_version();
       return 0;
     }
+    if (c == 'S') {
+      strict = 1;
+      continue;
+    }
     if (c != 1) return 1;
     path = optarg;
     nscene++;
@@ -43,6 +65,7 @@ int ks_cmd_check(int argc, char **argv) {
   if (nscene != 1) return ks_cli_error("check: usage: kanesim check SCENE.json");
   ks_scene *scene = NULL;
   ks_model *model = NULL;
+  if (strict && strict_check("check", path)) return 1;
   if (ks_cli_load(path, &scene, &model)) return 1;
   /* a write error sets stdout's error flag: main() reports it in one line */
   (void)ks_model_report(model, stdout);

@@ -52,6 +52,7 @@ static const char run_usage[] =
     "  --max-rows N         write at most the first N rows (the run stops there)\n"
     "  --force              write an output estimated above 1 GB (refused otherwise;\n"
     "                       character devices such as /dev/null are not counted)\n"
+    "  --strict             an unknown key in the scene is an error, not a warning\n"
     "  --stats              integrator statistics on stderr (stat.NAME=VALUE)\n"
     "  --progress[=S]       a progress line on stderr every S seconds of wall time, also\n"
     "                       between output rows (default: on while stderr is a terminal,\n"
@@ -72,6 +73,7 @@ typedef struct {
   double progress_s; /* --progress=S: the period (0: the default) */
   int force;         /* --force: outputs above 1 GB */
   long max_rows;     /* --max-rows N (0: no cap) */
+  int strict;        /* --strict: unknown scene keys are errors */
 } run_args;
 
 /* The library's cancel flag (ks_sim_options.cancel): set by a stop signal
@@ -103,7 +105,7 @@ static int interrupted_status(int sig, double t, long rows) {
 enum {
   OPT_T_END = 256, OPT_DT_OUT, OPT_RTOL, OPT_ATOL, OPT_REACTIONS, OPT_THREADS, OPT_FORMULATION,
   OPT_INTEGRATOR, OPT_ORDERING, OPT_NO_PLANAR, OPT_STATS, OPT_QUIET, OPT_PROGRESS, OPT_NO_PROGRESS,
-  OPT_FORCE, OPT_MAX_ROWS, OPT_POSES, OPT_ENERGY
+  OPT_FORCE, OPT_MAX_ROWS, OPT_POSES, OPT_ENERGY, OPT_STRICT
 };
 
 static const struct option run_long[] = {
@@ -126,6 +128,7 @@ static const struct option run_long[] = {
     {"no-progress", no_argument, NULL, OPT_NO_PROGRESS},
     {"force", no_argument, NULL, OPT_FORCE},
     {"max-rows", required_argument, NULL, OPT_MAX_ROWS},
+    {"strict", no_argument, NULL, OPT_STRICT},
     {"help", no_argument, NULL, 'h'},
     {"version", no_argument, NULL, 'V'},
     {NULL, 0, NULL, 0}};
@@ -191,6 +194,7 @@ static int parse_args(int argc, char **argv, run_args *a) {
       break;
     case OPT_NO_PLANAR: a->no_planar = 1; break;
     case OPT_FORCE: a->force = 1; break;
+    case OPT_STRICT: a->strict = 1; break;
     case OPT_MAX_ROWS:
       if (ks_opt_count("run", "--max-rows", v, 1, LONG_MAX, &a->max_rows)) return 1;
       break;
@@ -405,6 +409,21 @@ static int output_is_device(const char *output) {
   return !tty;
 }
 
+/* --strict: an unknown key of the scene file is an error (its one line, with
+ * the file and the JSON path) before the scene is loaded as usual. A file is
+ * read twice then (scene_cli.c's loader takes no flags yet); generated and
+ * embedded scenes have only known keys; standard input cannot be read twice. */
+static int strict_check(const char *cmd, const char *path) {
+  if (!path || ks_cli_is_gen(path)) return 0;
+  if (!strcmp(path, "-"))
+    return ks_cli_error("%s: --strict needs a scene file, not standard input ('-')", cmd);
+  ks_scene *s = NULL;
+  ks_error err = {0};
+  if (ks_scene_load_file_flags(path, KS_SCENE_STRICT, &s, &err)) return ks_cli_error("%s", err.text);
+  ks_scene_free(&s);
+  return 0;
+}
+
 /* kanesim run [SCENE] [options] */
 int ks_cmd_run(int argc, char **argv) {
   run_args a;
@@ -418,6 +437,7 @@ int ks_cmd_run(int argc, char **argv) {
                         a.output, a.scene);
   }
   warn_settings(&a);
+  if (a.strict && strict_check("run", a.scene)) return 1;
   ks_scene *scene = NULL;
   ks_model *model = NULL;
   if (ks_cli_load(a.scene, &scene, &model)) return 1;

@@ -113,7 +113,7 @@ unknown_options)
   k run "$rhombic" --reactions=1; one_error "^error: run: option '--reactions' takes no value$" "--reactions=1"
   k run "$rhombic" --t-end;      one_error "^error: run: --t-end needs a value$" "--t-end without a value"
   k run "$rhombic" -o;           one_error "^error: run: -o needs a value$" "-o without a value"
-  k check "$rhombic" --strict;   one_error "^error: check: unknown option '--strict'" "check --strict"
+  k check "$rhombic" --strikt;   one_error "^error: check: unknown option '--strikt' \\(did you mean '--strict'\\?\\)$" "check --strikt"
   k check --hepl;                one_error "^error: check: unknown option '--hepl' \\(did you mean '--help'\\?\\)$" "check --hepl"
   k gen chain --m 3;             one_error "^error: gen: unknown option '--m' \\(did you mean '--n'\\?\\)$" "gen chain --m"
   k gen tree --dept 3 --branching 2; one_error "did you mean '--depth'\\?\\)$" "gen tree --dept"

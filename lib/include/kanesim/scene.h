@@ -71,6 +71,7 @@ typedef struct {
   int has_q0, has_u0;
   double length;           /* distance joints: link length */
   int has_length;          /* 0: the distance of the frame origins in the initial state */
+  int hold;                /* "hold": true: assembly keeps q0 / u0, the other joints close the loops */
 } ks_scene_joint;
 
 /* A force element. */
@@ -111,6 +112,15 @@ KANESIM_API int ks_scene_load_file(const char *path, ks_scene **out, ks_error *e
 
 /* The same from text in memory (XML when it starts with '<'); source names it in messages. */
 KANESIM_API int ks_scene_load_string(const char *text, const char *source, ks_scene **out, ks_error *err);
+
+/* Flags of the loaders below. KS_SCENE_STRICT: an unknown key of a JSON scene
+ * is an error (the first one, "FILE: JSON.PATH: unknown key (did you mean
+ * 'KEY'?)") instead of a warning; the other warnings stay warnings. */
+#define KS_SCENE_STRICT 1
+/* ks_scene_load_file / ks_scene_load_string with flags (0: exactly those). */
+KANESIM_API int ks_scene_load_file_flags(const char *path, int flags, ks_scene **out, ks_error *err);
+KANESIM_API int ks_scene_load_string_flags(const char *text, const char *source, int flags, ks_scene **out,
+                                           ks_error *err);
 
 /* Write scene s as kanesim JSON text to f, every number as %.17g: loading
  * the text gives the same scene. Returns 0, or KS_ERR_IO on a write error. */

@@ -290,15 +290,35 @@ static int worst_row(const ks_model *m, ks_maximal *e) {
 
 /* Gauss-Newton assembly of the loop closures with minimum-norm steps, then the
  * minimum-change velocity projection (projection.c, shared with the restarts
- * after rank changes); on failure the error names the worst joint. */
+ * after rank changes), the joints with "hold": true kept at their q0 / u0 (the
+ * held rates are extra equations of each step: projection.c says why not a
+ * weight); on failure the error names the held joint that leaves the loops no
+ * freedom, else the worst joint. */
 static int assemble(ks_model *m, ks_maximal *e, ks_error *err) {
+  const ks_scene *s = m->scene;
+  int held = -1;
+  for (int j = 0; j < m->njoint && held < 0; j++)
+    if (s->joints[j].hold) held = j;
   if (m->nrow_active == 0) return 0;
-  if (ks_project_state(e, m->q0, m->v0) == 0) return 0;
+  if (held < 0 && ks_project_state(e, m->q0, m->v0) == 0) return 0;
+  int bad = -1, rc = held < 0 ? KS_ERR_ASSEMBLY : ks_project_state_held(e, m->q0, m->v0, &bad);
+  if (rc == 0) return 0;
+  if (rc == KS_ERR_MEMORY) return ks_error_set(err, rc, "%s: out of memory", s->source);
+  if (bad >= 0)
+    return ks_error_set(err, KS_ERR_ASSEMBLY,
+                        "%s: joints[%d].hold (%s): cannot assemble with this joint held: the loop closures "
+                        "and the other held joints already fix its %s, so its q0 / u0 cannot be kept",
+                        s->source, bad, s->joints[bad].name, s->joints[bad].nu > 1 ? "coordinates" : "coordinate");
+  if (held >= 0)
+    return ks_error_set(err, KS_ERR_ASSEMBLY,
+                        "%s: joints[%d].hold (%s): cannot assemble the loop closures with the held joints at "
+                        "their q0 (Gauss-Newton with minimum-norm steps did not converge)",
+                        s->source, held, s->joints[held].name);
   int j = m->row_joint[worst_row(m, e)];
   return ks_error_set(err, KS_ERR_ASSEMBLY,
                       "%s: joints[%d] (%s): cannot assemble the loop closures from the given q0 "
                       "(Gauss-Newton with minimum-norm steps did not converge)",
-                      m->scene->source, j, m->scene->joints[j].name);
+                      s->source, j, s->joints[j].name);
 }
 
 /* Largest change of a joint coordinate or rate against the scene's q0/u0.

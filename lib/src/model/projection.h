@@ -11,4 +11,10 @@
  * Returns 0, or KS_ERR_ASSEMBLY when Gauss-Newton does not converge. */
 int ks_project_state(ks_maximal *e, double *q, double *v);
 
+/* The same keeping the joints with "hold": true in the model's scene at their
+ * q0 / u0 (assembly only). Returns 0, KS_ERR_MEMORY, or KS_ERR_ASSEMBLY with
+ * *bad_joint the held joint whose rates the closures and the other held
+ * joints already fix (-1: Gauss-Newton did not converge). */
+int ks_project_state_held(ks_maximal *e, double *q, double *v, int *bad_joint);
+
 #endif

@@ -1,7 +1,8 @@
 /* Scene files: parse the JSON (jansson) into a ks_scene, validate every
  * field of the contract, and report the first problem as one line
  * "FILE: JSON.PATH: what is wrong". Unknown keys and unconnected bodies are
- * accepted with a warning in scene->warnings. Last, the numbers' ranges and
+ * accepted with a warning in scene->warnings (unknown keys are errors with
+ * KS_SCENE_STRICT). Last, the numbers' ranges and
  * products (scene_check.c: a 1e308 kg mass, an angle of 1e300 rad). */
 #include "kanesim/scene.h"
 
@@ -103,6 +104,7 @@ typedef struct {
   ks_error *err;     /* where the one error goes (may be NULL) */
   ks_scene *s;       /* the scene being filled */
   int warn_cap;      /* allocated length of s->warnings */
+  int strict;        /* KS_SCENE_STRICT: an unknown key is an error */
 } parse_ctx;
 
 /* Record a scene error at a JSON path; returns KS_ERR_SCENE. */
@@ -199,6 +201,8 @@ static int check_object(parse_ctx *c, const json_t *v, const char *path, const c
       path_key(p, path, key);
       while (known[nknown]) nknown++;
       const char *near = ks_suggest_name(key, known, nknown);
+      if (c->strict)
+        return near ? fail(c, p, "unknown key (did you mean '%s'?)", near) : fail(c, p, "unknown key");
       int rc = near ? warn(c, p, "unknown key, ignored (did you mean '%s'?)", near) : warn(c, p, "unknown key, ignored");
       if (rc) return rc;
     }
@@ -496,7 +500,7 @@ static int read_coordinates(parse_ctx *c, const json_t *v, const char *path, ks_
 /* Parse joints[i] into j and register its name (bodies already parsed). */
 static int parse_joint(parse_ctx *c, const json_t *v, size_t i, ks_scene_joint *j) {
   static const char *const known[] = {"name", "type", "parent", "child", "parent_frame",
-                                      "child_frame", "q0", "u0", "length", NULL};
+                                      "child_frame", "q0", "u0", "hold", "length", NULL};
   const ks_scene *s = c->s;
   char path[PATH_LEN], fp[PATH_LEN], lb[PATH_LEN];
   int rc;
@@ -554,6 +558,17 @@ static int parse_joint(parse_ctx *c, const json_t *v, size_t i, ks_scene_joint *
   if (f) {
     if ((rc = read_coordinates(c, f, fp, j->type, j->nu, 1, j->u0))) return rc;
     j->has_u0 = 1;
+  }
+  f = get_field(c, v, path, "hold", 0, fp, &rc);
+  if (f) {
+    char kind[48];
+    if (!json_is_boolean(f)) return fail(c, fp, "expected true or false, got %s", json_kind(f, kind));
+    j->hold = json_is_true(f);
+    if (j->hold && j->nq == 0) {
+      if ((rc = warn(c, fp, "ignored: a %s joint has no coordinates to hold", ks_joint_type_name(j->type))))
+        return rc;
+      j->hold = 0;
+    }
   }
 
   f = get_field(c, v, path, "length", 0, fp, &rc);
@@ -754,7 +769,8 @@ static void release_freed_heap(void) {
 }
 
 /* Parse len bytes of JSON text into a new scene (*out), or record the error. */
-static int load_buffer(const char *text, size_t len, const char *source, ks_scene **out, ks_error *err) {
+static int load_buffer(const char *text, size_t len, const char *source, int flags, ks_scene **out,
+                       ks_error *err) {
   *out = NULL;
   if (len >= 3 && !memcmp(text, "\xEF\xBB\xBF", 3)) { /* a UTF-8 byte-order mark (editors on Windows): skipped */
     text += 3;
@@ -765,7 +781,7 @@ static int load_buffer(const char *text, size_t len, const char *source, ks_scen
   if (!root)
     return ks_error_set(err, KS_ERR_JSON, "%s:%d:%d: malformed JSON: %s", source, jerr.line,
                         jerr.column, jerr.text);
-  parse_ctx c = {source, err, calloc(1, sizeof(ks_scene)), 0};
+  parse_ctx c = {source, err, calloc(1, sizeof(ks_scene)), 0, (flags & KS_SCENE_STRICT) != 0};
   int rc;
   if (!c.s) {
     rc = fail_memory(&c);
@@ -787,6 +803,11 @@ static int load_buffer(const char *text, size_t len, const char *source, ks_scen
 
 /* Parse and validate a scene file. */
 int ks_scene_load_file(const char *path, ks_scene **out, ks_error *err) {
+  return ks_scene_load_file_flags(path, 0, out, err);
+}
+
+/* Parse and validate a scene file; flags: KS_SCENE_STRICT. */
+int ks_scene_load_file_flags(const char *path, int flags, ks_scene **out, ks_error *err) {
   *out = NULL;
   FILE *fp = fopen(path, "rb");
   if (!fp) return ks_error_set(err, KS_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
@@ -819,13 +840,18 @@ int ks_scene_load_file(const char *path, ks_scene **out, ks_error *err) {
     rc = ks_error_set(err, KS_ERR_IO, "%s: cannot read: %s", path, strerror(errno));
   fclose(fp);
   if (!rc && ks_scene_is_xml(path, buf, len)) rc = ks_scene_load_xml(buf, len, path, out, err); /* URDF, MJCF */
-  else if (!rc) rc = load_buffer(buf, len, path, out, err);
+  else if (!rc) rc = load_buffer(buf, len, path, flags, out, err);
   free(buf);
   return rc;
 }
 
 /* Parse and validate a scene from text in memory; source names it in messages. */
 int ks_scene_load_string(const char *text, const char *source, ks_scene **out, ks_error *err) {
+  return ks_scene_load_string_flags(text, source, 0, out, err);
+}
+
+/* The same with flags (KS_SCENE_STRICT). */
+int ks_scene_load_string_flags(const char *text, const char *source, int flags, ks_scene **out, ks_error *err) {
   if (!source) source = "<string>";
   if (!text) {
     *out = NULL;
@@ -833,7 +859,7 @@ int ks_scene_load_string(const char *text, const char *source, ks_scene **out, k
   }
   size_t len = strlen(text);
   if (ks_scene_is_xml(NULL, text, len)) return ks_scene_load_xml(text, len, source, out, err); /* URDF, MJCF */
-  return load_buffer(text, len, source, out, err);
+  return load_buffer(text, len, source, flags, out, err);
 }
 
 /* Free a scene and set the pointer to NULL. */
