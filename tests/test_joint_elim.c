@@ -51,37 +51,6 @@
 #include "testrand.h"
 #include "testutil.h"
 
-/* Solve the dense n x n system A x = b in place (row-major A, partial pivoting); 0 or 1 (singular). */
-static int dense_solve(double *A, double *b, int n) {
-  for (int k = 0; k < n; k++) {
-    int p = k;
-    for (int i = k + 1; i < n; i++)
-      if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
-    if (A[p * n + k] == 0) return 1;
-    if (p != k) {
-      for (int j = 0; j < n; j++) {
-        double t = A[k * n + j];
-        A[k * n + j] = A[p * n + j];
-        A[p * n + j] = t;
-      }
-      double t = b[k];
-      b[k] = b[p];
-      b[p] = t;
-    }
-    for (int i = k + 1; i < n; i++) {
-      double f = A[i * n + k] / A[k * n + k];
-      for (int j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
-      b[i] -= f * b[k];
-    }
-  }
-  for (int k = n - 1; k >= 0; k--) {
-    double s = b[k];
-    for (int j = k + 1; j < n; j++) s -= A[k * n + j] * b[j];
-    b[k] = s / A[k * n + k];
-  }
-  return 0;
-}
-
 /* ‖A‖∞ ‖A⁻¹‖∞ of the n x n row-major A (not modified), A⁻¹ by Gauss–Jordan
  * with partial pivoting; INFINITY when singular. */
 static double cond_inf(const double *A, int n) {
@@ -199,7 +168,7 @@ static void kkt_mode(const char *label, const ks_model *m, int planar) {
       ld[r] = s;
     }
     cond = fmax(cond, cond_inf(S, nc));
-    CHECK(dense_solve(S, ld, nc) == 0, "%s: dense Schur complement singular", label);
+    CHECK(tu_gauss_solve(S, ld, nc) == 0, "%s: dense Schur complement singular", label);
     for (int i = 0; i < nu; i++) {
       double s = t1[i];
       for (int r = 0; r < nc; r++) s += Z[(size_t)r * nu + i] * ld[r];
@@ -256,7 +225,7 @@ static void kkt_mode(const char *label, const ks_model *m, int planar) {
       }
       ld[r] = c[r];
     }
-    CHECK(dense_solve(S, ld, nc) == 0, "%s: J_c J_cᵀ singular", label);
+    CHECK(tu_gauss_solve(S, ld, nc) == 0, "%s: J_c J_cᵀ singular", label);
     sl = vmax(ld, nc);
     for (int r = 0; r < nc; r++) eg = fmax(eg, fabs(lam[r] - ld[r]) / sl);
     for (int i = 0; i < nu; i++) {

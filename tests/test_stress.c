@@ -106,37 +106,6 @@ static void check_counts(const char *label, const ks_model *m, int constraints, 
   CHECK(m->nblock == blocks, "%s: %d loop blocks, expected %d", label, m->nblock, blocks);
 }
 
-/* Solve the n x n system A x = b in place by Gaussian elimination with partial pivoting
- * (A row-major, destroyed). Returns 0, or -1 if singular. */
-static int gauss_solve(double *A, double *b, int n) {
-  for (int k = 0; k < n; k++) {
-    int p = k;
-    for (int i = k + 1; i < n; i++)
-      if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
-    if (A[p * n + k] == 0) return -1;
-    if (p != k) {
-      for (int j = 0; j < n; j++) {
-        double t = A[k * n + j];
-        A[k * n + j] = A[p * n + j];
-        A[p * n + j] = t;
-      }
-      double t = b[k];
-      b[k] = b[p];
-      b[p] = t;
-    }
-    for (int i = k + 1; i < n; i++) {
-      double f = A[i * n + k] / A[k * n + k];
-      for (int j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
-      b[i] -= f * b[k];
-    }
-  }
-  for (int k = n - 1; k >= 0; k--) {
-    for (int j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
-    b[k] /= A[k * n + k];
-  }
-  return 0;
-}
-
 /* Minimum-norm solution of the under-determined E x = e (ne x nx, row-major, full row
  * rank): x = Eᵀ (E Eᵀ)⁻¹ e. Returns 0 or -1. */
 static int min_norm_solve(const double *E, const double *e, int ne, int nx, double *x) {
@@ -146,7 +115,7 @@ static int min_norm_solve(const double *E, const double *e, int ne, int nx, doub
     for (int j = 0; j < ne; j++)
       for (int k = 0; k < nx; k++) EEt[i * ne + j] += E[i * nx + k] * E[j * nx + k];
   }
-  int rc = gauss_solve(EEt, y, ne);
+  int rc = tu_gauss_solve(EEt, y, ne);
   for (int k = 0; k < nx; k++) {
     x[k] = 0;
     for (int i = 0; i < ne; i++) x[k] += E[i * nx + k] * y[i];
@@ -378,7 +347,7 @@ static void case_four_bar(void) {
         for (int k2 = 0; k2 < 9; k2++) N[i * 8 + j] += E[k2][i] * E[k2][j];
       for (int k2 = 0; k2 < 9; k2++) x[i] += E[k2][i] * rhs[k2];
     }
-    if (gauss_solve(N, x, 8)) {
+    if (tu_gauss_solve(N, x, 8)) {
       CHECK(0, "four_bar: planar Newton-Euler singular at t = %g", 0.01 * k);
       break;
     }

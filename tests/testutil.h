@@ -153,6 +153,37 @@ TU_FN int tu_model_open(const char *text_or_path, int is_path, ks_scene **sc, ks
   return 0;
 }
 
+/* Solve the n x n system A x = b in place by Gaussian elimination with partial pivoting
+ * (A row-major, destroyed). Returns 0, or -1 if singular. */
+TU_FN int tu_gauss_solve(double *A, double *b, int n) {
+  for (int k = 0; k < n; k++) {
+    int p = k;
+    for (int i = k + 1; i < n; i++)
+      if (fabs(A[i * n + k]) > fabs(A[p * n + k])) p = i;
+    if (A[p * n + k] == 0) return -1;
+    if (p != k) {
+      for (int j = 0; j < n; j++) {
+        double t = A[k * n + j];
+        A[k * n + j] = A[p * n + j];
+        A[p * n + j] = t;
+      }
+      double t = b[k];
+      b[k] = b[p];
+      b[p] = t;
+    }
+    for (int i = k + 1; i < n; i++) {
+      double f = A[i * n + k] / A[k * n + k];
+      for (int j = k; j < n; j++) A[i * n + j] -= f * A[k * n + j];
+      b[i] -= f * b[k];
+    }
+  }
+  for (int k = n - 1; k >= 0; k--) {
+    for (int j = k + 1; j < n; j++) b[k] -= A[k * n + j] * b[j];
+    b[k] /= A[k * n + k];
+  }
+  return 0;
+}
+
 /* The backward error of z for the dense n x n system K z = b (row-major K):
  * ‖K z − b‖∞ / (‖K‖∞ ‖z‖∞ + ‖b‖∞). */
 TU_FN double tu_backward_error(const double *K, const double *z, const double *b, int n) {

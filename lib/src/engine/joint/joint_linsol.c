@@ -273,9 +273,11 @@ static void springs_refresh(ks_jlinsol *d, const double *y) {
   }
 }
 
-/* xu := (M + Gᵀ W G)⁻¹ (xu) for W = blockdiag(C/c_j + S/c_j²), by the push-through
- * identity (M + Gᵀ W G)⁻¹ = M⁻¹ − Z W (I + H W)⁻¹ G M⁻¹; xu holds M⁻¹ r on entry. */
-static int springs_correct(ks_jlinsol *d, double cj, double *xu) {
+/* The push-through identity's small system for the caller's H = G Z:
+ * W = blockdiag(C/c_j + S/c_j²), h = (I + H W)⁻¹ G xu, and w = W h into
+ * d->sp_A[0 .. 3 ns) (the LU factors there are not needed after the solve).
+ * 0 or SUNLS_PACKAGE_FAIL_REC. */
+static int springs_pushthrough(ks_jlinsol *d, double cj, const double *H, const double *xu) {
   int n3 = 3 * d->ns, one = 1, info = 0;
   double *W = d->sp_W, *A = d->sp_A, *h = d->sp_h;
   for (int s = 0; s < d->ns; s++)
@@ -284,20 +286,26 @@ static int springs_correct(ks_jlinsol *d, double cj, double *xu) {
     for (int r = 0; r < n3; r++) {
       int s = c / 3, bc = c % 3;
       double v = r == c ? 1.0 : 0.0;
-      for (int a = 0; a < 3; a++) v += d->H[(size_t)(3 * s + a) * n3 + r] * W[9 * s + 3 * a + bc];
+      for (int a = 0; a < 3; a++) v += H[(size_t)(3 * s + a) * n3 + r] * W[9 * s + 3 * a + bc];
       A[(size_t)c * n3 + r] = v;
     }
   for (int s = 0; s < d->ns; s++) spring_G(d, s, xu, h + 3 * s);
   dgesv_(&n3, &one, A, &n3, d->sp_piv, h, &n3, &info);
   if (info) return SUNLS_PACKAGE_FAIL_REC;
-  for (int s = 0; s < d->ns; s++) {
-    double w[3];
+  for (int s = 0; s < d->ns; s++)
     for (int a = 0; a < 3; a++)
-      w[a] = W[9 * s + 3 * a] * h[3 * s] + W[9 * s + 3 * a + 1] * h[3 * s + 1] + W[9 * s + 3 * a + 2] * h[3 * s + 2];
-    for (int a = 0; a < 3; a++) {
-      const double *z = d->Z + (size_t)(3 * s + a) * d->T->nu;
-      for (int k = 0; k < d->T->nu; k++) xu[k] -= z[k] * w[a];
-    }
+      A[3 * s + a] = W[9 * s + 3 * a] * h[3 * s] + W[9 * s + 3 * a + 1] * h[3 * s + 1] + W[9 * s + 3 * a + 2] * h[3 * s + 2];
+  return 0;
+}
+
+/* xu := (M + Gᵀ W G)⁻¹ (xu) for W = blockdiag(C/c_j + S/c_j²), by the push-through
+ * identity (M + Gᵀ W G)⁻¹ = M⁻¹ − Z W (I + H W)⁻¹ G M⁻¹; xu holds M⁻¹ r on entry. */
+static int springs_correct(ks_jlinsol *d, double cj, double *xu) {
+  if (springs_pushthrough(d, cj, d->H, xu)) return SUNLS_PACKAGE_FAIL_REC;
+  const double *w = d->sp_A;
+  for (int c = 0; c < 3 * d->ns; c++) {
+    const double *z = d->Z + (size_t)c * d->T->nu;
+    for (int k = 0; k < d->T->nu; k++) xu[k] -= z[k] * w[c];
   }
   return 0;
 }
@@ -491,29 +499,12 @@ static int loops_refresh_reduced(ks_jlinsol *d, const double *y) {
  * from x = K0⁻¹ r on entry (K0 without the springs), by the push-through
  * identity K'⁻¹ = K0⁻¹ − ZK W (I + HK W)⁻¹ [G 0] K0⁻¹. */
 static int springs_kkt_correct(ks_jlinsol *d, double cj, double *xu, double *xl) {
-  int n3 = 3 * d->ns, one = 1, info = 0;
-  double *W = d->sp_W, *A = d->sp_A, *h = d->sp_h;
-  for (int s = 0; s < d->ns; s++)
-    for (int a = 0; a < 9; a++) W[9 * s + a] = d->sp_C[9 * s + a] / cj + d->sp_S[9 * s + a] / (cj * cj);
-  for (int c = 0; c < n3; c++)
-    for (int r = 0; r < n3; r++) {
-      int s = c / 3, bc = c % 3;
-      double v = r == c ? 1.0 : 0.0;
-      for (int a = 0; a < 3; a++) v += d->HK[(size_t)(3 * s + a) * n3 + r] * W[9 * s + 3 * a + bc];
-      A[(size_t)c * n3 + r] = v;
-    }
-  for (int s = 0; s < d->ns; s++) spring_G(d, s, xu, h + 3 * s);
-  dgesv_(&n3, &one, A, &n3, d->sp_piv, h, &n3, &info);
-  if (info) return SUNLS_PACKAGE_FAIL_REC;
-  for (int s = 0; s < d->ns; s++) {
-    double w[3];
-    for (int a = 0; a < 3; a++)
-      w[a] = W[9 * s + 3 * a] * h[3 * s] + W[9 * s + 3 * a + 1] * h[3 * s + 1] + W[9 * s + 3 * a + 2] * h[3 * s + 2];
-    for (int a = 0; a < 3; a++) {
-      const double *z = d->ZK + (size_t)(3 * s + a) * d->T->nu, *l = d->LK + (size_t)(3 * s + a) * d->nc;
-      for (int k = 0; k < d->T->nu; k++) xu[k] -= z[k] * w[a];
-      for (int k = 0; k < d->nc; k++) xl[k] -= l[k] * w[a];
-    }
+  if (springs_pushthrough(d, cj, d->HK, xu)) return SUNLS_PACKAGE_FAIL_REC;
+  const double *w = d->sp_A;
+  for (int c = 0; c < 3 * d->ns; c++) {
+    const double *z = d->ZK + (size_t)c * d->T->nu, *l = d->LK + (size_t)c * d->nc;
+    for (int k = 0; k < d->T->nu; k++) xu[k] -= z[k] * w[c];
+    for (int k = 0; k < d->nc; k++) xl[k] -= l[k] * w[c];
   }
   return 0;
 }
