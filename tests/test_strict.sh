@@ -3,7 +3,8 @@
 # scene key into an error for run and check (one `error:` line with the file
 # and the JSON path, exit 1) where without it the key is a warning and the
 # command runs (exit 0, stdout bitwise as with the key removed); "hold": true
-# from the command line: the held crank's q0 / u0 in the first CSV row.
+# from the command line: the held crank's q0 / u0 in the first CSV row (a
+# four-bar, Bricard's 6R), the refusal of two holds the loop cannot join.
 #   test_strict.sh KANESIM SCENE_DIR WORKDIR CASE
 set -u
 cli=$1; scenes=$2; work=$3; case=$4
@@ -69,6 +70,14 @@ hold)
   grep -q "largest adjustment .* at joint 'crank_pin'" err.txt || fail "free crank: no adjustment at crank_pin ($(cat err.txt))"
   q=$(sed -n 2p free.csv | cut -d, -f2)
   awk -v q="$q" 'BEGIN { d = q - 0.3; exit !(d > 0.1 || d < -0.1) }' || fail "free crank: q $q, not moved"
+  # Bricard's 6R is mobile only where its loop closes (six rows of full rank off it): pin1 held
+  # 0.05 rad off the closed q0 = 0 is assembled by closing the loop first, then moving back along it
+  sed '0,/"q0": 0, "u0": 0}/s//"q0": 0.05, "u0": 0.1, "hold": true}/' "$scenes/iftomm_bricard.json" > bricard.json
+  grep -q '"hold": true' bricard.json || fail "bricard.json: the hold was not written"
+  k run bricard.json --t-end 0.001 -o bricard.csv
+  [ "$rc" = 0 ] || fail "run bricard.json: exit $rc ($(cat err.txt))"
+  sed -n 2p bricard.csv | awk -F, '{ d = $2 - 0.05; e = $3 - 0.1; exit !(d < 1e-14 && d > -1e-14 && e < 1e-14 && e > -1e-14) }' ||
+    fail "bricard: pin1 q, u = $(sed -n 2p bricard.csv | cut -d, -f2-3), not 0.05, 0.1"
   crank '"q0": 0.3, "u0": 0, "hold": true}' both0.json
   sed 's/"q0": 1.4530116432395255, "u0": 0}/"q0": 1.4530116432395255, "u0": 0, "hold": true}/' both0.json > both.json
   k check both.json

@@ -294,16 +294,18 @@ static int worst_row(const ks_model *m, ks_maximal *e) {
  * held rates are extra equations of each step: projection.c says why not a
  * weight); on failure the error names the held joint that leaves the loops no
  * freedom, else the worst joint. */
-static int assemble(ks_model *m, ks_maximal *e, ks_error *err) {
+static int assemble(ks_model *m, ks_maximal *e, int use_hold, int *held_fixed, ks_error *err) {
   const ks_scene *s = m->scene;
   int held = -1;
-  for (int j = 0; j < m->njoint && held < 0; j++)
+  for (int j = 0; use_hold && j < m->njoint && held < 0; j++)
     if (s->joints[j].hold) held = j;
+  *held_fixed = 0;
   if (m->nrow_active == 0) return 0;
   if (held < 0 && ks_project_state(e, m->q0, m->v0) == 0) return 0;
   int bad = -1, rc = held < 0 ? KS_ERR_ASSEMBLY : ks_project_state_held(e, m->q0, m->v0, &bad);
   if (rc == 0) return 0;
   if (rc == KS_ERR_MEMORY) return ks_error_set(err, rc, "%s: out of memory", s->source);
+  *held_fixed = bad >= 0;
   if (bad >= 0)
     return ks_error_set(err, KS_ERR_ASSEMBLY,
                         "%s: joints[%d].hold (%s): cannot assemble with this joint held: the loop closures "
@@ -352,15 +354,12 @@ static void adjustment_report(ks_model *m) {
   }
 }
 
-/* Consistent initial state. */
-int ks_assemble_initial_state(ks_model *m, ks_error *err) {
-  m->q0 = calloc((size_t)m->nq + 1, sizeof(double));
-  m->v0 = calloc((size_t)m->nv + 1, sizeof(double));
-  if (!m->q0 || !m->v0) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
-  tree_kinematics(m);
-  default_lengths(m);
-  int rc = ks_rank_decide(m, m->q0, err);
-  if (rc) return rc;
+/* Assembly, then the rank decisions again, until they stay (three passes at
+ * most); use_hold: keep the held joints' q0 / u0 (*held_fixed: refused because
+ * the loops fix a held joint's rates). */
+static int assemble_passes(ks_model *m, int use_hold, int *held_fixed, ks_error *err) {
+  int rc = 0;
+  *held_fixed = 0;
   for (int pass = 0; pass < 3; pass++) {
     ks_maximal e;
     rc = ks_maximal_init(&e, m);
@@ -368,7 +367,7 @@ int ks_assemble_initial_state(ks_model *m, ks_error *err) {
       ks_maximal_free(&e);
       return ks_error_set(err, rc, "%s: cannot analyse the constraint matrix", m->scene->source);
     }
-    rc = assemble(m, &e, err);
+    rc = assemble(m, &e, use_hold, held_fixed, err);
     ks_maximal_free(&e);
     if (rc) {
       if (rc == KS_ERR_SINGULAR)
@@ -380,6 +379,36 @@ int ks_assemble_initial_state(ks_model *m, ks_error *err) {
     if (rc) return rc;
     if (m->nrow_active == before) break;
   }
+  return 0;
+}
+
+/* Consistent initial state. */
+int ks_assemble_initial_state(ks_model *m, ks_error *err) {
+  m->q0 = calloc((size_t)m->nq + 1, sizeof(double));
+  m->v0 = calloc((size_t)m->nv + 1, sizeof(double));
+  if (!m->q0 || !m->v0) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
+  tree_kinematics(m);
+  default_lengths(m);
+  int rc = ks_rank_decide(m, m->q0, err), held = 0, held_fixed = 0;
+  if (rc) return rc;
+  for (int j = 0; j < m->njoint; j++) held |= m->scene->joints[j].hold;
+  rc = assemble_passes(m, held, &held_fixed, err);
+  if (rc == KS_ERR_ASSEMBLY && held) {
+    /* the rank decided where the loops are open can hide a mobility that exists
+     * only where they close (Bricard's 6R: six rows of full rank off the loop,
+     * one dependent on it), and Gauss-Newton from far off the loops may not
+     * reach them with a joint held: close the loops with the least change
+     * first, then bring the held joints back to their q0 / u0 along them; the
+     * first refusal stands if that fails too */
+    tree_kinematics(m);
+    if ((rc = ks_rank_decide(m, m->q0, err))) return rc;
+    ks_error first = {0};
+    if (err) first = *err;
+    rc = assemble_passes(m, 0, &held_fixed, err);
+    if (!rc) rc = assemble_passes(m, 1, &held_fixed, err);
+    if (rc && err) *err = first;
+  }
+  if (rc) return rc;
   adjustment_report(m);
   return 0;
 }
