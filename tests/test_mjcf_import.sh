@@ -47,5 +47,32 @@ defaults_bad)
   bad_model "$models/bad/default_no_class.xml" 3:5 "a nested <default> needs a class attribute"
   bad_model "$models/bad/default_twice.xml" 5:7 "default class 'arm' is defined twice (first at line 3)"
   ;;
+multi_joint)
+  # universal, cylindrical (hinge first: MuJoCo's qpos order differs from the scene's), planar
+  # against the hand-written JSON scene, every column over 1 s to 1e-12
+  "$cli" run "$models/multi_joint.xml" -o mjcf.csv 2> err.txt || fail "run multi_joint.xml: $(cat err.txt)"
+  [ ! -s err.txt ] || fail "multi_joint.xml warns: $(cat err.txt)"
+  "$cli" run "$models/multi_joint.json" -o json.csv || fail "run multi_joint.json"
+  [ "$(head -n 1 mjcf.csv)" = "$(head -n 1 json.csv)" ] || fail "the headers differ"
+  [ "$(wc -l < mjcf.csv)" = "$(wc -l < json.csv)" ] && [ "$(wc -l < json.csv)" -gt 100 ] || fail "row counts"
+  awk -F, 'NR == FNR { for (i = 1; i <= NF; i++) a[FNR, i] = $i; next }
+    FNR > 1 { for (i = 1; i <= NF; i++) { d = $i - a[FNR, i]; if (d < 0) d = -d; if (d > max) max = d } }
+    END { printf "multi_joint, MJCF against JSON: max abs difference %.3g\n", max; exit !(max <= 1e-12) }' \
+    mjcf.csv json.csv || fail "MJCF and JSON differ above 1e-12"
+  # the start against MuJoCo's kinematics by hand: cyl's mass centre (0, 0.1, -0.4) turned 0.4 rad about
+  # x through (0, 0, 0.1), slid 0.1 along x, from (2, 0, 2); pl's (0, 0, -0.3) turned 0.5 about -y
+  # through (0.1, 0, 0), slid by (0.1, -0.2) along x and z, from (4, 0, 2)
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+    NR == 2 { s = sin(0.4); k = cos(0.4)
+      e1 = sqrt(($c["cyl.x"] - 2.1) ^ 2 + ($c["cyl.y"] - (0.1 * k + 0.5 * s)) ^ 2 + ($c["cyl.z"] - (2.1 + 0.1 * s - 0.5 * k)) ^ 2)
+      s = sin(0.5); k = cos(0.5)
+      e2 = sqrt(($c["pl.x"] - (4.2 - 0.1 * k + 0.3 * s)) ^ 2 + $c["pl.y"] ^ 2 + ($c["pl.z"] - (1.8 - 0.1 * s - 0.3 * k)) ^ 2)
+      printf "start against the hand kinematics: cyl %.3g m, pl %.3g m\n", e1, e2; exit !(e1 <= 1e-14 && e2 <= 1e-14) }' \
+    mjcf.csv || fail "the initial poses are not MuJoCo's"
+  ;;
+multi_joint_bad)
+  bad_model "$models/bad/joints_hinge_ball.xml" 3:5 "body 'arm' has the joints hinge (line 4), ball (line 5): kanesim imports several joints in one body only as"
+  bad_model "$models/bad/joints_not_perpendicular.xml" 3:5 "body 'arm' has the joints hinge (line 4), hinge (line 5)"
+  ;;
 *) fail "unknown case $case" ;;
 esac

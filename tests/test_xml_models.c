@@ -297,7 +297,7 @@ static void test_refused(void) {
           "<inertial mass=\"1\" diaginertia=\"1 1 1\"/></body></body></worldbody></mujoco>",
           "2:7", "a free joint must be on a body of <worldbody>");
   refused("<mujoco><worldbody><body><joint/>\n<joint/><inertial mass=\"1\" diaginertia=\"1 1 1\"/></body></worldbody></mujoco>",
-          "2:1", "a second joint in one body (the first at line 1)");
+          "1:20", "body 'body_1' has the joints hinge (line 1), hinge (line 2): kanesim imports several joints");
   refused("<mujoco><worldbody>\n<body><joint/></body></worldbody></mujoco>", "2:1", "body 'body_1' has no mass");
   refused("<mujoco><worldbody><body><inertial mass=\"1\"\n diaginertia=\"1 1 nan\"/></body></worldbody></mujoco>", "1:26",
           "not a finite number");

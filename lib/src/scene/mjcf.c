@@ -2,8 +2,9 @@
  * models"): <worldbody> nesting of <body> (walked iteratively: any depth),
  * body pos and orientation (quat, euler, axisangle, xyaxes, zaxis with the
  * <compiler angle eulerseq> settings), <inertial> or the inertia of sphere,
- * capsule, cylinder, box and ellipsoid geoms, one joint per body (hinge,
- * slide, ball, free; none: welded), <option gravity timestep>, the first
+ * capsule, cylinder, box and ellipsoid geoms, a body's joint (hinge, slide,
+ * ball, free; none: welded; several: universal, cylindrical or planar when
+ * they compose to one), <option gravity timestep>, the first
  * <keyframe><key qpos qvel> as the initial state, <equality> connect /
  * weld as hard loop-closure joints (spherical / fixed), and <default>
  * classes (class, childclass) for the attributes read here.
@@ -11,7 +12,8 @@
  * A kanesim body's frame is the MJCF body frame moved to the mass centre
  * (the same axes). Names of unnamed elements: body_<id> (MuJoCo's body id,
  * 1 for the first <body> in document order), <body>_joint0 for a body's
- * joint, <body>_weld for the fixed joint of a body without joints,
+ * joint (several: their names joined with '+', an unnamed one <body>_jointK),
+ * <body>_weld for the fixed joint of a body without joints,
  * connect_<k> / weld_<k> (k: the equality's index, from 0, as MuJoCo's id). */
 #include <math.h>
 #include <stdio.h>
@@ -32,8 +34,11 @@ typedef struct {
   xml_pose world;      /* body frame in world, the reference configuration */
   double com[3];       /* mass centre in the body frame */
   int joint;           /* its scene joint */
-  int jtype;           /* the MJCF joint: 0 none, 1 hinge, 2 slide, 3 ball, 4 free */
-  double axis[3];      /* hinge / slide axis in the body frame */
+  int jtype;           /* the scene joint's kind (MJ_NONE ... MJ_PLANAR) */
+  int nj;              /* its hinge and slide joint elements, in document order */
+  int jkind[3];        /* (nj) MJ_HINGE or MJ_SLIDE */
+  double jaxis[3][3];  /* (nj x 3) their unit axes in the body frame */
+  int jq[3];           /* (nj) each one's coordinate in the scene joint's q and u */
   double q[4], w[3];   /* orientation (body -> world) and angular velocity (world) in the initial state */
 } mj_body;
 
@@ -53,7 +58,11 @@ typedef struct {
 } mjcf;
 
 /* Joint kinds of the subset. */
-enum { MJ_NONE, MJ_HINGE, MJ_SLIDE, MJ_BALL, MJ_FREE };
+enum { MJ_NONE, MJ_HINGE, MJ_SLIDE, MJ_BALL, MJ_FREE, MJ_UNIVERSAL, MJ_CYLINDRICAL, MJ_PLANAR };
+/* Joint elements in one body at most (planar: slide, slide, hinge). */
+#define MJ_MAXJ 3
+/* Tolerance of "perpendicular" and "the same axis" on unit axes. */
+#define MJ_AXIS_TOL 1e-9
 
 /* ---------------------------------------------------------------------------
  * Orientations.
@@ -317,31 +326,105 @@ static const char *mjcf_hint(const xml_node *n) {
   return NULL;
 }
 
-/* The joint elements of body b: kind, and the element (NULL: none). */
-static int body_joint(mjcf *m, mj_body *b, xml_node **jn, int *kind) {
+/* The joint elements of body b (at most MJ_MAXJ): their kinds, elements and count. */
+static int body_joints(mjcf *m, mj_body *b, xml_node *jn[MJ_MAXJ], int kind[MJ_MAXJ], int *nj) {
   xml_ctx *c = m->c;
-  *jn = NULL;
-  *kind = MJ_NONE;
+  *nj = 0;
   for (xml_node *k = b->node->first; k; k = k->next) {
     int is_joint = !strcmp(k->name, "joint"), is_free = !strcmp(k->name, "freejoint");
     if (!is_joint && !is_free) continue;
     k->known = 1;
-    if (*jn)
-      return xml_fail(c, k, "a second joint in one body (the first at line %d): kanesim imports one joint per body "
-                      "(use a ball or free joint, or nest bodies)", (*jn)->line);
-    *jn = k;
-    if (is_free) {
-      *kind = MJ_FREE;
-      continue;
+    if (*nj == MJ_MAXJ)
+      return xml_fail(c, k, "a fourth joint in one body (the first at line %d): kanesim maps at most three "
+                      "(slide, slide, hinge: planar)", jn[0]->line);
+    int t = MJ_FREE;
+    if (is_joint) {
+      const char *ty = xml_get(k, "type");
+      if (!ty || !strcmp(ty, "hinge")) t = MJ_HINGE;
+      else if (!strcmp(ty, "slide")) t = MJ_SLIDE;
+      else if (!strcmp(ty, "ball")) t = MJ_BALL;
+      else if (!strcmp(ty, "free")) t = MJ_FREE;
+      else return xml_fail(c, k, "unknown joint type '%s' (known: hinge, slide, ball, free)", ty);
     }
-    const char *t = xml_get(k, "type");
-    if (!t || !strcmp(t, "hinge")) *kind = MJ_HINGE;
-    else if (!strcmp(t, "slide")) *kind = MJ_SLIDE;
-    else if (!strcmp(t, "ball")) *kind = MJ_BALL;
-    else if (!strcmp(t, "free")) *kind = MJ_FREE;
-    else return xml_fail(c, k, "unknown joint type '%s' (known: hinge, slide, ball, free)", t);
+    jn[*nj] = k;
+    kind[(*nj)++] = t;
   }
   return KS_OK;
+}
+
+/* A joint element's pos and unit axis (default 0 0 1) in the body frame. */
+static int joint_pos_axis(mjcf *m, xml_node *jn, double pos[3], double axis[3]) {
+  int rc;
+  pos[0] = pos[1] = pos[2] = 0;
+  axis[0] = axis[1] = 0, axis[2] = 1;
+  if ((rc = xml_numbers(m->c, jn, "pos", pos, 3, 3, NULL, NULL))) return rc;
+  if ((rc = xml_numbers(m->c, jn, "axis", axis, 3, 3, NULL, NULL))) return rc;
+  double l = ks_vec3_norm(axis);
+  if (!(l > 1e-12)) return xml_fail(m->c, jn, "the axis must not be zero");
+  ks_vec3_scale(axis, axis, 1 / l);
+  return KS_OK;
+}
+
+/* Rotation of the frame with axes x, z (unit, perpendicular; y = z x x) into q. */
+static void quat_xz(double q[4], const double x[3], const double z[3]) {
+  double y[3], R[9];
+  ks_vec3_cross(y, z, x);
+  for (int i = 0; i < 3; i++) R[3 * i] = x[i], R[3 * i + 1] = y[i], R[3 * i + 2] = z[i];
+  ks_mat_to_quat(q, R);
+  xml_quat_unit(q);
+}
+
+/* Several hinge and slide joints of one body (MuJoCo composes them in
+ * document order) as one scene joint: two perpendicular hinges at one point
+ * -> universal, a slide and a hinge along one axis -> cylindrical, slide,
+ * slide, hinge with the hinge along the slides' cross product -> planar.
+ * Sets b's joint fields, *kind and the joint frame *jp in the body frame. */
+static int compose_joints(mjcf *m, mj_body *b, const char *name, xml_node *jn[], const int kinds[], int nj,
+                          int *kind, xml_pose *jp) {
+  double pos[MJ_MAXJ][3];
+  int rc, ok = 0;
+  for (int i = 0; i < nj; i++)
+    if (kinds[i] == MJ_HINGE || kinds[i] == MJ_SLIDE) {
+      if ((rc = joint_pos_axis(m, jn[i], pos[i], b->jaxis[i]))) return rc;
+      b->jkind[i] = kinds[i];
+      b->jq[i] = i;
+    }
+  b->nj = nj;
+  double (*a)[3] = b->jaxis, t[3];
+  *jp = xml_pose_identity();
+  if (nj == 2 && kinds[0] == MJ_HINGE && kinds[1] == MJ_HINGE) {
+    ks_vec3_sub(t, pos[1], pos[0]);
+    ok = ks_vec3_norm(t) <= 1e-12 * (1 + ks_vec3_norm(pos[0])) && fabs(ks_vec3_dot(a[0], a[1])) <= MJ_AXIS_TOL;
+    *kind = MJ_UNIVERSAL; /* z along the first axis, x along the second */
+    memcpy(jp->p, pos[0], sizeof jp->p);
+    quat_xz(jp->q, a[1], a[0]);
+  } else if (nj == 2 && kinds[0] != kinds[1] && kinds[0] != MJ_BALL && kinds[0] != MJ_FREE && kinds[1] != MJ_BALL &&
+             kinds[1] != MJ_FREE) {
+    int h = kinds[0] == MJ_HINGE ? 0 : 1;
+    ok = ks_vec3_dot(a[0], a[1]) >= 1 - MJ_AXIS_TOL;
+    *kind = MJ_CYLINDRICAL; /* q = [d, theta]: the slide's coordinate first */
+    b->jq[h] = 1, b->jq[1 - h] = 0;
+    memcpy(jp->p, pos[h], sizeof jp->p);
+    xml_quat_z_to(jp->q, a[h]);
+  } else if (nj == 3 && kinds[0] == MJ_SLIDE && kinds[1] == MJ_SLIDE && kinds[2] == MJ_HINGE) {
+    ks_vec3_cross(t, a[0], a[1]);
+    ok = fabs(ks_vec3_dot(a[0], a[1])) <= MJ_AXIS_TOL && ks_vec3_dot(t, a[2]) >= 1 - MJ_AXIS_TOL;
+    *kind = MJ_PLANAR; /* x, y along the slides, z along the hinge */
+    memcpy(jp->p, pos[2], sizeof jp->p);
+    quat_xz(jp->q, a[0], a[2]);
+  }
+  if (ok) return KS_OK;
+  static const char *const kname[] = {"none", "hinge", "slide", "ball", "free"};
+  char list[200] = "";
+  size_t len = 0;
+  for (int i = 0; i < nj && len < sizeof list; i++) {
+    int w = snprintf(list + len, sizeof list - len, "%s%s (line %d)", i ? ", " : "", kname[kinds[i]], jn[i]->line);
+    if (w > 0) len += (size_t)w;
+  }
+  return xml_fail(m->c, b->node, "body '%s' has the joints %s: kanesim imports several joints in one body only as "
+                  "two perpendicular hinges at one point (universal), a slide and a hinge along the same axis "
+                  "(cylindrical), or slide, slide, hinge with perpendicular slides and the hinge along their cross "
+                  "product (planar)", name, list);
 }
 
 /* Body b (parent already done): its pose, mass properties, scene body and joint. */
@@ -397,16 +480,31 @@ static int add_body(mjcf *m, int bi) {
   sb->has_position = sb->has_rotation = 1;
 
   /* its joint */
-  xml_node *jn;
-  int kind;
-  if ((rc = body_joint(m, b, &jn, &kind))) return rc;
+  xml_node *jns[MJ_MAXJ];
+  int kinds[MJ_MAXJ], nj, kind = MJ_NONE;
+  xml_pose comp = xml_pose_identity();
+  if ((rc = body_joints(m, b, jns, kinds, &nj))) return rc;
+  xml_node *jn = nj ? jns[0] : NULL;
+  if (nj == 1) kind = kinds[0];
+  if (nj > 1 && (rc = compose_joints(m, b, name, jns, kinds, nj, &kind, &comp))) return rc;
   b->jtype = kind;
-  static const ks_joint_type types[] = {KS_JOINT_FIXED, KS_JOINT_REVOLUTE, KS_JOINT_PRISMATIC, KS_JOINT_SPHERICAL,
-                                        KS_JOINT_FREE};
+  static const ks_joint_type types[] = {KS_JOINT_FIXED,     KS_JOINT_REVOLUTE,  KS_JOINT_PRISMATIC,
+                                        KS_JOINT_SPHERICAL, KS_JOINT_FREE,      KS_JOINT_UNIVERSAL,
+                                        KS_JOINT_CYLINDRICAL, KS_JOINT_PLANAR};
   char jname[600];
-  const char *given = jn ? xml_get(jn, "name") : NULL;
-  if (given) snprintf(jname, sizeof jname, "%s", given);
-  else snprintf(jname, sizeof jname, "%s_%s", name, jn ? "joint0" : "weld");
+  int named = 0;
+  for (int i = 0; i < nj; i++) named |= xml_get(jns[i], "name") != NULL;
+  if (!named) {
+    snprintf(jname, sizeof jname, "%s_%s", name, jn ? "joint0" : "weld");
+  } else { /* the joints' names joined with '+', an unnamed one as BODY_jointK */
+    size_t len = 0;
+    for (int i = 0; i < nj && len < sizeof jname; i++) {
+      const char *g = xml_get(jns[i], "name");
+      int w = g ? snprintf(jname + len, sizeof jname - len, "%s%s", i ? "+" : "", g)
+                : snprintf(jname + len, sizeof jname - len, "%s%s_joint%d", i ? "+" : "", name, i);
+      if (w > 0) len += (size_t)w;
+    }
+  }
   int j = xml_add_joint(c, jn ? jn : n, jname, types[kind]);
   if (j < 0) return j;
   b->joint = j;
@@ -423,6 +521,9 @@ static int add_body(mjcf *m, int bi) {
     memcpy(sj->q0 + 3, b->world.q, 4 * sizeof *sj->q0);
     xml_quat_unit(sj->q0 + 3);
     sj->has_q0 = 1;
+  } else if (nj > 1) {
+    fp = xml_pose_mul(&fp, &comp);
+    fc = comp;
   } else if (kind != MJ_NONE) {
     xml_pose jp = xml_pose_identity();
     double axis[3] = {0, 0, 1};
@@ -433,7 +534,10 @@ static int add_body(mjcf *m, int bi) {
       if (!(l > 1e-12)) return xml_fail(c, jn, "the axis must not be zero");
       ks_vec3_scale(axis, axis, 1 / l);
       xml_quat_z_to(jp.q, axis);
-      memcpy(b->axis, axis, sizeof axis);
+      b->nj = 1;
+      b->jkind[0] = kind;
+      b->jq[0] = 0;
+      memcpy(b->jaxis[0], axis, sizeof axis);
     } else {
       xml_get(jn, "axis"); /* a ball joint has no axis */
     }
@@ -673,11 +777,17 @@ static void initial_rotations(mjcf *m) {
     memcpy(b->w, wp, sizeof wp);
     switch (b->jtype) {
       case MJ_HINGE:
-        ks_quat_from_axis_angle(t, b->axis, j->q0[0]);
-        ks_quat_mul(qp, b->q, t);
-        memcpy(b->q, qp, sizeof qp);
-        ks_quat_rotate(d, b->q, b->axis);
-        ks_vec3_addscl(b->w, d, j->u0[0]);
+      case MJ_UNIVERSAL:
+      case MJ_CYLINDRICAL:
+      case MJ_PLANAR: /* the hinges, in MuJoCo's order */
+        for (int k = 0; k < b->nj; k++) {
+          if (b->jkind[k] != MJ_HINGE) continue;
+          ks_quat_from_axis_angle(t, b->jaxis[k], j->q0[b->jq[k]]);
+          ks_quat_mul(qp, b->q, t);
+          memcpy(b->q, qp, sizeof qp);
+          ks_quat_rotate(d, b->q, b->jaxis[k]);
+          ks_vec3_addscl(b->w, d, j->u0[b->jq[k]]);
+        }
         break;
       case MJ_BALL:
       case MJ_FREE:
@@ -763,7 +873,7 @@ static int add_equality(mjcf *m, xml_node *e, int index, int weld) {
 static int read_key(mjcf *m, xml_node *key) {
   xml_ctx *c = m->c;
   ks_scene *s = c->s;
-  static const int nq[] = {0, 1, 1, 4, 7}, nv[] = {0, 1, 1, 3, 6};
+  static const int nq[] = {0, 1, 1, 4, 7, 2, 2, 3}, nv[] = {0, 1, 1, 3, 6, 2, 2, 3};
   int tq = 0, tv = 0, rc = KS_OK;
   for (int i = 0; i < m->nbody; i++) tq += nq[m->bodies[i].jtype], tv += nv[m->bodies[i].jtype];
   double *v = NULL;
@@ -784,7 +894,8 @@ static int read_key(mjcf *m, xml_node *key) {
       if (!len) continue;
       ks_scene_joint *j = &s->joints[b->joint];
       double *dst = w ? j->u0 : j->q0;
-      memcpy(dst, v + at, (size_t)len * sizeof *v);
+      if (b->jtype == MJ_BALL || b->jtype == MJ_FREE) memcpy(dst, v + at, (size_t)len * sizeof *v);
+      else for (int k = 0; k < len; k++) dst[b->jq[k]] = v[at + k]; /* MuJoCo's order to the scene joint's */
       double *qq = w ? NULL : b->jtype == MJ_BALL ? dst : b->jtype == MJ_FREE ? dst + 3 : NULL;
       if (qq && xml_quat_unit(qq))
         rc = xml_fail(c, key, "attribute qpos: the quaternion of joint '%s' (from number %d) is zero", j->name, at + 1);
