@@ -64,7 +64,8 @@ hold)
   k run held.json --t-end 0.01 -o held.csv
   [ "$rc" = 0 ] || fail "run held.json: exit $rc ($(cat err.txt))"
   row=$(sed -n 2p held.csv | cut -d, -f1-3)
-  [ "$row" = "0,0.29999999999999999,0.5" ] || fail "held crank: first row t,q,u = $row, not 0,0.3,0.5"
+  echo "$row" | awk -F, '{ d = $2 - 0.3; e = $3 - 0.5; exit !($1 == 0 && d < 1e-14 && d > -1e-14 && e < 1e-14 && e > -1e-14) }' ||
+    fail "held crank: first row t,q,u = $row, not 0,0.3,0.5 (to 1e-14)"
   k run free.json --t-end 0.01 -o free.csv
   [ "$rc" = 0 ] || fail "run free.json: exit $rc ($(cat err.txt))"
   grep -q "largest adjustment .* at joint 'crank_pin'" err.txt || fail "free crank: no adjustment at crank_pin ($(cat err.txt))"

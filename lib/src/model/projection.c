@@ -66,9 +66,11 @@ static double attainable(const ks_model *m, const double *q) {
  * q0 to round-off, and a weight of 1e12 would ruin the KKT's conditioning;
  * the bordered solve keeps q0 exactly and reuses the KKT factorisation as it
  * is (the pattern of the model's rows, built once): with K z0 = [0; -φ] and
- * K Z = [Hᵀ; 0] (one solve per held rate), S = H Z (h x h, H P Hᵀ for the
- * W-orthogonal projector P onto J's null space) and S λ = H z0 + r, the step
- * is z0 - Z λ. S singular means the held rates are not free once the loops
+ * K Z = [Hᵀ; 0] (one solve per held rate, each column kept only as its
+ * column of S = H Z: h x h, H P Hᵀ for the W-orthogonal projector P onto J's
+ * null space) and S λ = H z0 + r, the step is z0 - Z λ = z0 - K⁻¹ [Hᵀ λ; 0]
+ * (one more solve). Memory h², time h + 1 solves a step: meant for a few
+ * held joints. S singular means the held rates are not free once the loops
  * are closed: the joint whose pivot vanishes is named. */
 
 /* One held rate: joint and component (0..nu-1). */
@@ -82,7 +84,6 @@ typedef struct {
   hold_row *row;   /* (nh) */
   double *H;       /* (nh x 12) rate rows on the parent's and the child's speeds */
   double *r;       /* (nh) position residual (then the velocity target's) */
-  double *Z;       /* (nh x nv) x parts of K⁻¹ [Hᵀ; 0] */
   double *S;       /* (nh x nh) */
   double *lam;     /* (nh) */
   double *vt;      /* (nv) unit speeds, zero between uses */
@@ -102,7 +103,7 @@ static int rate_is_angular(int t, int i) {
 
 /* Free the held rows' workspace. */
 static void hold_free(hold_work *h) {
-  free(h->row); free(h->H); free(h->r); free(h->Z); free(h->S); free(h->lam); free(h->vt);
+  free(h->row); free(h->H); free(h->r); free(h->S); free(h->lam); free(h->vt);
   memset(h, 0, sizeof *h);
   h->bad_joint = -1;
 }
@@ -119,11 +120,10 @@ static int hold_init(hold_work *h, const ks_model *m) {
   h->row = malloc(nh * sizeof *h->row);
   h->H = calloc(nh * 12, sizeof(double));
   h->r = calloc(nh, sizeof(double));
-  h->Z = calloc(nh * nv, sizeof(double));
   h->S = calloc(nh * nh, sizeof(double));
   h->lam = calloc(nh, sizeof(double));
   h->vt = calloc(nv, sizeof(double));
-  if (!h->row || !h->H || !h->r || !h->Z || !h->S || !h->lam || !h->vt) {
+  if (!h->row || !h->H || !h->r || !h->S || !h->lam || !h->vt) {
     hold_free(h);
     return KS_ERR_MEMORY;
   }
@@ -196,36 +196,37 @@ static double hold_dot(const hold_work *h, const ks_model *m, int k, const doubl
   return d;
 }
 
+/* z += c H_kᵀ (on the speeds of joint k's two bodies). */
+static void hold_scatter(const hold_work *h, const ks_model *m, int k, double c, double *z) {
+  int j = h->row[k].joint;
+  for (int t = 0; t < 2; t++) {
+    int b = t ? m->joint_child[j] : m->joint_parent[j];
+    if (b < 0) continue;
+    int nb = m->body_particle[b] ? 3 : 6;
+    for (int i = 0; i < nb; i++) z[m->body_vadr[b] + i] += c * h->H[12 * k + 6 * t + i];
+  }
+}
+
 /* Bend the step z0 (e->rhs, already K⁻¹ [0; g]) so that H x = target: the
  * bordered solve above (factorisation in e->kkt). target = sg r (position:
  * -r, velocity: +r). 0, KS_ERR_ASSEMBLY with h->bad_joint set, or a solve's error. */
 static int hold_border(hold_work *h, ks_maximal *e, double sg) {
   const ks_model *m = e->m;
-  int nh = h->nh, nv = m->nv;
+  int nh = h->nh;
   size_t n = (size_t)m->nv + (size_t)m->nrow_active;
   double *z = malloc(sizeof(double) * (n + 1));
   if (!z) return KS_ERR_MEMORY;
-  for (int k = 0; k < nh; k++) {
+  for (int k = 0; k < nh; k++) h->lam[k] = hold_dot(h, m, k, e->rhs) - sg * h->r[k];
+  for (int k = 0; k < nh; k++) { /* column k of S: H K⁻¹ [H_kᵀ; 0] */
     memset(z, 0, sizeof(double) * n);
-    int j = h->row[k].joint;
-    for (int t = 0; t < 2; t++) {
-      int b = t ? m->joint_child[j] : m->joint_parent[j];
-      if (b < 0) continue;
-      int nb = m->body_particle[b] ? 3 : 6;
-      for (int c = 0; c < nb; c++) z[m->body_vadr[b] + c] = h->H[12 * k + 6 * t + c];
-    }
+    hold_scatter(h, m, k, 1.0, z);
     if (ks_kkt_solve(&e->kkt, z)) {
       free(z);
       return KS_ERR_ASSEMBLY;
     }
-    memcpy(h->Z + (size_t)k * nv, z, sizeof(double) * (size_t)nv);
+    for (int l = 0; l < nh; l++) h->S[l * nh + k] = hold_dot(h, m, l, z);
   }
-  free(z);
   double L2 = m->length_scale * m->length_scale;
-  for (int k = 0; k < nh; k++) {
-    for (int l = 0; l < nh; l++) h->S[k * nh + l] = hold_dot(h, m, k, h->Z + (size_t)l * nv);
-    h->lam[k] = hold_dot(h, m, k, e->rhs) - sg * h->r[k];
-  }
   /* Cholesky of S (symmetric positive semi-definite), a pivot below 1e-10 of
    * |H_k|²_W⁻¹ (the rate's freedom without any loop) marks a held rate that
    * the closures and the other held rates already fix */
@@ -238,6 +239,7 @@ static int hold_border(hold_work *h, ks_maximal *e, double sg) {
     for (int p = 0; p < k; p++) d -= h->S[k * nh + p] * h->S[k * nh + p];
     if (!(d > 1e-10 * ref)) {
       h->bad_joint = j;
+      free(z);
       return KS_ERR_ASSEMBLY;
     }
     d = sqrt(d);
@@ -256,9 +258,12 @@ static int hold_border(hold_work *h, ks_maximal *e, double sg) {
     for (int p = k + 1; p < nh; p++) h->lam[k] -= h->S[p * nh + k] * h->lam[p];
     h->lam[k] /= h->S[k * nh + k];
   }
-  for (int l = 0; l < nh; l++)
-    for (int i = 0; i < nv; i++) e->rhs[i] -= h->Z[(size_t)l * nv + i] * h->lam[l];
-  return 0;
+  memset(z, 0, sizeof(double) * n); /* Z λ = K⁻¹ [Hᵀ λ; 0] */
+  for (int l = 0; l < nh; l++) hold_scatter(h, m, l, h->lam[l], z);
+  int rc = ks_kkt_solve(&e->kkt, z) ? KS_ERR_ASSEMBLY : 0;
+  for (int i = 0; !rc && i < m->nv; i++) e->rhs[i] -= z[i];
+  free(z);
+  return rc;
 }
 
 /* Project q and v onto the enforced rows, the held joints (h->nh of them, may be 0) kept. */
