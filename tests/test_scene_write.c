@@ -44,6 +44,7 @@ static void compare(const char *file, const ks_scene *a, const ks_scene *b) {
           file, i);
     CHECK(x->has_q0 == y->has_q0 && x->has_u0 == y->has_u0, "%s: joints[%d] has_q0 or has_u0", file, i);
     CHECK(x->has_length == y->has_length && x->length == y->length, "%s: joints[%d].length", file, i);
+    CHECK(x->hold == y->hold, "%s: joints[%d].hold", file, i);
   }
   for (int i = 0; i < a->nforce; i++) {
     const ks_scene_force *x = &a->forces[i], *y = &b->forces[i];

@@ -85,6 +85,7 @@ int ks_scene_write_json(FILE *f, const ks_scene *s) {
     if (j->has_q0 && j->nq) put_coordinates(f, "q0", j->q0, j->nq);
     if (j->has_u0 && j->nu) put_coordinates(f, "u0", j->u0, j->nu);
     if (j->type == KS_JOINT_DISTANCE && j->has_length) fprintf(f, ", \"length\": %.17g", j->length);
+    if (j->hold) fputs(", \"hold\": true", f);
     fputc('}', f);
   }
   fputs("\n  ],\n  \"forces\": [", f);
