@@ -16,7 +16,7 @@ set_tests_properties(mjcf.importers PROPERTIES LABELS unit)
 
 # Default classes, several joints in one body, <include> (test_mjcf_import.sh): each model against
 # one writing the same scene out in full, and the refusals.
-foreach(case defaults defaults_bad multi_joint multi_joint_bad)
+foreach(case defaults defaults_bad multi_joint multi_joint_bad include include_bad)
   add_test(NAME mjcf.${case}
     COMMAND sh ${KANESIM_TEST_DIR}/test_mjcf_import.sh ${KANESIM_CLI} ${KANESIM_TEST_DIR}/scenes/mjcf
             ${CMAKE_CURRENT_BINARY_DIR}/mjcf_${case} ${case})

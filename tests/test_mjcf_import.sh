@@ -74,5 +74,25 @@ multi_joint_bad)
   bad_model "$models/bad/joints_hinge_ball.xml" 3:5 "body 'arm' has the joints hinge (line 4), ball (line 5): kanesim imports several joints in one body only as"
   bad_model "$models/bad/joints_not_perpendicular.xml" 3:5 "body 'arm' has the joints hinge (line 4), hinge (line 5)"
   ;;
+include)
+  # four_bar.xml split over three files (an include inside a body, one relative to an included file)
+  same_scene "$models/four_bar.xml" "$models/include_four_bar.xml"
+  # messages name the file an element came from
+  "$cli" check "$models/include_four_bar.xml" > /dev/null 2> err.txt || fail "check: $(cat err.txt)"
+  grep -q "^warning: $models/include/four_bar_rocker.xml:3:5: .*body\[rocker\]/joint\[pinC\]: unsupported attribute 'damping'" err.txt \
+    || fail "the warning does not name the included file: $(cat err.txt)"
+  ;;
+include_bad)
+  bad_model "$models/bad/include_missing.xml" 3:5 "cannot read included file '$models/bad/no_such_part.xml': No such file or directory"
+  # the cycle is reported at the <include> that closes it, in the part
+  "$cli" check "$models/bad/include_cycle.xml" > /dev/null 2> err.txt && fail "include_cycle.xml accepted"
+  [ "$(wc -l < err.txt)" = 1 ] || fail "include_cycle.xml: not one line on stderr: $(cat err.txt)"
+  grep -qF "error: $models/bad/include_cycle_part.xml:3:3: mujoco/include: include cycle: '$models/bad/include_cycle_part.xml' includes '$models/bad/include_cycle.xml'" err.txt \
+    || fail "include_cycle.xml: $(cat err.txt)"
+  bad_model "$models/bad/include_twice.xml" 4:20 "'$models/bad/include_body.xml' is included a second time (first at $models/bad/include_twice.xml:3)"
+  "$cli" check "$models/bad/include_inner_error.xml" > /dev/null 2> err.txt && fail "include_inner_error.xml accepted"
+  grep -qx "error: $models/bad/include_body.xml:2:3: mujoco/worldbody/body\[a\]/joint: attribute pos=\"0 0 x\": 'x' is not a number" err.txt \
+    || fail "an error inside an included file does not name it: $(cat err.txt)"
+  ;;
 *) fail "unknown case $case" ;;
 esac

@@ -301,7 +301,7 @@ static void test_refused(void) {
   refused("<mujoco><worldbody>\n<body><joint/></body></worldbody></mujoco>", "2:1", "body 'body_1' has no mass");
   refused("<mujoco><worldbody><body><inertial mass=\"1\"\n diaginertia=\"1 1 nan\"/></body></worldbody></mujoco>", "1:26",
           "not a finite number");
-  refused("<mujoco><include file=\"x.xml\"/></mujoco>", "1:9", "<include> is not supported");
+  refused("<mujoco><include file=\"no_such_file_x.xml\"/></mujoco>", "1:9", "cannot read included file");
   refused("<mujoco>\n<worldbody><body><joint/><inertial mass=\"1\" diaginertia=\"1 1 1\"/></body></worldbody>"
           "<equality><connect body1=\"body_1\"/></equality></mujoco>",
           "2:95", "required attribute 'anchor' is missing");

@@ -6,8 +6,9 @@
  * ball, free; none: welded; several: universal, cylindrical or planar when
  * they compose to one), <option gravity timestep>, the first
  * <keyframe><key qpos qvel> as the initial state, <equality> connect /
- * weld as hard loop-closure joints (spherical / fixed), and <default>
- * classes (class, childclass) for the attributes read here.
+ * weld as hard loop-closure joints (spherical / fixed), <default> classes
+ * (class, childclass) for the attributes read here, and <include>
+ * (xml_expand_includes).
  *
  * A kanesim body's frame is the MJCF body frame moved to the mass centre
  * (the same axes). Names of unnamed elements: body_<id> (MuJoCo's body id,
@@ -959,9 +960,8 @@ static int import(mjcf *m, xml_node *root) {
   int rc;
   const char *title = xml_get(root, "model");
   if (title && (rc = xml_set_title(c, title))) return rc;
+  if ((rc = xml_expand_includes(m->doc, c))) return rc;
   for (xml_node *n = root->first; n; n = n->next) {
-    if (!strcmp(n->name, "include"))
-      return xml_fail(c, n, "<include> is not supported: merge the included file into this one");
     if (!strcmp(n->name, "compiler")) {
       n->known = 1;
       if ((rc = read_compiler(m, n))) return rc;

@@ -2,8 +2,10 @@
  * element tree, messages at FILE:LINE:COLUMN with the element path, the
  * warnings for what no importer read, number lists, the scene builder and
  * its checks, and the frame math both formats need. */
+#define _XOPEN_SOURCE 700 /* realpath (<include>): not in <stdlib.h> under -std=c11 with POSIX 2008 alone */
 #include "scene/xml_model.h"
 
+#include <errno.h>
 #include <expat.h>
 #include <limits.h>
 #include <math.h>
@@ -68,6 +70,7 @@ typedef struct {
   xml_doc *d;
   XML_Parser p;
   xml_node *cur;  /* the open element */
+  xml_node *root; /* the first element */
   int failed;     /* out of memory */
 } parse_state;
 
@@ -110,7 +113,7 @@ static void on_start(void *ud, const XML_Char *name, const XML_Char **atts) {
       ps->cur->first = n;
     ps->cur->last = n;
   } else {
-    ps->d->root = n;
+    ps->root = n;
   }
   ps->cur = n;
 }
@@ -122,17 +125,12 @@ static void on_end(void *ud, const XML_Char *name) {
   if (!ps->failed && ps->cur) ps->cur = ps->cur->parent;
 }
 
-/* Parse XML text into a tree. */
-int xml_parse(const char *text, size_t len, const char *source, xml_doc **out, ks_error *err) {
-  *out = NULL;
-  xml_doc *d = calloc(1, sizeof *d);
+/* Parse XML text into elements of d's arena; *root gets the top element. */
+static int parse_into(xml_doc *d, const char *text, size_t len, const char *source, xml_node **root, ks_error *err) {
+  *root = NULL;
   XML_Parser p = XML_ParserCreate("UTF-8");
-  if (!d || !p) {
-    free(d);
-    if (p) XML_ParserFree(p);
-    return ks_error_set(err, KS_ERR_MEMORY, "%s: out of memory", source);
-  }
-  parse_state ps = {d, p, NULL, 0};
+  if (!p) return ks_error_set(err, KS_ERR_MEMORY, "%s: out of memory", source);
+  parse_state ps = {d, p, NULL, NULL, 0};
   XML_SetUserData(p, &ps);
   XML_SetElementHandler(p, on_start, on_end);
   enum XML_Status st = XML_STATUS_OK;
@@ -150,10 +148,20 @@ int xml_parse(const char *text, size_t len, const char *source, xml_doc **out, k
                       (unsigned long)XML_GetCurrentLineNumber(p),
                       (unsigned long)XML_GetCurrentColumnNumber(p) + 1,
                       XML_ErrorString(XML_GetErrorCode(p)));
-  } else if (!d->root) {
+  } else if (!ps.root) {
     rc = ks_error_set(err, KS_ERR_SCENE, "%s:1:1: malformed XML: no element", source);
   }
   XML_ParserFree(p);
+  if (!rc) *root = ps.root;
+  return rc;
+}
+
+/* Parse XML text into a tree. */
+int xml_parse(const char *text, size_t len, const char *source, xml_doc **out, ks_error *err) {
+  *out = NULL;
+  xml_doc *d = calloc(1, sizeof *d);
+  if (!d) return ks_error_set(err, KS_ERR_MEMORY, "%s: out of memory", source);
+  int rc = parse_into(d, text, len, source, &d->root, err);
   if (rc) {
     xml_free(&d);
     return rc;
@@ -279,7 +287,8 @@ int xml_fail(xml_ctx *c, const xml_node *n, const char *fmt, ...) {
   KS_FORMAT_MESSAGE(msg, fmt);
   char path[PATH_LEN];
   node_path(path, n);
-  return ks_error_set(c->err, KS_ERR_SCENE, "%s:%d:%d: %s: %s", c->src, n->line, n->column, path, msg);
+  return ks_error_set(c->err, KS_ERR_SCENE, "%s:%d:%d: %s: %s", n->src ? n->src : c->src, n->line, n->column, path,
+                      msg);
 }
 
 int xml_fail_memory(xml_ctx *c) { return ks_error_set(c->err, KS_ERR_MEMORY, "%s: out of memory", c->src); }
@@ -307,7 +316,7 @@ int xml_warn(xml_ctx *c, const xml_node *n, const char *fmt, ...) {
   KS_FORMAT_MESSAGE(msg, fmt);
   char path[PATH_LEN], line[2 * KS_ERROR_TEXT];
   node_path(path, n);
-  snprintf(line, sizeof line, "%s:%d:%d: %s: %s", c->src, n->line, n->column, path, msg);
+  snprintf(line, sizeof line, "%s:%d:%d: %s: %s", n->src ? n->src : c->src, n->line, n->column, path, msg);
   return push_warning(c, line);
 }
 
@@ -335,6 +344,124 @@ int xml_warn_unused(xml_ctx *c, xml_node *top, const char *(*hint)(const xml_nod
       rc = xml_warn(c, n, "unsupported attribute%s %s of <%s>, ignored", count > 1 ? "s" : "", list, n->name);
     n = xml_next(n, top, 1);
   }
+  return rc;
+}
+
+/* ---------------------------------------------------------------------------
+ * <include>.
+ * ------------------------------------------------------------------------- */
+
+/* A file of the model: its name in messages, its real path (NULL: unknown),
+ * the <include> that brought it in (NULL: the document itself). */
+typedef struct {
+  const char *name;
+  char *real;
+  const xml_node *by;
+} inc_file;
+
+/* The whole of file path into *buf (malloc'd) and *len; 0 or an errno value. */
+static int read_whole(const char *path, char **buf, size_t *len) {
+  FILE *fp = fopen(path, "rb");
+  *buf = NULL;
+  *len = 0;
+  if (!fp) return errno ? errno : EIO;
+  size_t cap = 1 << 16;
+  char *b = malloc(cap);
+  while (b) {
+    *len += fread(b + *len, 1, cap - *len, fp);
+    if (*len < cap) break;
+    char *nb = cap <= SIZE_MAX / 2 ? realloc(b, cap *= 2) : NULL;
+    if (!nb) free(b);
+    b = nb;
+  }
+  int e = !b ? ENOMEM : ferror(fp) ? EIO : 0;
+  fclose(fp);
+  if (e) free(b);
+  else *buf = b;
+  return e;
+}
+
+/* The file record of element n (index into f). */
+static int file_of(const inc_file *f, int nf, const xml_node *n) {
+  for (int i = 1; i < nf; i++)
+    if (f[i].name == n->src) return i;
+  return 0;
+}
+
+/* Expand the <include> element n: its elements take its place, *next the first of them. */
+static int include_one(xml_doc *d, xml_ctx *c, xml_node *n, inc_file **files, int *nf, int *cap, xml_node **next) {
+  const char *file = xml_get(n, "file");
+  if (!file) return xml_fail(c, n, "required attribute 'file' is missing");
+  n->known = 1;
+  const char *from = n->src ? n->src : c->src, *slash = strrchr(from, '/');
+  int dir = file[0] == '/' || !slash ? 0 : (int)(slash - from + 1);
+  char path[4096];
+  if (snprintf(path, sizeof path, "%.*s%s", dir, from, file) >= (int)sizeof path)
+    return xml_fail(c, n, "included file '%s': the path is too long", file);
+  char *real = realpath(path, NULL);
+  if (!real) return xml_fail(c, n, "cannot read included file '%s': %s", path, strerror(errno));
+  int me = file_of(*files, *nf, n);
+  for (int i = 0; i < *nf; i++) {
+    if (!(*files)[i].real || strcmp((*files)[i].real, real)) continue;
+    int cycle = 0;
+    for (int k = me;; k = file_of(*files, *nf, (*files)[k].by)) {
+      if (k == i) cycle = 1;
+      if (!(*files)[k].by) break;
+    }
+    free(real);
+    if (cycle) return xml_fail(c, n, "include cycle: '%s' includes '%s', which is being included already", from, path);
+    return xml_fail(c, n, "'%s' is included a second time (first at %s:%d): a file is included at most once", path,
+                    (*files)[i].by->src ? (*files)[i].by->src : c->src, (*files)[i].by->line);
+  }
+  const char *name = arena_string(d, path);
+  if (*nf == *cap) {
+    int nc = *cap ? 2 * *cap : 8;
+    inc_file *g = realloc(*files, (size_t)nc * sizeof *g);
+    if (!g) name = NULL;
+    else *files = g, *cap = nc;
+  }
+  if (!name || *nf == *cap) {
+    free(real);
+    return xml_fail_memory(c);
+  }
+  (*files)[(*nf)++] = (inc_file){name, real, n};
+  char *text;
+  size_t len;
+  int e = read_whole(path, &text, &len);
+  if (e) return xml_fail(c, n, "cannot read included file '%s': %s", path, strerror(e));
+  xml_node *root;
+  int rc = parse_into(d, text, len, name, &root, c->err);
+  free(text);
+  if (rc) return rc;
+  for (xml_node *k = root; k; k = xml_next(k, root, 1)) k->src = name;
+  if (!root->first)
+    return xml_fail(c, n, "included file '%s' has no element below its top element <%s>", path, root->name);
+  xml_node *p = n->parent, *prev = NULL;
+  for (xml_node *k = p->first; k != n; k = k->next) prev = k;
+  for (xml_node *k = root->first; k; k = k->next) k->parent = p;
+  if (prev) prev->next = root->first;
+  else p->first = root->first;
+  root->last->next = n->next;
+  if (p->last == n) p->last = root->last;
+  *next = root->first;
+  return KS_OK;
+}
+
+int xml_expand_includes(xml_doc *d, xml_ctx *c) {
+  xml_node *top = d->root;
+  int nf = 0, cap = 8, rc = KS_OK;
+  inc_file *files = malloc((size_t)cap * sizeof *files);
+  if (!files) return xml_fail_memory(c);
+  files[nf++] = (inc_file){c->src, realpath(c->src, NULL), NULL};
+  for (xml_node *n = top->first; n && !rc;) {
+    if (strcmp(n->name, "include")) {
+      n = xml_next(n, top, 1);
+      continue;
+    }
+    rc = include_one(d, c, n, &files, &nf, &cap, &n);
+  }
+  for (int i = 0; i < nf; i++) free(files[i].real);
+  free(files);
   return rc;
 }
 

@@ -30,6 +30,7 @@ typedef struct xml_node {
   int line, column;          /* of the start tag, both 1-based */
   int known;                 /* set by the importer: the element is supported */
   int user;                  /* the importer's own use (an index) */
+  const char *src;           /* the file it came from when <include>d; NULL: the document's source */
   struct xml_node *parent, *first, *last, *next;
 } xml_node;
 
@@ -53,6 +54,14 @@ int xml_parse(const char *text, size_t len, const char *source, xml_doc **out, k
 xml_node *xml_root(const xml_doc *d);
 /* Free a document and set the pointer to NULL. */
 void xml_free(xml_doc **d);
+/* Replace every <include file="F"/> below the root (MJCF) by the elements
+ * below the top element of F, F relative to the directory of the including
+ * file (c->src for the document itself), included files' own includes too.
+ * A missing or unreadable file, a file included twice (MuJoCo includes a
+ * file at most once) or by itself (a cycle), or one with nothing below its
+ * top element: KS_ERR_SCENE at the <include>. Elements keep their own file
+ * and line for messages. */
+int xml_expand_includes(xml_doc *d, xml_ctx *c);
 
 /* Next element in document order (pre-order) after n within the subtree of
  * top; descend = 0 skips n's children. NULL at the end. */
