@@ -84,6 +84,10 @@ include)
   ;;
 include_bad)
   bad_model "$models/bad/include_missing.xml" 3:5 "cannot read included file '$models/bad/no_such_part.xml': No such file or directory"
+  # a nested include found neither beside the main file (MuJoCo's rule) nor beside the including file
+  "$cli" check "$models/bad/include_nested_missing.xml" > /dev/null 2> err.txt && fail "include_nested_missing.xml accepted"
+  grep -qxF "error: $models/bad/include_sub/part.xml:2:3: mujoco/include: cannot read included file '$models/bad/nothing.xml' (relative to the main file, as MuJoCo) or '$models/bad/include_sub/nothing.xml' (relative to the including file): No such file or directory" err.txt \
+    || fail "include_nested_missing.xml: $(cat err.txt)"
   # the cycle is reported at the <include> that closes it, in the part
   "$cli" check "$models/bad/include_cycle.xml" > /dev/null 2> err.txt && fail "include_cycle.xml accepted"
   [ "$(wc -l < err.txt)" = 1 ] || fail "include_cycle.xml: not one line on stderr: $(cat err.txt)"

@@ -393,13 +393,22 @@ static int include_one(xml_doc *d, xml_ctx *c, xml_node *n, inc_file **files, in
   const char *file = xml_get(n, "file");
   if (!file) return xml_fail(c, n, "required attribute 'file' is missing");
   n->known = 1;
-  const char *from = n->src ? n->src : c->src, *slash = strrchr(from, '/');
-  int dir = file[0] == '/' || !slash ? 0 : (int)(slash - from + 1);
-  char path[4096];
-  if (snprintf(path, sizeof path, "%.*s%s", dir, from, file) >= (int)sizeof path)
+  /* MuJoCo's rule: relative to the main file's directory; else relative to the including file's */
+  const char *from = n->src ? n->src : c->src, *s0 = strrchr(c->src, '/'), *s1 = strrchr(from, '/');
+  int d0 = file[0] == '/' || !s0 ? 0 : (int)(s0 - c->src + 1), d1 = file[0] == '/' || !s1 ? 0 : (int)(s1 - from + 1);
+  char path[4096], alt[4096];
+  if (snprintf(path, sizeof path, "%.*s%s", d0, c->src, file) >= (int)sizeof path ||
+      snprintf(alt, sizeof alt, "%.*s%s", d1, from, file) >= (int)sizeof alt)
     return xml_fail(c, n, "included file '%s': the path is too long", file);
   char *real = realpath(path, NULL);
-  if (!real) return xml_fail(c, n, "cannot read included file '%s': %s", path, strerror(errno));
+  int e0 = errno;
+  if (!real && strcmp(path, alt)) {
+    if (!(real = realpath(alt, NULL)))
+      return xml_fail(c, n, "cannot read included file '%s' (relative to the main file, as MuJoCo) or '%s' (relative "
+                      "to the including file): %s", path, alt, strerror(e0));
+    memcpy(path, alt, sizeof path);
+  }
+  if (!real) return xml_fail(c, n, "cannot read included file '%s': %s", path, strerror(e0));
   int me = file_of(*files, *nf, n);
   for (int i = 0; i < *nf; i++) {
     if (!(*files)[i].real || strcmp((*files)[i].real, real)) continue;

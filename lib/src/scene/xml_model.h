@@ -55,8 +55,9 @@ xml_node *xml_root(const xml_doc *d);
 /* Free a document and set the pointer to NULL. */
 void xml_free(xml_doc **d);
 /* Replace every <include file="F"/> below the root (MJCF) by the elements
- * below the top element of F, F relative to the directory of the including
- * file (c->src for the document itself), included files' own includes too.
+ * below the top element of F, included files' own includes too: F relative
+ * to the directory of the main file (c->src), as MuJoCo, or when no such
+ * file exists, relative to the including file's directory.
  * A missing or unreadable file, a file included twice (MuJoCo includes a
  * file at most once) or by itself (a cycle), or one with nothing below its
  * top element: KS_ERR_SCENE at the <include>. Elements keep their own file
