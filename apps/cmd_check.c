@@ -23,21 +23,6 @@ static const struct option check_long[] = {
     {"help", no_argument, NULL, 'h'}, {"version", no_argument, NULL, 'V'},
     {"strict", no_argument, NULL, 'S'}, {NULL, 0, NULL, 0}};
 
-/* --strict: an unknown key of the scene file is an error (its one line, with
- * the file and the JSON path) before the scene is loaded as usual. A file is
- * read twice then (scene_cli.c's loader takes no flags yet); generated and
- * embedded scenes have only known keys; standard input cannot be read twice. */
-static int strict_check(const char *cmd, const char *path) {
-  if (!path || ks_cli_is_gen(path)) return 0;
-  if (!strcmp(path, "-"))
-    return ks_cli_error("%s: --strict needs a scene file, not standard input ('-')", cmd);
-  ks_scene *s = NULL;
-  ks_error err = {0};
-  if (ks_scene_load_file_flags(path, KS_SCENE_STRICT, &s, &err)) return ks_cli_error("%s", err.text);
-  ks_scene_free(&s);
-  return 0;
-}
-
 /* kanesim check SCENE */
 int ks_cmd_check(int argc, char **argv) {
   const ks_optspec spec = {"check", check_long, "hV", 0};
@@ -65,8 +50,7 @@ int ks_cmd_check(int argc, char **argv) {
   if (nscene != 1) return ks_cli_error("check: usage: kanesim check SCENE.json");
   ks_scene *scene = NULL;
   ks_model *model = NULL;
-  if (strict && strict_check("check", path)) return 1;
-  if (ks_cli_load(path, &scene, &model)) return 1;
+  if (ks_cli_load(path, strict ? KS_SCENE_STRICT : 0, &scene, &model)) return 1;
   /* a write error sets stdout's error flag: main() reports it in one line */
   (void)ks_model_report(model, stdout);
   ks_model_free(&model);

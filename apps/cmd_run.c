@@ -409,21 +409,6 @@ static int output_is_device(const char *output) {
   return !tty;
 }
 
-/* --strict: an unknown key of the scene file is an error (its one line, with
- * the file and the JSON path) before the scene is loaded as usual. A file is
- * read twice then (scene_cli.c's loader takes no flags yet); generated and
- * embedded scenes have only known keys; standard input cannot be read twice. */
-static int strict_check(const char *cmd, const char *path) {
-  if (!path || ks_cli_is_gen(path)) return 0;
-  if (!strcmp(path, "-"))
-    return ks_cli_error("%s: --strict needs a scene file, not standard input ('-')", cmd);
-  ks_scene *s = NULL;
-  ks_error err = {0};
-  if (ks_scene_load_file_flags(path, KS_SCENE_STRICT, &s, &err)) return ks_cli_error("%s", err.text);
-  ks_scene_free(&s);
-  return 0;
-}
-
 /* kanesim run [SCENE] [options] */
 int ks_cmd_run(int argc, char **argv) {
   run_args a;
@@ -437,10 +422,9 @@ int ks_cmd_run(int argc, char **argv) {
                         a.output, a.scene);
   }
   warn_settings(&a);
-  if (a.strict && strict_check("run", a.scene)) return 1;
   ks_scene *scene = NULL;
   ks_model *model = NULL;
-  if (ks_cli_load(a.scene, &scene, &model)) return 1;
+  if (ks_cli_load(a.scene, a.strict ? KS_SCENE_STRICT : 0, &scene, &model)) return 1;
   omp_set_num_threads(a.threads);
   double t_end = a.t_end > 0 ? a.t_end : scene->has_t_end ? scene->t_end : 1.0;
   double dt = a.dt_out > 0 ? a.dt_out : scene->has_dt_out ? scene->dt_out : 0.01;

@@ -150,7 +150,7 @@ static char *read_stdin(void) {
 }
 
 /* Load, validate and compile; print warnings and the assembly report. */
-int ks_cli_load(const char *path, ks_scene **scene, ks_model **model) {
+int ks_cli_load(const char *path, int flags, ks_scene **scene, ks_model **model) {
   ks_error err = {0};
   int rc = 0;
   if (ks_cli_is_gen(path)) {
@@ -158,11 +158,12 @@ int ks_cli_load(const char *path, ks_scene **scene, ks_model **model) {
   } else if (path && !strcmp(path, "-")) {
     char *text = read_stdin();
     if (!text) return 1;
-    rc = ks_scene_load_string(text, "<stdin>", scene, &err);
+    rc = ks_scene_load_string_flags(text, "<stdin>", flags, scene, &err);
     free(text);
   } else {
-    rc = path ? ks_scene_load_file(path, scene, &err)
-              : ks_scene_load_string(ks_embedded_scene_json, "<embedded rhombic_linkage.json>", scene, &err);
+    rc = path ? ks_scene_load_file_flags(path, flags, scene, &err)
+              : ks_scene_load_string_flags(ks_embedded_scene_json, "<embedded rhombic_linkage.json>", flags, scene,
+                                           &err);
   }
   if (rc) return ks_cli_error("%s", err.text);
   for (int i = 0; i < (*scene)->nwarning; i++) fprintf(stderr, "warning: %s\n", (*scene)->warnings[i]);

@@ -7,9 +7,10 @@
 
 /* Load a scene into a scene and a model. path: a JSON file; "-": JSON on
  * standard input; "gen:NAME:KEY=V:..": a generated scene built in memory
- * (ks_cli_gen_scene); NULL: the embedded default scene. Returns 0, or 1
- * after printing the error. */
-int ks_cli_load(const char *path, ks_scene **scene, ks_model **model);
+ * (ks_cli_gen_scene); NULL: the embedded default scene. flags: the scene
+ * loader's (KS_SCENE_STRICT: an unknown key is the error; generated scenes
+ * have only known keys). Returns 0, or 1 after printing the error. */
+int ks_cli_load(const char *path, int flags, ks_scene **scene, ks_model **model);
 
 /* The scene of a generator spec "gen:chain:n=N", "gen:tree:depth=D:branching=B",
  * "gen:ladder|fourbars|rope|ropeladder:n=N": chain through ks_gen_chain_scene

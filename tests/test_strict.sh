@@ -50,11 +50,14 @@ strict)
     [ -s err.txt ] && fail "$cmd --strict on a clean scene: stderr $(cat err.txt)"
     cmp -s out.txt typo_out.txt || fail "$cmd --strict: stdout of a clean scene differs"
   done
-  # generated scenes have only known keys; standard input cannot be checked twice
+  # generated scenes have only known keys; standard input is loaded strictly like a file
   k check --strict gen:chain:n=3
   [ "$rc" = 0 ] || fail "check --strict gen:chain:n=3: exit $rc ($(cat err.txt))"
   k check --strict - < clean.json
-  one_error "error: check: --strict needs a scene file, not standard input ('-')" "check --strict -"
+  [ "$rc" = 0 ] && ! [ -s err.txt ] || fail "check --strict - on a clean scene: exit $rc ($(cat err.txt))"
+  k check --strict - < typo.json
+  [ "$rc" != 0 ] && [ "$(wc -l < err.txt)" = 1 ] && grep -q "^error: <stdin>: .*unknown key" err.txt \
+    || fail "check --strict - on a misspelt key: exit $rc ($(cat err.txt))"
   k check --strict=1 clean.json
   one_error "error: check: option '--strict' takes no value" "check --strict=1"
   ;;
