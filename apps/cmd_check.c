@@ -15,7 +15,9 @@ static const char check_usage[] =
     "gen:NAME:KEY=V.. as kanesim run takes it) and print its structure, one key=value a\n"
     "line: bodies, joints, coordinates, constraints, redundant, dof, loop_blocks,\n"
     "loop_closures, formulation (the one run's auto picks) and its reason, integrator\n"
-    "and its reason, planar, then one redundant_row=JOINT.C line per dependent row.\n"
+    "and its reason, planar, when the assembly moved the given q0 / u0 assembly_q,\n"
+    "assembly_q_unit, assembly_q_at (the largest coordinate change, its unit and column)\n"
+    "and the same for assembly_u, then one redundant_row=JOINT.C line per dependent row.\n"
     "  --strict        an unknown key in the scene is an error, not a warning\n"
     "  -h, --help      this text;  -V, --version  the version\n";
 

@@ -172,12 +172,8 @@ int ks_cli_load(const char *path, int flags, ks_scene **scene, ks_model **model)
     ks_scene_free(scene);
     return ks_cli_error("%s", err.text);
   }
-  const ks_model *m = *model;
-  if (m->adjust_joint >= 0 && m->max_adjustment > 1e-10)
-    fprintf(stderr,
-            "warning: %s: the initial state was not consistent with the loop closures; assembled "
-            "with the least change, largest adjustment %.3g at joint '%s'\n",
-            (*scene)->source, m->max_adjustment, (*scene)->joints[m->adjust_joint].name);
+  char text[2 * KS_ERROR_TEXT];
+  if (ks_model_adjustment_text(*model, text, sizeof text)) fprintf(stderr, "warning: %s\n", text);
   return 0;
 }
 

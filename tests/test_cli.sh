@@ -57,8 +57,13 @@ inconsistent_start)
   # pin3 given 0.5 rad where the loop needs 0.349: assembled, adjustment reported
   rhombic_with 0.3490658503988659 -0.3490658503988659 0.5 bad.json
   "$cli" run bad.json -o out.csv 2> err.txt || fail "run exited $?"
-  grep -q "largest adjustment 0.15.* at joint 'pin3'" err.txt || fail "no adjustment report: $(cat err.txt)"
+  grep -q "largest q change 0.15.* rad at joint 'pin3' (pin3.q), u kept" err.txt || fail "no adjustment report: $(cat err.txt)"
   sed -n 2p out.csv | cut -d, -f8 | grep -q '^0.34906585' || fail "pin3 not assembled to 0.349: $(sed -n 2p out.csv)"
+  # check says the same as key=value lines: 0.5 - 0.3490658503988659 rad at pin3.q, no rate moved
+  "$cli" check bad.json > check.txt 2> /dev/null || fail "check exited $?"
+  grep -qx "assembly_q=0.150934" check.txt && grep -qx "assembly_q_unit=rad" check.txt &&
+    grep -qx "assembly_q_at=pin3.q" check.txt || fail "check's assembly lines: $(grep assembly check.txt)"
+  ! grep -q "assembly_u" check.txt || fail "check reports a rate change: $(grep assembly_u check.txt)"
   ;;
 failure_keeps_rows)
   # Started at 100 degrees the linkage falls through the all-horizontal

@@ -1329,7 +1329,8 @@ static void case_fail_locked(void) {
   char *err = work_file("run.err");
   printf("locked: exit %d; stderr: %s", rc, err);
   CHECK(rc == 0, "locked: run exit %d", rc);
-  CHECK(strstr(err, "largest adjustment 1 at joint 'pa'") != NULL, "locked: no adjustment report naming pa");
+  CHECK(strstr(err, "least change: q kept, largest u change 1 rad/s at joint 'pa' (pa.u)") != NULL,
+        "locked: no adjustment report naming pa's rate");
   free(err);
   int complete;
   double tl;

@@ -71,7 +71,7 @@ hold)
     fail "held crank: first row t,q,u = $row, not 0,0.3,0.5 (to 1e-14)"
   k run free.json --t-end 0.01 -o free.csv
   [ "$rc" = 0 ] || fail "run free.json: exit $rc ($(cat err.txt))"
-  grep -q "largest adjustment .* at joint 'crank_pin'" err.txt || fail "free crank: no adjustment at crank_pin ($(cat err.txt))"
+  grep -q "largest q change .* rad at joint 'crank_pin' (crank_pin.q)" err.txt || fail "free crank: no adjustment at crank_pin ($(cat err.txt))"
   q=$(sed -n 2p free.csv | cut -d, -f2)
   awk -v q="$q" 'BEGIN { d = q - 0.3; exit !(d > 0.1 || d < -0.1) }' || fail "free crank: q $q, not moved"
   # Bricard's 6R is mobile only where its loop closes (six rows of full rank off it): pin1 held

@@ -10,8 +10,8 @@
 /* ---- loading ---- */
 
 /* The warnings of a loaded model as a list of str: the scene's, then the
- * assembly's (an initial state moved onto the loop closures, as the CLI
- * reports it: an adjustment above 1e-10). */
+ * assembly's (an initial state moved onto the loop closures: the CLI's
+ * line, ks_model_adjustment_text). */
 static PyObject *model_warnings(const ksp_model *self) {
   const ks_scene *sc = self->scene;
   const ks_model *m = self->model;
@@ -21,12 +21,8 @@ static PyObject *model_warnings(const ksp_model *self) {
     if (!w || PyList_Append(list, w)) Py_CLEAR(list);
     Py_XDECREF(w);
   }
-  if (list && m->adjust_joint >= 0 && m->max_adjustment > 1e-10) {
-    char text[KS_ERROR_TEXT];
-    snprintf(text, sizeof text,
-             "%s: the initial state was not consistent with the loop closures; assembled with the least "
-             "change, largest adjustment %.3g at joint '%s'",
-             sc->source, m->max_adjustment, sc->joints[m->adjust_joint].name);
+  char text[2 * KS_ERROR_TEXT];
+  if (list && ks_model_adjustment_text(m, text, sizeof text)) {
     PyObject *w = ksp_str(text);
     if (!w || PyList_Append(list, w)) Py_CLEAR(list);
     Py_XDECREF(w);
@@ -264,12 +260,16 @@ static PyObject *report_text(const ks_model *m) {
 /* Model.report() -> str */
 static PyObject *model_report(ksp_model *self, PyObject *unused) { return report_text(self->model); }
 
-/* The value of a report line: an int for a whole number, else the str. */
+/* The value of a report line: an int for a whole number, a float for another
+ * number (assembly_q, assembly_u), else the str. */
 static PyObject *report_value(const char *v) {
   const char *p = v + (*v == '-');
-  int digits = *p != 0;
+  int digits = *p != 0, numeric = *p >= '0' && *p <= '9';
   for (; *p; p++) digits &= *p >= '0' && *p <= '9';
-  return digits ? PyLong_FromString(v, NULL, 10) : ksp_str(v);
+  if (digits) return PyLong_FromString(v, NULL, 10);
+  char *end = NULL;
+  double x = numeric ? strtod(v, &end) : 0;
+  return numeric && end && !*end ? PyFloat_FromDouble(x) : ksp_str(v);
 }
 
 /* Model.check() -> dict: ks_model_report's key=value lines in their order,
@@ -345,8 +345,11 @@ static PyMethodDef model_methods[] = {
      "redundant (dependent rows), dof, loop_blocks, loop_closures, formulation and\n"
      "formulation_reason (what auto picks), integrator and integrator_reason (what auto\n"
      "picks at the default tolerances), planar (bool), planar_reason (None when planar),\n"
-     "and last redundant_rows (\"joint.fx\" .. \"joint.mz\" of each dependent row, from the\n"
-     "redundant_row lines). Counts are ints, reasons str."},
+     "when the assembly moved the given q0 / u0 assembly_q (float: the largest coordinate\n"
+     "change), assembly_q_unit (\"rad\", \"m\"), assembly_q_at (its column, \"crank.q\") and\n"
+     "the same three assembly_u* for the rates, and last redundant_rows (\"joint.fx\" ..\n"
+     "\"joint.mz\" of each dependent row, from the redundant_row lines). Counts are ints,\n"
+     "reasons str."},
     {"report", (PyCFunction)model_report, METH_NOARGS,
      "report() -> str\n\n"
      "The text `kanesim check` prints, byte for byte: its key=value lines (the public C\n"

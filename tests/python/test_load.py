@@ -2,6 +2,7 @@
 equals `kanesim check`'s lines, error messages equal the CLI's error lines
 (naming the file and the JSON path), warnings equal its warning lines, and
 gen's text equals `kanesim gen`'s output byte for byte."""
+import math
 import os
 import pathlib
 import tempfile
@@ -119,6 +120,32 @@ class TestLoad(unittest.TestCase):
         self.assertIsInstance(rope["planar_reason"], str)
         self.assertTrue(rope["planar_reason"])
         self.assertEqual((rope["bodies"], rope["dof"], rope["redundant_rows"]), (3, 9, []))
+
+    def test_assembly_report(self):
+        """four_bar.json with the rocker held at its q0 and 0.5 rad/s and the crank given 1.25 rad: the
+        assembly brings the crank back to 60 degrees (1.25 - pi/3 rad, the other joints' q0 already fit
+        that pose) and the coupler pin's rate is the largest (1.80489 rad/s, tests/test_adjustment.c's
+        velocity analysis); check() gives the amounts as floats, and the warning equals the CLI's."""
+        text = pathlib.Path(support.SCENES, "four_bar.json").read_text()
+        text = text.replace('"q0": 1.0471975511965976, "u0": 0}', '"q0": 1.25, "u0": 0}')
+        text = text.replace('"q0": 1.4530116432395255, "u0": 0}',
+                            '"q0": 1.4530116432395255, "u0": 0.5, "hold": true}')
+        path = self.write("moved_crank.json", text)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            d = kanesim.load(path).check()
+        self.assertAlmostEqual(d["assembly_q"], 1.25 - math.pi / 3, delta=1e-6)
+        self.assertEqual((d["assembly_q_unit"], d["assembly_q_at"]), ("rad", "crank_pin.q"))
+        self.assertAlmostEqual(d["assembly_u"], 1.80489, delta=1e-5)
+        self.assertEqual((d["assembly_u_unit"], d["assembly_u_at"]), ("rad/s", "coupler_pin.u"))
+        cli = support.cli("check", path)
+        self.assertEqual([str(w.message) for w in caught],
+                         [x[len("warning: "):] for x in cli.stderr.splitlines() if x.startswith("warning: ")])
+        self.assertIn("largest q change 0.203 rad at joint 'crank_pin' (crank_pin.q), largest u change 1.8 rad/s "
+                      "at joint 'coupler_pin' (coupler_pin.u)", str(caught[0].message))
+        keys, _ = check_lines(path)
+        self.assertEqual({k: v for k, v in keys.items() if k.startswith("assembly")},
+                         {k: str(v) for k, v in d.items() if k.startswith("assembly")})
 
     def test_load_errors_name_file_and_path(self):
         path = self.write("bad_mass.json", BAD_MASS)

@@ -21,6 +21,19 @@ typedef enum {
 /* Load component a constraint row carries, in the parent joint frame. */
 typedef enum { KS_COMP_FX = 0, KS_COMP_FY, KS_COMP_FZ, KS_COMP_MX, KS_COMP_MY, KS_COMP_MZ } ks_comp;
 
+/* The assembly's largest change of one joint coordinate (ks_model.assembly_q)
+ * or rate (assembly_u) against the scene's q0 / u0. Changes are compared in
+ * their units, lengths divided by the model's length_scale; a quaternion's
+ * four components count as one coordinate, its change the angle of the
+ * rotation between the given and the assembled orientation. */
+typedef struct ks_adjustment {
+  double amount;    /* |assembled - given| in unit (>= 0) */
+  int joint;        /* the joint, -1: no coordinate (rate) changed by more than 1e-10 (lengths: 1e-10 length_scale) */
+  int coord;        /* 0-based index into the joint's q0 (u0); a quaternion: its first component */
+  int ncoord;       /* 1, or 4 for a quaternion's angle */
+  const char *unit; /* "rad" or "m" (q), "rad/s" or "m/s" (u); "" when joint is -1 */
+} ks_adjustment;
+
 typedef struct ks_model {
   /* sizes */
   int nbody;        /* bodies, ground excluded */
@@ -94,8 +107,10 @@ typedef struct ks_model {
   /* initial state (consistent), maximal coordinates */
   double *q0;            /* (nq) */
   double *v0;            /* (nv) */
-  double max_adjustment; /* largest change of a joint coordinate or rate against q0/u0 */
+  double max_adjustment; /* largest change of a joint coordinate or rate against q0/u0, units mixed */
   int adjust_joint;      /* the joint of that change, -1: none */
+  ks_adjustment assembly_q; /* the largest change of a coordinate, in its unit */
+  ks_adjustment assembly_u; /* the largest change of a rate */
 
   /* structure, recorded once by the compile for the formulation choice, the
    * engines and `kanesim check` (model/structure.h) */
@@ -118,6 +133,19 @@ KANESIM_API void ks_model_free(ks_model **m);
  * in parallel planes (planar mode, three coordinates a body on the maximal
  * path): 1, or 0 and one line saying what breaks it into why (may be NULL). */
 KANESIM_API int ks_model_planar(const ks_model *m, char *why, int nwhy);
+
+/* The name of adjustment a's coordinate as the output columns name it
+ * (rate 0: of m->assembly_q's kind, "crank.q", "ball.q1..q4"; rate 1: "crank.u",
+ * "slider.u2") into buf (size n); "" when a->joint is -1. Returns buf. */
+KANESIM_API const char *ks_adjustment_coord_name(const ks_model *m, const ks_adjustment *a, int rate, char *buf,
+                                                 int n);
+
+/* The assembly's warning (one line, no "warning: " prefix) into buf (size n):
+ * "FILE: the initial state was not consistent with the loop closures; assembled
+ * with the least change: largest q change 0.747 rad at joint 'crank' (crank.q),
+ * largest u change ..." (or "q kept" / "u kept"). Returns 1 when there is one
+ * (assembly_q or assembly_u names a joint), else 0 and buf "". */
+KANESIM_API int ks_model_adjustment_text(const ks_model *m, char *buf, int n);
 
 /* "fx".."mz" */
 KANESIM_API const char *ks_comp_name(int comp);

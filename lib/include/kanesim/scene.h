@@ -38,6 +38,11 @@ KANESIM_API int ks_joint_type_nq(ks_joint_type t);
 KANESIM_API int ks_joint_type_nu(ks_joint_type t);
 /* Number of constraint rows a joint type imposes between two rigid bodies. */
 KANESIM_API int ks_joint_type_ncon(ks_joint_type t);
+/* Unit of coordinate i of a joint type (rate 0: of q0, "rad", "m" or
+ * "quaternion" for the four components of a spherical or free joint's
+ * rotation) or of its rate i (rate 1: "rad/s" or "m/s"); NULL when i is out of
+ * range. FORMAT.md's coordinate conventions. */
+KANESIM_API const char *ks_joint_coord_unit(ks_joint_type t, int rate, int i);
 /* Contract name of a joint type ("revolute", ...). */
 KANESIM_API const char *ks_joint_type_name(ks_joint_type t);
 /* Joint type of a contract name: 0 and *t set, or KS_ERR_ARGUMENT if unknown. */

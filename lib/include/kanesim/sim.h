@@ -163,8 +163,11 @@ KANESIM_API int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s,
  * bodies, joints, coordinates, constraints, redundant, dof, loop_blocks,
  * loop_closures, formulation and formulation_reason (auto's choice),
  * integrator and integrator_reason (auto's at the default tolerances), planar
- * (and planar_reason when 0), one redundant_row=JOINT.COMPONENT per dependent
- * row. Returns 0 or KS_ERR_IO on a write error. */
+ * (and planar_reason when 0), when the assembly moved a coordinate
+ * assembly_q, assembly_q_unit, assembly_q_at (m->assembly_q: amount, unit,
+ * column name) and the same three assembly_u* for a rate, one
+ * redundant_row=JOINT.COMPONENT per dependent row. Returns 0 or KS_ERR_IO on
+ * a write error. */
 KANESIM_API int ks_model_report(const ks_model *m, FILE *f);
 
 /* The name of an ordering option value ("auto", "metis", ...; "-" for -1). */

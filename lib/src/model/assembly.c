@@ -1,5 +1,6 @@
 /* Consistent initial state: tree kinematics, loop-block ranks, assembly, projection. */
 #include "model/assembly.h"
+#include "model/adjustment.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -323,37 +324,6 @@ static int assemble(ks_model *m, ks_maximal *e, int use_hold, int *held_fixed, k
                       s->source, j, s->joints[j].name);
 }
 
-/* Largest change of a joint coordinate or rate against the scene's q0/u0.
- * Without loop closures (every joint in the spanning tree; distance joints
- * never are) tree_kinematics satisfies every joint's rows by construction,
- * and what differs is the round-off of the round trip through maximal
- * coordinates (1.2e-10 at q0 or u0 = 1e6 on a double pendulum), not an
- * adjustment: nothing is reported. */
-static void adjustment_report(ks_model *m) {
-  const ks_scene *s = m->scene;
-  m->max_adjustment = 0;
-  m->adjust_joint = -1;
-  int closures = 0;
-  for (int j = 0; j < m->njoint; j++) closures += !m->joint_in_tree[j];
-  if (!closures) return;
-  for (int j = 0; j < m->njoint; j++) {
-    const ks_scene_joint *sj = &s->joints[j];
-    if (sj->nq == 0) continue;
-    double qj[7], uj[6];
-    ks_joint_state(m, j, m->q0, m->v0, sj->q0, qj, uj);
-    for (int i = 0; i < sj->nq; i++)
-      if (fabs(qj[i] - sj->q0[i]) > m->max_adjustment) {
-        m->max_adjustment = fabs(qj[i] - sj->q0[i]);
-        m->adjust_joint = j;
-      }
-    for (int i = 0; i < sj->nu; i++)
-      if (fabs(uj[i] - sj->u0[i]) > m->max_adjustment) {
-        m->max_adjustment = fabs(uj[i] - sj->u0[i]);
-        m->adjust_joint = j;
-      }
-  }
-}
-
 /* Assembly, then the rank decisions again, until they stay (three passes at
  * most); use_hold: keep the held joints' q0 / u0 (*held_fixed: refused because
  * the loops fix a held joint's rates). */
@@ -409,6 +379,6 @@ int ks_assemble_initial_state(ks_model *m, ks_error *err) {
     if (rc && err) *err = first;
   }
   if (rc) return rc;
-  adjustment_report(m);
+  ks_adjustment_measure(m);
   return 0;
 }

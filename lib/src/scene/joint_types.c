@@ -1,24 +1,27 @@
-/* Joint type tables: coordinate, rate and constraint counts and contract names. */
+/* Joint type tables: coordinate, rate and constraint counts, units and contract names. */
 #include "kanesim/scene.h"
 
 #include <string.h>
 
-/* One row per joint type, in ks_joint_type order. */
+/* One row per joint type, in ks_joint_type order; q: each coordinate's kind,
+ * 'a' an angle (rad, its rate rad/s), 'l' a length (m, m/s), 'q' a quaternion
+ * component (its rates the three of ω, rad/s); u: each rate's, 'a' or 'l'. */
 typedef struct {
   const char *name;
   int nq, nu, ncon;
+  const char *q, *u;
 } joint_type_info;
 
 static const joint_type_info joint_types[KS_JOINT_NTYPES] = {
-    [KS_JOINT_REVOLUTE] = {"revolute", 1, 1, 5},
-    [KS_JOINT_PRISMATIC] = {"prismatic", 1, 1, 5},
-    [KS_JOINT_SPHERICAL] = {"spherical", 4, 3, 3},
-    [KS_JOINT_UNIVERSAL] = {"universal", 2, 2, 4},
-    [KS_JOINT_CYLINDRICAL] = {"cylindrical", 2, 2, 4},
-    [KS_JOINT_PLANAR] = {"planar", 3, 3, 3},
-    [KS_JOINT_FIXED] = {"fixed", 0, 0, 6},
-    [KS_JOINT_FREE] = {"free", 7, 6, 0},
-    [KS_JOINT_DISTANCE] = {"distance", 0, 0, 1},
+    [KS_JOINT_REVOLUTE] = {"revolute", 1, 1, 5, "a", "a"},
+    [KS_JOINT_PRISMATIC] = {"prismatic", 1, 1, 5, "l", "l"},
+    [KS_JOINT_SPHERICAL] = {"spherical", 4, 3, 3, "qqqq", "aaa"},
+    [KS_JOINT_UNIVERSAL] = {"universal", 2, 2, 4, "aa", "aa"},
+    [KS_JOINT_CYLINDRICAL] = {"cylindrical", 2, 2, 4, "la", "la"},
+    [KS_JOINT_PLANAR] = {"planar", 3, 3, 3, "lla", "lla"},
+    [KS_JOINT_FIXED] = {"fixed", 0, 0, 6, "", ""},
+    [KS_JOINT_FREE] = {"free", 7, 6, 0, "lllqqqq", "lllaaa"},
+    [KS_JOINT_DISTANCE] = {"distance", 0, 0, 1, "", ""},
 };
 
 /* 1 when t is one of the contract's joint types. */
@@ -32,6 +35,15 @@ int ks_joint_type_nu(ks_joint_type t) { return joint_type_valid(t) ? joint_types
 
 /* Number of constraint rows a joint type imposes between two rigid bodies. */
 int ks_joint_type_ncon(ks_joint_type t) { return joint_type_valid(t) ? joint_types[t].ncon : 0; }
+
+/* Unit of coordinate i (rate: of rate i) of a joint type (scene.h). */
+const char *ks_joint_coord_unit(ks_joint_type t, int rate, int i) {
+  if (!joint_type_valid(t) || i < 0 || i >= (rate ? joint_types[t].nu : joint_types[t].nq)) return NULL;
+  char kind = (rate ? joint_types[t].u : joint_types[t].q)[i];
+  if (kind == 'q') return "quaternion";
+  if (kind == 'a') return rate ? "rad/s" : "rad";
+  return rate ? "m/s" : "m";
+}
 
 /* Contract name of a joint type ("revolute", ...); "unknown" for an invalid type. */
 const char *ks_joint_type_name(ks_joint_type t) {

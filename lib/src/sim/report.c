@@ -23,6 +23,14 @@ int ks_model_report(const ks_model *m, FILE *f) {
   int planar = ks_model_planar(m, why, sizeof why);
   fprintf(f, "planar=%d\n", planar);
   if (!planar) fprintf(f, "planar_reason=%s\n", why);
+  const ks_adjustment *adj[2] = {&m->assembly_q, &m->assembly_u};
+  for (int k = 0; k < 2; k++) {
+    if (adj[k]->joint < 0) continue;
+    char name[160];
+    ks_adjustment_coord_name(m, adj[k], k, name, sizeof name);
+    fprintf(f, "assembly_%c=%.6g\nassembly_%c_unit=%s\nassembly_%c_at=%s\n", "qu"[k], adj[k]->amount, "qu"[k],
+            adj[k]->unit, "qu"[k], name);
+  }
   for (int r = 0; r < m->nrow; r++)
     if (m->row_active[r] < 0)
       fprintf(f, "redundant_row=%s.%s\n", m->scene->joints[m->row_joint[r]].name, ks_comp_name(m->row_comp[r]));
