@@ -32,8 +32,14 @@
  *           stiff-spring stress scene and the loop scenes; the statistics say
  *           which ran.
  * failure   the exploding spring on ERK fails in one line naming the time,
- *           ARKODE's flag and the body; max_steps stops an ERK run there. */
+ *           ARKODE's flag and the body; max_steps stops an ERK run there.
+ * merson    Merson's 4(5) table (KS_ERK_TABLE=-2): its real stability limit
+ *           against the root of |R(-x)| = 1 for Merson's stability polynomial
+ *           1 + z + z²/2 + z³/6 + z⁴/24 + z⁵/144 (to the 1e-3 of the scan),
+ *           and the compare case's scenes and bounds on it (a wrong
+ *           coefficient drops the order: errors of 1e-4 and more). */
 #define _POSIX_C_SOURCE 200809L
+#include "integrate/erk_driver.h"
 #include "testsim.h"
 
 #define DT 0.01
@@ -276,6 +282,24 @@ static void case_failure(const char *dir) {
   free(c);
 }
 
+/* Merson's stability polynomial at real x. */
+static double merson_poly(double x) { return 1 + x + x * x / 2 + x * x * x / 6 + pow(x, 4) / 24 + pow(x, 5) / 144; }
+
+/* Merson's table: stability limit, then the compare case on it. */
+static void case_merson(const char *dir) {
+  double lo = 1, hi = 10; /* |R(-1)| < 1 < |R(-10)| */
+  for (int k = 0; k < 100; k++) {
+    double mid = 0.5 * (lo + hi);
+    if (fabs(merson_poly(-mid)) <= 1) lo = mid;
+    else hi = mid;
+  }
+  double got = ks_erk_real_stability(KS_ERK_MERSON);
+  printf("Merson real stability: table %.4f, polynomial %.6f\n", got, lo);
+  CHECK(fabs(got - lo) <= 1.1e-3, "Merson's real stability limit %.6f, the polynomial's %.6f", got, lo);
+  setenv("KS_ERK_TABLE", "-2", 1);
+  case_compare(dir);
+}
+
 int main(int argc, char **argv) {
   if (argc < 3) {
     fprintf(stderr, "usage: test_erk_driver compare|energy|loops|auto|failure SCENE_DIR\n");
@@ -287,6 +311,7 @@ int main(int argc, char **argv) {
   else if (!strcmp(c, "loops")) case_loops(dir);
   else if (!strcmp(c, "auto")) case_auto(dir);
   else if (!strcmp(c, "failure")) case_failure(dir);
+  else if (!strcmp(c, "merson")) case_merson(dir);
   else {
     fprintf(stderr, "unknown case %s\n", c);
     return 2;

@@ -61,5 +61,7 @@ ks_tuning ks_tuning_from_env(void) {
   const char *drop = getenv("KS_JOINT_DENSE_DROP");
   if (drop) snprintf(t.joint_dense_drop, sizeof t.joint_dense_drop, "%s", drop);
   t.joint_planar = env_int("KS_JOINT_PLANAR", 1) != 0;
+  t.erk_table = env_int("KS_ERK_TABLE", -1);
+  t.erk_adapt = env_int("KS_ERK_ADAPT", -1);
   return t;
 }

@@ -31,6 +31,8 @@
  *   KS_JOINT_HFULL        joint_hfull         0         1: the closure rows' full Hessian terms in Newton
  *   KS_JOINT_DENSE_DROP   joint_dense_drop    ""        blocks (lam_q, u_q, q_q, u_u) zeroed in the dense matrix
  *   KS_JOINT_PLANAR       joint_planar        1         0: the 3-D tree recursions on planar models too (joint_tree.h)
+ *   KS_ERK_TABLE          erk_table           auto      an ARKODE_ERKTableID, or -2: Merson 4(5) (erk_driver.c)
+ *   KS_ERK_ADAPT          erk_adapt           ARKODE's  ERKStepSetAdaptivityMethod's method (0 PID .. 5)
  */
 #ifndef KANESIM_TUNING_H
 #define KANESIM_TUNING_H
@@ -56,6 +58,8 @@ typedef struct ks_tuning {
   int joint_springs, joint_hfull;
   char joint_dense_drop[64];
   int joint_planar;        /* 0: planar models on the 3-D recursions */
+  int erk_table;           /* -1: ks_erk_default_table; -2: Merson 4(5); else an ARKODE_ERKTableID */
+  int erk_adapt;           /* -1: ARKODE's default controller */
 } ks_tuning;
 
 /* The knobs: defaults, replaced by the KS_* variables set in the environment now. */

@@ -9,6 +9,7 @@
 #include <arkode/arkode_erkstep.h>
 
 #include "integrate/driver_report.h"
+#include "base/tuning.h"
 #include "integrate/error_weights.h"
 #include "solver/parallel.h"
 
@@ -28,6 +29,25 @@ int ks_erk_default_table(double rtol) {
   return ARKODE_DORMAND_PRINCE_7_4_5;
 }
 
+/* Merson's 4(5) table (Hairer, Nørsett, Wanner I, II.4, table 4.1): five
+ * stages, the fourth-order solution, the error against Merson's estimator. */
+static ARKodeButcherTable merson_table(void) {
+  const realtype c[5] = {0, 1.0 / 3, 1.0 / 3, 0.5, 1};
+  const realtype A[25] = {0, 0, 0, 0, 0,
+                          1.0 / 3, 0, 0, 0, 0,
+                          1.0 / 6, 1.0 / 6, 0, 0, 0,
+                          1.0 / 8, 0, 3.0 / 8, 0, 0,
+                          0.5, 0, -1.5, 2, 0};
+  const realtype b[5] = {1.0 / 6, 0, 0, 2.0 / 3, 1.0 / 6};
+  const realtype e[5] = {0.1, 0, 0.3, 0.4, 0.2};
+  return ARKodeButcherTable_Create(5, 4, 3, (realtype *)c, (realtype *)A, (realtype *)b, (realtype *)e);
+}
+
+/* The table of an id: ARKODE's, or KS_ERK_MERSON. */
+static ARKodeButcherTable load_table(int table) {
+  return table == KS_ERK_MERSON ? merson_table() : ARKodeButcherTable_LoadERK((ARKODE_ERKTableID)table);
+}
+
 /* |R(-x)| of an explicit table at -x: R(z) = 1 + z bᵀ (I − z A)⁻¹ 1 by its
  * stage recursion k_i = 1 + z Σ_j<i a_ij k_j. */
 static double stability_at(ARKodeButcherTable B, double z) {
@@ -43,7 +63,7 @@ static double stability_at(ARKodeButcherTable B, double z) {
 
 /* The real-axis stability limit, scanned in steps of 1e-3. */
 double ks_erk_real_stability(int table) {
-  ARKodeButcherTable B = ARKodeButcherTable_LoadERK((ARKODE_ERKTableID)table);
+  ARKodeButcherTable B = load_table(table);
   if (!B) return 0;
   double x = 0;
   while (x < 50 && stability_at(B, -(x + 1e-3)) <= 1 + 1e-12) x += 1e-3;
@@ -100,7 +120,8 @@ int ks_erk_driver_create(const ks_engine *eng, const ks_sim_options *o, int tabl
   if (!d) return ks_error_set(err, KS_ERR_MEMORY, "out of memory");
   d->eng = *eng;
   d->opt = *o;
-  d->table = table >= 0 ? table : ks_erk_default_table(o->rtol);
+  ks_tuning tune = ks_tuning_from_env();
+  d->table = table != -1 ? table : tune.erk_table != -1 ? tune.erk_table : ks_erk_default_table(o->rtol);
   d->h_stab = h_stab;
   sunindextype ny = eng->ny, n = eng->off_alg;
   if (SUNContext_Create(NULL, &d->ctx)) goto fail;
@@ -132,7 +153,11 @@ int ks_erk_driver_create(const ks_engine *eng, const ks_sim_options *o, int tabl
   d->ark = ERKStepCreate(rhs_cb, 0.0, d->y, d->ctx);
   if (!d->ark) goto fail;
   ERKStepSetErrHandlerFn(d->ark, error_cb, d);
-  if (ERKStepSetUserData(d->ark, d) || ERKStepSetTableNum(d->ark, (ARKODE_ERKTableID)d->table)) goto fail;
+  ARKodeButcherTable B = load_table(d->table);
+  int bad = !B || ERKStepSetUserData(d->ark, d) || ERKStepSetTable(d->ark, B);
+  ARKodeButcherTable_Free(B); /* ERKStep keeps its own copy */
+  if (bad) goto fail;
+  if (tune.erk_adapt >= 0 && ERKStepSetAdaptivityMethod(d->ark, tune.erk_adapt, 1, 0, NULL)) goto fail;
   /* the IDA driver's tolerances on the coordinates and speeds (set_tolerances, IDA's weights) */
   if (ERKStepSStolerances(d->ark, d->opt.rtol, d->opt.atol)) goto fail;
   ERKStepSetMaxNumSteps(d->ark, -1); /* one step per call; max_steps is ours */

@@ -22,6 +22,9 @@
  * in erk_driver.c). */
 int ks_erk_default_table(double rtol);
 
+/* The id of Merson's 4(5) table (not one of ARKODE's). */
+#define KS_ERK_MERSON (-2)
+
 /* Largest step on the negative real axis where the table's stability function
  * stays <= 1 in modulus (|R(-x)| <= 1 for x in [0, the value]), from its
  * coefficients: DP5 3.306, Verner 6(5) 4.064, Fehlberg 8(7) 5.007. */
