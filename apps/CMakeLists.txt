@@ -6,8 +6,33 @@ add_custom_command(OUTPUT ${KANESIM_EMBED_C}
           -DSYMBOL=ks_embedded_scene_json -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   DEPENDS ${KANESIM_DEFAULT_SCENE} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
   COMMENT "Embedding the default scene")
+# The viewer's page template (kanesim view), embedded the same way.
+set(KANESIM_VIEW_TEMPLATE ${CMAKE_CURRENT_SOURCE_DIR}/viewer/view.html.in)
+set(KANESIM_VIEW_C ${CMAKE_CURRENT_BINARY_DIR}/view_template.c)
+add_custom_command(OUTPUT ${KANESIM_VIEW_C}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${KANESIM_VIEW_TEMPLATE} -DOUTPUT=${KANESIM_VIEW_C}
+          -DSYMBOL=ks_view_template -P ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  DEPENDS ${KANESIM_VIEW_TEMPLATE} ${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake
+  COMMENT "Embedding the viewer's page template")
 file(GLOB KANESIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-add_executable(kanesim_cli ${KANESIM_APP_SOURCES} ${KANESIM_EMBED_C})
+add_executable(kanesim_cli ${KANESIM_APP_SOURCES} ${KANESIM_EMBED_C} ${KANESIM_VIEW_C})
+# kanesim view: Debian libjs-three's folder (three.min.js, inlined into 3-D pages when they are written;
+# --three DIR at run time), and HDF5's headers and soname for reading runs (opened by dlopen, as the sink)
+find_path(KANESIM_THREE_DIR three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH
+  DOC "folder of three.min.js (Debian libjs-three) for kanesim view")
+if(NOT KANESIM_THREE_DIR)
+  message(STATUS "three.min.js not found (Debian libjs-three): kanesim view's 3-D pages need --three DIR")
+  set(_ks_three_dir /usr/share/javascript/three)
+else()
+  set(_ks_three_dir ${KANESIM_THREE_DIR})
+endif()
+get_filename_component(_ks_view_hdf5_real ${KANESIM_HDF5_LIBRARY} REALPATH)
+get_filename_component(_ks_view_hdf5_name ${_ks_view_hdf5_real} NAME)
+string(REGEX REPLACE "^(.*\\.so\\.[0-9]+).*$" "\\1" _ks_view_hdf5_soname ${_ks_view_hdf5_name})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/view_h5.c PROPERTIES
+  COMPILE_DEFINITIONS KS_HDF5_SONAME="${_ks_view_hdf5_soname}" INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmd_view.c PROPERTIES
+  COMPILE_DEFINITIONS KS_THREE_DIR="${_ks_three_dir}")
 set_target_properties(kanesim_cli PROPERTIES OUTPUT_NAME kanesim)
 target_include_directories(kanesim_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(kanesim_cli PRIVATE KANESIM_VERSION="${PROJECT_VERSION}")

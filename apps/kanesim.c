@@ -45,6 +45,7 @@ static const char usage[] =
     "  gen ropeladder --n N         a 3-D rope ladder: two ropes joined by N rungs (N loops)\n"
     "                               (layouts: kanesim gen --help)\n"
     "  convert MODEL -o SCENE.json  a URDF (.urdf) or MJCF (.xml) model as a JSON scene\n"
+    "  view RUN MODEL -o VIEW.html  one self-contained page playing a run (CSV or HDF5) of MODEL\n"
     "  putd --matrix \"a,b;c,d\" [--variant seed|stable] [--pivot none|norm|ordered]\n"
     "                               pseudo-uptriangular decomposition of a constraint matrix\n"
     "  help [COMMAND], -h, --help   this text, or COMMAND's options (also kanesim COMMAND --help)\n"
@@ -84,7 +85,7 @@ typedef struct {
 
 static const command commands[] = {
     {"run", ks_cmd_run},   {"check", ks_cmd_check},     {"putd", ks_cmd_putd},
-    {"gen", ks_cmd_gen},   {"convert", ks_cmd_convert},
+    {"gen", ks_cmd_gen},   {"convert", ks_cmd_convert}, {"view", ks_cmd_view},
 };
 #define NCOMMAND ((int)(sizeof commands / sizeof commands[0]))
 
