@@ -265,10 +265,11 @@ def check_2d(kanesim, browser, scenes, work):
     xs = cols["crank.x"] + cols["coupler.x"] + cols["rocker.x"]
     ys = cols["crank.y"] + cols["coupler.y"] + cols["rocker.y"]
     box = (min(xs) - 0.7, min(ys) - 0.7, max(xs) + 0.7, max(ys) + 0.7)
-    s = min((W - 60) / (box[2] - box[0]), (H - 100) / (box[3] - box[1]))
+    # the page fits the box into [30, W - 30] x [70, H - 50] px, equal scales, centred
+    s = min((W - 60) / (box[2] - box[0]), (H - 120) / (box[3] - box[1]))
 
     def pixel(x, y):
-        return W / 2 + s * (x - (box[0] + box[2]) / 2), H / 2 - s * (y - (box[1] + box[3]) / 2)
+        return W / 2 + s * (x - (box[0] + box[2]) / 2), 70 + (H - 120) / 2 - s * (y - (box[1] + box[3]) / 2)
 
     frag = "view=" + ",".join("%.6f" % v for v in box)
     ta, tb = 0.25, 0.75
