@@ -9,6 +9,8 @@ test_view.py browser KANESIM CHROMIUM SCENES TESTS WORK
     the run says (pixel probes at a body's mass centre, 2-D and 3-D).
 test_view.py errors KANESIM SCENES TESTS WORK
     the command's refusals: one error line naming the file.
+test_view.py models KANESIM SCENES TESTS WORK
+    pages of JSON, URDF, MJCF and generated models from CSV and HDF5 runs, 2-D and 3-D.
 Exit 77 (ctest: skipped) when CHROMIUM is not an executable.
 """
 import base64
@@ -429,6 +431,31 @@ def check_errors(kanesim, scenes, tests, work):
         fail("--max-frames 3 did not give 3 frames")
 
 
+def check_models(kanesim, scenes, tests, work):
+    """Pages of every kind of model (JSON, URDF, MJCF, gen:) from CSV and HDF5 runs, 2-D and 3-D as asked."""
+    cases = [  # model, run file, view options, the page's dims
+        (os.path.join(tests, "scenes", "urdf", "double_pendulum.urdf"), "dp.h5", [], 2),
+        (os.path.join(tests, "scenes", "urdf", "double_pendulum.urdf"), "dp.csv", ["--3d"], 3),
+        (os.path.join(tests, "scenes", "mjcf", "four_bar.xml"), "fbm.csv", [], 3),
+        (os.path.join(scenes, "iftomm_bricard.json"), "bricard.h5", [], 3),
+        (os.path.join(scenes, "iftomm_bricard.json"), "bricard.csv", ["--2d"], 2),
+        ("gen:rope:n=5", "rope.csv", [], 3),
+    ]
+    for model, runf, opts, dims in cases:
+        path, page = os.path.join(work, runf), os.path.join(work, runf + ".html")
+        run([kanesim, "run", model, "--t-end", "0.2", "--reactions", "--poses", "-o", path, "--no-progress"])
+        run([kanesim, "view", path, model, "-o", page] + opts)
+        text = open(page).read()
+        if "\"dims\":%d" % dims not in text or ("global.THREE" in text) != (dims == 3):
+            fail("view %s %s %s: not a %d-D page" % (runf, model, " ".join(opts), dims))
+        print("ok: %s of %s %s: a %d-D page of %d bytes" % (runf, os.path.basename(model), " ".join(opts), dims,
+                                                           len(text)))
+    # the page on stdout is the same page
+    p = run([kanesim, "view", path, model, "-o", "-"])
+    if p.stdout != open(page).read():
+        fail("view -o - differs from view -o FILE")
+
+
 def main():
     mode = sys.argv[1]
     if mode == "browser":
@@ -445,11 +472,11 @@ def main():
             print("console: no messages but %d SwiftShader deprecation notice(s)" % browser.allowed)
         finally:
             browser.close()
-    elif mode == "errors":
+    elif mode in ("errors", "models"):
         kanesim, scenes, tests, work = sys.argv[2:6]
         shutil.rmtree(work, ignore_errors=True)
         os.makedirs(work)
-        check_errors(kanesim, scenes, tests, work)
+        (check_errors if mode == "errors" else check_models)(kanesim, scenes, tests, work)
     else:
         fail("unknown mode " + mode)
     print("PASS")
