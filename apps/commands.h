@@ -10,6 +10,7 @@ int ks_cmd_putd(int argc, char **argv);
 int ks_cmd_gen(int argc, char **argv);
 int ks_cmd_convert(int argc, char **argv);
 int ks_cmd_view(int argc, char **argv);
+int ks_cmd_sweep(int argc, char **argv);
 
 /* The embedded default scene (apps/scenes/rhombic_linkage.json). */
 extern const char ks_embedded_scene_json[];

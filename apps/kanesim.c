@@ -48,6 +48,10 @@ static const char usage[] =
     "  view RUN MODEL -o VIEW.html  one self-contained page playing a run (CSV or HDF5) of MODEL\n"
     "  putd --matrix \"a,b;c,d\" [--variant seed|stable] [--pivot none|norm|ordered]\n"
     "                               pseudo-uptriangular decomposition of a constraint matrix\n"
+    "  sweep SPEC.json [--slurm] [--resume]\n"
+    "                               many runs of one scene (a grid, random samples) through GNU\n"
+    "                               parallel or a SLURM job array; sweep SPEC.json --collect:\n"
+    "                               one table of their stats and outputs\n"
     "  help [COMMAND], -h, --help   this text, or COMMAND's options (also kanesim COMMAND --help)\n"
     "  version, -V, --version       the version\n"
     "Every option also as --opt=value. The scene format: apps/scenes/FORMAT.md (installed in\n"
@@ -86,6 +90,7 @@ typedef struct {
 static const command commands[] = {
     {"run", ks_cmd_run},   {"check", ks_cmd_check},     {"putd", ks_cmd_putd},
     {"gen", ks_cmd_gen},   {"convert", ks_cmd_convert}, {"view", ks_cmd_view},
+    {"sweep", ks_cmd_sweep},
 };
 #define NCOMMAND ((int)(sizeof commands / sizeof commands[0]))
 
