@@ -169,24 +169,39 @@ class Browser:
                        ("Runtime.consoleAPICalled", "Runtime.exceptionThrown", "Log.entryAdded")]
         return out
 
-    def screenshot(self, page, frag, png):
-        """Load page#frag, let it draw, save a W x H screenshot to png: the decoded image (fails on any console
-        message but SwiftShader's deprecation notice)."""
+    def load(self, page, frag):
+        """Load page#frag and let it draw."""
         self.call("Page.navigate", url="about:blank")
         self.wait_event("Page.loadEventFired")
         self.call("Page.navigate", url="file://" + os.path.abspath(page) + "#" + frag)
         self.wait_event("Page.loadEventFired")
         self.call("Runtime.evaluate", awaitPromise=True,
                   expression="new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+
+    def evaluate(self, expression):
+        """The value of a JavaScript expression in the page."""
+        r = self.call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
+        if "exceptionDetails" in r:
+            fail("%s: %s" % (expression, r["exceptionDetails"]))
+        return r["result"].get("value")
+
+    def screenshot(self, page, frag, png):
+        """Load page#frag, let it draw, save a W x H screenshot to png: the decoded image (fails on any console
+        message but SwiftShader's deprecation notice)."""
+        self.load(page, frag)
         shot = self.call("Page.captureScreenshot", format="png")
         with open(png, "wb") as f:
             f.write(base64.b64decode(shot["data"]))
+        self.check_console(page + "#" + frag)
+        return read_png(png)
+
+    def check_console(self, where):
+        """Fail on any console message so far but SwiftShader's deprecation notice."""
         lines = self.console()
         bad = [l for l in lines if not ("swiftshader" in l.lower() and "deprecat" in l.lower())]
         self.allowed += len(lines) - len(bad)
         if bad:
-            fail("%s#%s: console messages:\n%s" % (page, frag, "\n".join(bad)))
-        return read_png(png)
+            fail("%s: console messages:\n%s" % (where, "\n".join(bad)))
 
     def close(self):
         try:
@@ -297,6 +312,33 @@ def check_2d(kanesim, browser, scenes, work):
         fail("2-D without poses: %d pixels of the crank's colour at its centre (%.1f, %.1f), wanted >= 20"
              % (dots, xa, ya))
     print("2-D without poses: %d pixels of the crank's dot at its centre" % dots)
+    check_controls(browser, page)
+
+
+def check_controls(browser, page):
+    """Without #t the page plays (the slider moves), Pause stops it, the slider sets the time."""
+    browser.load(page, "")
+    js = "document.getElementById('%s').%s"
+    v0 = int(browser.evaluate(js % ("slider", "value")))
+    time.sleep(0.6)
+    v1 = int(browser.evaluate(js % ("slider", "value")))
+    if not v1 > v0:
+        fail("controls: the page does not play (slider %d, then %d)" % (v0, v1))
+    if browser.evaluate(js % ("play", "textContent")) != "Pause":
+        fail("controls: playing, the button does not offer Pause")
+    browser.evaluate(js % ("play", "click()"))
+    v2 = int(browser.evaluate(js % ("slider", "value")))
+    time.sleep(0.3)
+    v3 = int(browser.evaluate(js % ("slider", "value")))
+    if v3 != v2 or browser.evaluate(js % ("play", "textContent")) != "Play":
+        fail("controls: Pause did not stop the page (slider %d, then %d)" % (v2, v3))
+    label = browser.evaluate("(() => { const s = document.getElementById('slider'); s.value = '5000';"
+                             " s.dispatchEvent(new Event('input')); return document.getElementById('time').textContent; })()")
+    if label != "t = 0.500 s":
+        fail("controls: the slider at its middle shows '%s', wanted 't = 0.500 s'" % label)
+    browser.check_console(page + " (controls)")
+    print("controls: playing moved the slider %d -> %d, Pause held it at %d, the slider's middle is %s" %
+          (v0, v1, v2, label))
 
 
 def check_3d(kanesim, browser, tests, work):
