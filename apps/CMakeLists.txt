@@ -31,6 +31,9 @@ get_filename_component(_ks_view_hdf5_name ${_ks_view_hdf5_real} NAME)
 string(REGEX REPLACE "^(.*\\.so\\.[0-9]+).*$" "\\1" _ks_view_hdf5_soname ${_ks_view_hdf5_name})
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/view_h5.c PROPERTIES
   COMPILE_DEFINITIONS KS_HDF5_SONAME="${_ks_view_hdf5_soname}" INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}")
+# kanesim sweep --collect -o FILE.h5: the same headers and soname (HDF5 by dlopen)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sweep_h5.c PROPERTIES
+  COMPILE_DEFINITIONS KS_HDF5_SONAME="${_ks_view_hdf5_soname}" INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}")
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmd_view.c PROPERTIES
   COMPILE_DEFINITIONS KS_THREE_DIR="${_ks_three_dir}")
 set_target_properties(kanesim_cli PROPERTIES OUTPUT_NAME kanesim)

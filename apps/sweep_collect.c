@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "sweep_case.h"
+#include "sweep_h5.h"
 #include "sweep_io.h"
 
 /* Write one CSV field: as it is, or quoted (RFC 4180) when it holds a comma, quote or line break. */
@@ -26,6 +27,16 @@ static void csv_field(FILE *f, const char *s, int first) {
     fputc(*c, f);
   }
   fputc('"', f);
+}
+
+/* The table (a list of rows, each a list of strings; the header first) as CSV into f. */
+static void write_csv(FILE *f, json_t *table) {
+  size_t r, c;
+  json_t *row, *cell;
+  json_array_foreach(table, r, row) {
+    json_array_foreach(row, c, cell) csv_field(f, json_string_value(cell), c == 0);
+    fputc('\n', f);
+  }
 }
 
 /* A number as its shortest exact text (sw_number_text) in buf. */
@@ -55,57 +66,54 @@ static char *case_value(json_t *c, const char *k) {
   return v ? sw_value_text(v) : strdup("");
 }
 
-/* Write the table into f. */
-static void write_table(FILE *f, const sw_spec *sp, json_t *cases, json_t *results) {
-  json_t *stats = stat_names(results);
-  static const char *const fixed[] = {"case", "status", "error"};
-  for (int i = 0; i < 3; i++) csv_field(f, fixed[i], i == 0);
-  for (int j = 0; j < sp->nkey; j++) csv_field(f, sp->keys[j].path, 0);
-  static const char *const meas[] = {"elapsed_s", "max_rss_mb", "step_s", "warnings"};
-  for (int i = 0; i < 4; i++) csv_field(f, meas[i], 0);
+/* Append text (NULL: "") to row. */
+static void add(json_t *row, const char *text) { json_array_append_new(row, json_string(text ? text : "")); }
+
+/* The table of the cases: a list of rows of strings, the header first (sweep_collect.h's columns). */
+static json_t *build_table(const sw_spec *sp, json_t *cases, json_t *results) {
+  json_t *stats = stat_names(results), *table = json_array(), *h = json_array();
+  json_array_append_new(table, h);
+  static const char *const fixed[] = {"case", "status", "error", "elapsed_s", "max_rss_mb", "step_s", "warnings"};
+  for (int i = 0; i < 3; i++) add(h, fixed[i]);
+  for (int j = 0; j < sp->nkey; j++) add(h, sp->keys[j].path);
+  for (int i = 3; i < 7; i++) add(h, fixed[i]);
   size_t i;
   json_t *s;
   json_array_foreach(stats, i, s) {
     char name[300];
     snprintf(name, sizeof name, "stat.%s", json_string_value(s));
-    csv_field(f, name, 0);
+    add(h, name);
   }
-  for (int o = 0; o < sp->noutput; o++) csv_field(f, sp->outputs[o], 0);
-  fputc('\n', f);
+  for (int o = 0; o < sp->noutput; o++) add(h, sp->outputs[o]);
   for (long k = 0; k < sp->ncase; k++) {
-    json_t *c = json_array_get(cases, (size_t)k), *r = json_array_get(results, (size_t)k);
+    json_t *c = json_array_get(cases, (size_t)k), *r = json_array_get(results, (size_t)k), *row = json_array();
+    json_array_append_new(table, row);
     char b[64];
     snprintf(b, sizeof b, "%ld", k);
-    csv_field(f, b, 1);
+    add(row, b);
     const char *status = json_string_value(json_object_get(r, "status"));
-    csv_field(f, status ? status : "missing", 0);
-    const char *err = json_string_value(json_object_get(r, "error"));
-    csv_field(f, err ? err : "", 0);
+    add(row, status ? status : "missing");
+    add(row, json_string_value(json_object_get(r, "error")));
     for (int j = 0; j < sp->nkey; j++) {
       char *t = case_value(c, sp->keys[j].path);
-      csv_field(f, t ? t : "", 0);
+      add(row, t);
       free(t);
     }
     json_t *st = json_object_get(r, "stats");
     int have = json_object_get(r, "elapsed_s") != NULL;
-    csv_field(f, have ? num(b, sizeof b, json_number_value(json_object_get(r, "elapsed_s"))) : "", 0);
-    csv_field(f, have ? num(b, sizeof b, json_number_value(json_object_get(r, "max_rss_kb")) / 1024.0) : "", 0);
+    add(row, have ? num(b, sizeof b, json_number_value(json_object_get(r, "elapsed_s"))) : "");
+    add(row, have ? num(b, sizeof b, json_number_value(json_object_get(r, "max_rss_kb")) / 1024.0) : "");
     const char *wall = json_string_value(json_object_get(st, "wall_s"));
     const char *steps = json_string_value(json_object_get(st, "steps"));
     double nsteps = steps ? strtod(steps, NULL) : 0;
-    csv_field(f, wall && nsteps > 0 ? num(b, sizeof b, strtod(wall, NULL) / nsteps) : "", 0);
-    csv_field(f, have ? num(b, sizeof b, json_number_value(json_object_get(r, "warnings"))) : "", 0);
-    json_array_foreach(stats, i, s) {
-      const char *v = json_string_value(json_object_get(st, json_string_value(s)));
-      csv_field(f, v ? v : "", 0);
-    }
-    for (int o = 0; o < sp->noutput; o++) {
-      const char *v = json_string_value(json_object_get(json_object_get(r, "outputs"), sp->outputs[o]));
-      csv_field(f, v ? v : "", 0);
-    }
-    fputc('\n', f);
+    add(row, wall && nsteps > 0 ? num(b, sizeof b, strtod(wall, NULL) / nsteps) : "");
+    add(row, have ? num(b, sizeof b, json_number_value(json_object_get(r, "warnings"))) : "");
+    json_array_foreach(stats, i, s) add(row, json_string_value(json_object_get(st, json_string_value(s))));
+    for (int o = 0; o < sp->noutput; o++)
+      add(row, json_string_value(json_object_get(json_object_get(r, "outputs"), sp->outputs[o])));
   }
   json_decref(stats);
+  return table;
 }
 
 /* Collect the table (sweep_collect.h). */
@@ -142,29 +150,34 @@ int sw_collect(const sw_spec *sp, const char *output) {
     }
     json_array_append_new(results, r);
   }
-  char *text = NULL;
-  size_t len = 0;
-  FILE *f = open_memstream(&text, &len);
-  if (!f) return ks_cli_error("sweep: out of memory");
-  write_table(f, sp, cases, results);
-  int bad = ferror(f);
-  if (fclose(f) || bad) {
-    free(text);
-    return ks_cli_error("sweep: out of memory");
-  }
+  json_t *table = build_table(sp, cases, results);
   json_decref(cases);
   json_decref(results);
   char path[PATH_MAX];
-  int rc = 0;
-  if (output && !strcmp(output, "-")) {
-    if (fwrite(text, 1, len, stdout) != len || fflush(stdout)) rc = ks_cli_write_failed("stdout", errno);
-    snprintf(path, sizeof path, "stdout");
-  } else {
-    if (output) rc = sw_path(path, sizeof path, "%s", output);
-    else rc = sw_path(path, sizeof path, "%s/summary.csv", sp->dir);
-    rc = rc || sw_write_file(path, text, len);
+  int rc = output ? sw_path(path, sizeof path, "%s", output) : sw_path(path, sizeof path, "%s/summary.csv", sp->dir);
+  const char *ext = strrchr(path, '.');
+  if (!rc && ext && (!strcmp(ext, ".h5") || !strcmp(ext, ".hdf5"))) {
+    char msg[PATH_MAX + 512];
+    if (sw_h5_write_table(path, table, sp->file, msg, sizeof msg)) rc = ks_cli_error("%s", msg);
+  } else if (!rc) {
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
+    if (f) write_csv(f, table);
+    if (!f || fclose(f)) {
+      free(text);
+      json_decref(table);
+      return ks_cli_error("sweep: out of memory");
+    }
+    if (!strcmp(path, "-")) {
+      if (fwrite(text, 1, len, stdout) != len || fflush(stdout)) rc = ks_cli_write_failed("stdout", errno);
+      snprintf(path, sizeof path, "stdout");
+    } else {
+      rc = sw_write_file(path, text, len);
+    }
+    free(text);
   }
-  free(text);
+  json_decref(table);
   if (rc) return 1;
   if (failed || missing)
     return ks_cli_error("sweep: %ld of %ld cases failed, %ld have no result (case %0*ld: %s); the table: %s", failed,

@@ -103,6 +103,30 @@ parallel)
   [ "$rc" = 0 ] || fail "collect: exit $rc ($(cat err.txt))"
   [ "$(cat out.txt)" = "$PWD/run/summary.csv: 8 cases" ] || fail "collect's line: $(cat out.txt)"
   check_chain8 run/summary.csv
+  # -o FILE.h5: the same table as HDF5 (/data: the numeric columns, /text: the others), read back by h5py
+  k sweep chain8.json --dir run --collect -o table.h5
+  [ "$rc" = 0 ] && [ "$(cat out.txt)" = "table.h5: 8 cases" ] || fail "collect -o table.h5: exit $rc ($(cat out.txt err.txt))"
+  /usr/bin/python3 - run/summary.csv table.h5 << 'EOF' || fail "the HDF5 table differs from the CSV"
+import csv, math, sys
+import h5py
+rows = list(csv.reader(open(sys.argv[1])))
+head = rows[0]
+f = h5py.File(sys.argv[2], "r")
+num = f["data"].attrs["columns"].decode().split(",")
+txt = f["text"].attrs["columns"].decode().split(",")
+assert sorted(num + txt) == sorted(head), (num, txt)
+assert "stat.steps" in num and "status" in txt and "stat.formulation" in txt, (num, txt)
+assert f["data"].shape == (8, len(num)) and f["text"].shape == (8, len(txt))
+for r, row in enumerate(rows[1:]):
+    for c, name in enumerate(head):
+        if name in num:
+            v = f["data"][r, num.index(name)]
+            assert (row[c] == "" and math.isnan(v)) or float(row[c]) == v, (r, name, row[c], v)
+        else:
+            assert f["text"][r, txt.index(name)].decode() == row[c], (r, name)
+assert f.attrs["spec"].decode() == "chain8.json"
+print("HDF5 table: %d numeric and %d text columns, equal to the CSV" % (len(num), len(txt)))
+EOF
   # -o -: the same table on stdout
   k sweep chain8.json --dir run --collect -o -
   [ "$rc" = 0 ] && cmp -s out.txt run/summary.csv || fail "collect -o - differs from summary.csv"
