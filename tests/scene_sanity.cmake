@@ -20,7 +20,7 @@ add_test(NAME scene_sanity.cli_u0
     st=0; \"$0\" check u0_1e300.json > /dev/null 2> u0_1e300.err || st=$?
     cat u0_1e300.err
     test $st -eq 1 && test $(wc -l < u0_1e300.err) -eq 1
-    grep -q '^error: u0_1e300.json: joints\\[1\\].u0: joint .pin2. (revolute): rate 1e+300 rad/s' u0_1e300.err
+    grep -q '^error: u0_1e300.json:12:109: joints\\[1\\].u0: joint .pin2. (revolute): rate 1e+300 rad/s' u0_1e300.err
     ! grep -q 'loop closures' u0_1e300.err
     \"$0\" check u0_1e6.json > /dev/null 2> u0_1e6.err
     cat u0_1e6.err

@@ -166,7 +166,7 @@ bad_input)
   [ "$(wc -l < err.txt)" = 1 ] || fail "more than one line"
   sed 's/"parent": "ground", "child": "rod1"/"parent": "ground", "child": "rodX"/' "$scenes/rhombic_linkage.json" > unknown.json
   "$cli" run unknown.json 2> err.txt && fail "unknown body accepted"
-  grep -q "^error: unknown.json: joints\[0\]\.child: .*rodX" err.txt || fail "unknown: $(cat err.txt)"
+  grep -q "^error: unknown.json:10:71: joints\[0\]\.child: .*rodX" err.txt || fail "unknown: $(cat err.txt)"
   # a loop that cannot close (ground pin 5 m away): one error line naming a joint
   sed 's/"position": \[0.5, 0, 0\], "rotation"/"position": [5.0, 0, 0], "rotation"/' "$scenes/rhombic_linkage.json" > far.json
   grep -q '5.0, 0, 0' far.json || fail "far.json not made"

@@ -10,7 +10,7 @@
  *     refused with KS_ERR_ASSEMBLY and the one line names joints[2].hold
  *     (rocker_pin); a non-boolean hold is a scene error at its path;
  *   strict: a misspelt key is a warning without the flag (scene loads) and the
- *     error "<t>: joints[0].hold_: unknown key (did you mean 'hold'?)" with it.
+ *     error "<t>:11:134: joints[0].hold_: unknown key (did you mean 'hold'?)" with it.
  *
  *   test_hold hold|impossible|strict SCENE_DIR */
 #include <math.h>
@@ -115,7 +115,7 @@ static void test_impossible(const char *dir) {
   ks_scene_free(&sc);
   rc = open_text(num, &sc, &m, &err);
   printf("hold 1: rc %d, %s\n", rc, err.text);
-  CHECK(rc == KS_ERR_SCENE && !strcmp(err.text, "<t>: joints[0].hold: expected true or false, got a number"),
+  CHECK(rc == KS_ERR_SCENE && !strcmp(err.text, "<t>:11:118: joints[0].hold: expected true or false, got a number"),
         "hold 1: rc %d, '%s'", rc, err.text);
   ks_model_free(&m);
   ks_scene_free(&sc);
@@ -143,7 +143,7 @@ static void test_strict(const char *dir) {
   rc = ks_scene_load_string_flags(typo, "<t>", KS_SCENE_STRICT, &sc, &err);
   printf("strict: rc %d, %s\n", rc, err.text);
   CHECK(rc == KS_ERR_SCENE && sc == NULL, "strict: rc %d", rc);
-  CHECK(!strcmp(err.text, "<t>: joints[0].hold_: unknown key (did you mean 'hold'?)"), "strict: '%s'", err.text);
+  CHECK(!strcmp(err.text, "<t>:11:134: joints[0].hold_: unknown key (did you mean 'hold'?)"), "strict: '%s'", err.text);
   char *path = tu_strf("%s/four_bar.json", dir);
   rc = ks_scene_load_file_flags(path, KS_SCENE_STRICT, &sc, &err);
   CHECK(rc == 0 && sc && sc->nwarning == 0, "strict four_bar.json: rc %d (%s)", rc, rc ? err.text : "");

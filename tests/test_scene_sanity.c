@@ -151,28 +151,28 @@ typedef struct {
 
 static const bad_value g_bad[] = {
     {"mass 1e308", "\"mass\": 1.0", "\"mass\": 1e308",
-     "dp.json: bodies[0].mass: body 'rod1': mass 1e+308 exceeds 1e+150, the largest magnitude a scene may hold "
+     "dp.json:5:30: bodies[0].mass: body 'rod1': mass 1e+308 exceeds 1e+150, the largest magnitude a scene may hold "
      "(the integrator's norms square it)",
      KS_ERR_SCENE, NULL, NULL},
     {"gravity 1e308", "[0, -9.81, 0]", "[0, -1e308, 0]",
-     "dp.json: gravity[1]: gravity: component -1e+308 exceeds 1e+150, the largest magnitude a scene may hold "
+     "dp.json:3:18: gravity[1]: gravity: component -1e+308 exceeds 1e+150, the largest magnitude a scene may hold "
      "(the integrator's norms square it)",
      KS_ERR_SCENE, NULL, NULL},
     {"torque 1e308", "\"forces\": []", "\"forces\": [{\"type\": \"joint_torque\", \"joint\": \"pin1\", \"value\": 1e308}]",
-     "dp.json: forces[0].value: joint_torque on joint 'pin1': value 1e+308 exceeds 1e+150, the largest magnitude a "
+     "dp.json:14:65: forces[0].value: joint_torque on joint 'pin1': value 1e+308 exceeds 1e+150, the largest magnitude a "
      "scene may hold (the integrator's norms square it)",
      KS_ERR_SCENE, NULL, NULL},
     {"stiffness 1e308", "\"forces\": []",
      "\"forces\": [{\"type\": \"spring\", \"body1\": \"ground\", \"body2\": \"rod2\", \"stiffness\": 1e308}]",
-     "dp.json: forces[0].stiffness: spring between the ground and body 'rod2': stiffness 1e+308 exceeds 1e+150, the "
+     "dp.json:14:82: forces[0].stiffness: spring between the ground and body 'rod2': stiffness 1e+308 exceeds 1e+150, the "
      "largest magnitude a scene may hold (the integrator's norms square it)",
      KS_ERR_SCENE, NULL, NULL},
     {"q0 1e300", "\"q0\": 0.5, \"u0\": 0}", "\"q0\": 1e300, \"u0\": 0}",
-     "dp.json: joints[1].q0: joint 'pin2' (revolute): angle 1e+300 rad is meaningless: beyond 1e+12 rad an angle's "
+     "dp.json:12:98: joints[1].q0: joint 'pin2' (revolute): angle 1e+300 rad is meaningless: beyond 1e+12 rad an angle's "
      "round-off (here 2.2e+284 rad) exceeds 0.00022 rad",
      KS_ERR_SCENE, NULL, NULL},
     {"u0 1e300", "\"q0\": 0.5, \"u0\": 0}", "\"q0\": 0.5, \"u0\": 1e300}",
-     "dp.json: joints[1].u0: joint 'pin2' (revolute): rate 1e+300 rad/s carries the angle 1e+300 rad within the "
+     "dp.json:12:109: joints[1].u0: joint 'pin2' (revolute): rate 1e+300 rad/s carries the angle 1e+300 rad within the "
      "scene's t_end 1 s, beyond 1e+12 rad, where it is meaningless (round-off above 0.00022 rad)",
      KS_ERR_SCENE, NULL, NULL},
     /* jansson does not parse a number beyond the double range (it would be inf) */
@@ -182,40 +182,40 @@ static const bad_value g_bad[] = {
      "dp.json:5:35: malformed JSON: real number overflow near '-1e999'", KS_ERR_JSON, NULL, NULL},
     /* legal numbers whose products leave the range */
     {"weight", "\"mass\": 1.0", "\"mass\": 5e149",
-     "dp.json: bodies[0].mass: body 'rod1': its weight m |g| (5e+149 kg x 9.81 m/s^2) is 4.91e+150 N, beyond 1e+150 "
+     "dp.json:5:30: bodies[0].mass: body 'rod1': its weight m |g| (5e+149 kg x 9.81 m/s^2) is 4.91e+150 N, beyond 1e+150 "
      "(the integrator's norms square forces, moments / L and accelerations)",
      KS_ERR_SCENE, NULL, NULL},
     {"spring force", "\"forces\": []",
      "\"forces\": [{\"type\": \"spring\", \"body1\": \"ground\", \"body2\": \"rod2\", \"stiffness\": 1e150, "
      "\"rest_length\": 10}]",
-     "dp.json: forces[0].stiffness: spring between the ground and body 'rod2': its force k l (stiffness 1e+150 N/m x "
+     "dp.json:14:82: forces[0].stiffness: spring between the ground and body 'rod2': its force k l (stiffness 1e+150 N/m x "
      "l = 10 m, the larger of rest_length and L) is 1e+151 N, beyond 1e+150 (the integrator's norms square forces, "
      "moments / L and accelerations)",
      KS_ERR_SCENE, NULL, NULL},
     {"torque acceleration", "\"forces\": []",
      "\"forces\": [{\"type\": \"joint_torque\", \"joint\": \"pin2\", \"value\": 1e140}]",
-     "dp.json: forces[0].value: joint_torque on joint 'pin2': the acceleration T / (m L) of its torque 1e+140 N m "
+     "dp.json:14:65: forces[0].value: joint_torque on joint 'pin2': the acceleration T / (m L) of its torque 1e+140 N m "
      "(m = 1e-20 kg, L = 0.5 m) is 2e+160 m/s^2, beyond 1e+150 (the integrator's norms square forces, moments / L "
      "and accelerations)",
      KS_ERR_SCENE, "\"name\": \"rod2\", \"mass\": 1.0", "\"name\": \"rod2\", \"mass\": 1e-20"},
     {"spherical rate", "\"type\": \"revolute\", \"parent\": \"rod1\"", "\"type\": \"spherical\", \"parent\": \"rod1\"",
-     "dp.json: joints[1].u0[2]: joint 'pin2' (spherical): the centripetal acceleration u^2 L of its rate 1e+100 "
+     "dp.json:12:105: joints[1].u0[2]: joint 'pin2' (spherical): the centripetal acceleration u^2 L of its rate 1e+100 "
      "rad/s is 5e+199 m/s^2, beyond 1e+150 (the integrator's norms square forces, moments / L and accelerations)",
      KS_ERR_SCENE, "\"q0\": 0.5, \"u0\": 0}", "\"u0\": [0, 0, 1e100]}"},
     {"inertia 1e308", "[0.0001, 0.08333333333333333, 0.08333333333333333]", "[1e308, 1e308, 1e308]",
-     "dp.json: bodies[0].inertia[0]: body 'rod1': inertia 1e+308 exceeds 1e+150, the largest magnitude a scene may "
+     "dp.json:5:47: bodies[0].inertia[0]: body 'rod1': inertia 1e+308 exceeds 1e+150, the largest magnitude a scene may "
      "hold (the integrator's norms square it)",
      KS_ERR_SCENE, NULL, NULL},
     {"prismatic q0 1e20", "\"type\": \"revolute\", \"parent\": \"rod1\"", "\"type\": \"prismatic\", \"parent\": \"rod1\"",
-     "dp.json: joints[1].q0: joint 'pin2' (prismatic): translation 1e+20 m is meaningless at the mechanism's length "
+     "dp.json:12:98: joints[1].q0: joint 'pin2' (prismatic): translation 1e+20 m is meaningless at the mechanism's length "
      "scale L = 0.5 m: beyond 1e+12 L = 5e+11 m its round-off (here 2.2e+04 m) exceeds 0.00022 L",
      KS_ERR_SCENE, "\"q0\": 0.5, \"u0\": 0}", "\"q0\": 1e20, \"u0\": 0}"},
     {"mass 1e-200", "\"mass\": 1.0", "\"mass\": 1e-200",
-     "dp.json: bodies[0].mass: body 'rod1': mass 1e-200 is below 1e-150: its inverse, which the equations form, "
+     "dp.json:5:30: bodies[0].mass: body 'rod1': mass 1e-200 is below 1e-150: its inverse, which the equations form, "
      "would exceed 1e+150",
      KS_ERR_SCENE, NULL, NULL},
     {"body velocity 1e300", "\"mass\": 1.0,", "\"mass\": 1.0, \"velocity\": [0, 1e300, 0],",
-     "dp.json: bodies[0].velocity[1]: body 'rod1': rate 1e+300 m/s carries the position 1e+300 m within the scene's "
+     "dp.json:5:51: bodies[0].velocity[1]: body 'rod1': rate 1e+300 m/s carries the position 1e+300 m within the scene's "
      "t_end 1 s, beyond 5e+11 m, where it is meaningless (round-off above 0.00011 m)",
      KS_ERR_SCENE, NULL, NULL},
 };

@@ -31,7 +31,7 @@ strict)
   crank '"q0": 1.0471975511965976, "u0": 0, "hold_": true}' typo.json
   grep -q hold_ typo.json || fail "the typo was not written"
   cp "$scenes/four_bar.json" clean.json
-  want='error: typo.json: joints[0].hold_: unknown key (did you mean '"'hold'"'?)'
+  want='error: typo.json:11:134: joints[0].hold_: unknown key (did you mean '"'hold'"'?)'
   for cmd in check run; do
     extra=; [ $cmd = run ] && extra="--t-end 0.02 -o -"
     k $cmd typo.json $extra
@@ -56,7 +56,7 @@ strict)
   k check --strict - < clean.json
   [ "$rc" = 0 ] && ! [ -s err.txt ] || fail "check --strict - on a clean scene: exit $rc ($(cat err.txt))"
   k check --strict - < typo.json
-  [ "$rc" != 0 ] && [ "$(wc -l < err.txt)" = 1 ] && grep -q "^error: <stdin>: .*unknown key" err.txt \
+  [ "$rc" != 0 ] && [ "$(wc -l < err.txt)" = 1 ] && grep -qx "error: <stdin>:11:134: joints\[0\].hold_: unknown key (did you mean 'hold'?)" err.txt \
     || fail "check --strict - on a misspelt key: exit $rc ($(cat err.txt))"
   k check --strict=1 clean.json
   one_error "error: check: option '--strict' takes no value" "check --strict=1"

@@ -139,8 +139,9 @@ PyObject *ksp_from_dict(PyObject *cls, PyObject *args, PyObject *kw) {
   ks_scene *scene = NULL;
   ks_error err = {0};
   int rc;
-  Py_BEGIN_ALLOW_THREADS /* utf8 stays valid: text is held */
-  rc = ks_scene_load_string(utf8, source, &scene, &err);
+  /* utf8 stays valid: text is held; its lines are json.dumps's, not the user's: no LINE:COL */
+  Py_BEGIN_ALLOW_THREADS
+  rc = ks_scene_load_string_flags(utf8, source, KS_SCENE_NO_POSITION, &scene, &err);
   Py_END_ALLOW_THREADS
   PyObject *m = ksp_model_make(rc, scene, &err);
   Py_DECREF(text);
@@ -331,7 +332,8 @@ PyDoc_STRVAR(cls_from_dict_doc,
              "Scene.from_dict(d, source=\"<dict>\") -> Scene\n\n"
              "A scene given as the dict json.load(scene_file) gives (the keys of apps/scenes/FORMAT.md);\n"
              "numpy arrays and scalars are taken as lists and numbers. Errors name the JSON path as for a\n"
-             "file (\"<dict>: bodies[1].mass: ...\"); NaN or infinity: ValueError.");
+             "file, without a line and column (\"<dict>: bodies[1].mass: ...\"); NaN or infinity:\n"
+             "ValueError.");
 
 static PyMethodDef model_methods[] = {
     {"load", (PyCFunction)(void (*)(void))ksp_load, METH_VARARGS | METH_KEYWORDS | METH_CLASS, cls_load_doc},

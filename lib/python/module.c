@@ -273,8 +273,9 @@ PyDoc_STRVAR(load_doc,
              "consistent initial state, the loop blocks' rank. path is a str, bytes or\n"
              "os.PathLike. The scene's warnings (unknown keys, an assembled initial state)\n"
              "are issued as kanesim.SceneWarning and kept in Model.warnings.\n"
-             "Raises kanesim.Error with the library's message, which names the file and the\n"
-             "JSON path (\"FILE: bodies[1].mass: ...\") or line and column for malformed JSON.");
+             "Raises kanesim.Error with the library's message, which names the file, the line\n"
+             "and column of the value and its JSON path (\"FILE:2:49: bodies[1].mass: ...\"),\n"
+             "or the line and column of malformed JSON.");
 PyDoc_STRVAR(loads_doc,
              "loads(text, source=\"<string>\") -> Scene\n\n"
              "The same as load() from the text of a scene (Scene.loads); source names it in messages.");
@@ -319,7 +320,7 @@ static struct PyModuleDef ksp_module = {
 
 PyDoc_STRVAR(error_doc,
              "A kanesim library error: str(e) is the library's one-line message (it names the\n"
-             "file and JSON path of a scene error, the time and joint of an integrator\n"
+             "file, line:column and JSON path of a scene error, the time and joint of an integrator\n"
              "failure). Attributes: code (the ks_status value, e.g. -3 invalid scene),\n"
              "status (that code's text). Errors of Simulation.run / Sim.run also carry columns,\n"
              "rows (the rows computed before the failure, a 2-D numpy array), time and result\n"

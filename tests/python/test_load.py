@@ -153,7 +153,7 @@ class TestLoad(unittest.TestCase):
             kanesim.load(path)
         msg = str(cm.exception)
         self.assertEqual(msg, cli_error("check", path))
-        self.assertTrue(msg.startswith(path + ": bodies[1].mass"), msg)
+        self.assertTrue(msg.startswith(path + ":2:49: bodies[1].mass"), msg)  # the value -2: line 2, column 49
         self.assertEqual(cm.exception.code, -3)
         self.assertEqual(cm.exception.status, "invalid scene")
         self.assertIsInstance(cm.exception, RuntimeError)
@@ -184,10 +184,10 @@ class TestLoad(unittest.TestCase):
     def test_loads_source_names_messages(self):
         with self.assertRaises(kanesim.Error) as cm:
             kanesim.loads(BAD_MASS, source="mine.json")
-        self.assertTrue(str(cm.exception).startswith("mine.json: bodies[1].mass"), str(cm.exception))
+        self.assertTrue(str(cm.exception).startswith("mine.json:2:49: bodies[1].mass"), str(cm.exception))
         with self.assertRaises(kanesim.Error) as cm:
             kanesim.loads(BAD_MASS)
-        self.assertTrue(str(cm.exception).startswith("<string>: bodies[1].mass"), str(cm.exception))
+        self.assertTrue(str(cm.exception).startswith("<string>:2:49: bodies[1].mass"), str(cm.exception))
         m = kanesim.loads(pathlib.Path(support.RHOMBIC).read_text(), "r.json")
         self.assertEqual(m.source, "r.json")
         self.assertEqual(m.check(), kanesim.load(support.RHOMBIC).check())

@@ -5,6 +5,7 @@ for byte, its rows bit for bit, its error lines)."""
 import copy
 import json
 import math
+import re
 import unittest
 import warnings
 
@@ -65,7 +66,8 @@ class TestScene(unittest.TestCase):
         self.assertTrue(np.array_equal(a, b))
 
     def test_from_dict_errors(self):
-        """A bad value: the CLI's message for the same scene in a file, with <dict> for the file name."""
+        """A bad value: the CLI's message for the same scene in a file, with <dict> for the file name and
+        no line:column (json.dumps's text is not the user's)."""
         d = rhombic_dict()
         d["bodies"][1]["mass"] = -2
         path = support.write_temp(self, "bad.json", json.dumps(d))
@@ -73,7 +75,8 @@ class TestScene(unittest.TestCase):
                     if x.startswith("error: ")][-1][len("error: "):]
         with self.assertRaises(kanesim.Error) as cm:
             kanesim.Scene.from_dict(d)
-        self.assertEqual(str(cm.exception), cli_line.replace(path, "<dict>", 1))
+        self.assertTrue(cli_line.startswith(path + ":1:"), cli_line)  # the file: one line of json.dumps
+        self.assertEqual(str(cm.exception), re.sub("^" + re.escape(path) + r":1:[0-9]+: ", "<dict>: ", cli_line))
         self.assertTrue(str(cm.exception).startswith("<dict>: bodies[1].mass"), str(cm.exception))
         bad = copy.deepcopy(rhombic_dict())
         bad["gravity"][1] = math.nan

@@ -108,9 +108,12 @@ typedef struct {
 } ks_scene;
 
 /* Parse and validate a scene file. On failure *out is NULL and err->text is
- * one line "FILE: JSON.PATH: what is wrong" (or "FILE:LINE:COL: ..." for
- * malformed JSON). A file named *.urdf, *.xml or *.mjcf, or whose text
- * starts with '<', is an XML model: URDF by its root <robot>, MJCF by
+ * one line "FILE:LINE:COL: JSON.PATH: what is wrong", LINE and COL (1-based,
+ * the column in UTF-8 characters) those of the offending value in the text,
+ * or of the object lacking a required key (without KS_SCENE_NO_POSITION
+ * below; "FILE:LINE:COL: malformed JSON: ..." for malformed JSON). A file
+ * named *.urdf, *.xml or *.mjcf, or whose text starts with '<', is an XML
+ * model: URDF by its root <robot>, MJCF by
  * <mujoco> (FORMAT.md, "URDF and MJCF models"); its errors and warnings are
  * "FILE:LINE:COL: ELEMENT/PATH: ...". */
 KANESIM_API int ks_scene_load_file(const char *path, ks_scene **out, ks_error *err);
@@ -119,9 +122,12 @@ KANESIM_API int ks_scene_load_file(const char *path, ks_scene **out, ks_error *e
 KANESIM_API int ks_scene_load_string(const char *text, const char *source, ks_scene **out, ks_error *err);
 
 /* Flags of the loaders below. KS_SCENE_STRICT: an unknown key of a JSON scene
- * is an error (the first one, "FILE: JSON.PATH: unknown key (did you mean
- * 'KEY'?)") instead of a warning; the other warnings stay warnings. */
+ * is an error (the first one, "FILE:LINE:COL: JSON.PATH: unknown key (did you
+ * mean 'KEY'?)") instead of a warning; the other warnings stay warnings. */
 #define KS_SCENE_STRICT 1
+/* KS_SCENE_NO_POSITION: scene errors without the LINE:COL ("FILE: JSON.PATH:
+ * ..."), for text no user wrote (a dict written out as JSON). */
+#define KS_SCENE_NO_POSITION 2
 /* ks_scene_load_file / ks_scene_load_string with flags (0: exactly those). */
 KANESIM_API int ks_scene_load_file_flags(const char *path, int flags, ks_scene **out, ks_error *err);
 KANESIM_API int ks_scene_load_string_flags(const char *text, const char *source, int flags, ks_scene **out,

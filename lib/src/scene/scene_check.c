@@ -28,6 +28,7 @@ typedef struct {
   ks_error *err;
   double L;              /* length scale, m */
   double g;              /* |gravity| */
+  char *fail_path;       /* (KS_PATH_LEN) the failing number's JSON path, NULL: not wanted */
 } check_ctx;
 
 /* Where a number is: the object, its field, the element. */
@@ -116,7 +117,9 @@ static int fail(check_ctx *c, const loc *w, const char *fmt, ...) {
   va_start(ap, fmt);
   vsnprintf(msg, sizeof msg, fmt, ap);
   va_end(ap);
-  return ks_error_set(c->err, KS_ERR_SCENE, "%s: %s: %s: %s", c->src, loc_path(path, w), loc_label(c, w, label), msg);
+  loc_path(path, w);
+  if (c->fail_path) memcpy(c->fail_path, path, PATH_LEN);
+  return ks_error_set(c->err, KS_ERR_SCENE, "%s: %s: %s: %s", c->src, path, loc_label(c, w, label), msg);
 }
 
 /* Pass the warning "LABEL: text" at w's path on (nothing without a callback); 0 or its error. */
@@ -132,16 +135,11 @@ static int warn(check_ctx *c, const loc *w, const char *fmt, ...) {
   return c->warn(c->ctx, loc_path(path, w), line);
 }
 
-/* What coordinate i of a joint of type t is. */
+/* What coordinate i of a joint of type t is (its unit in the joint type table). */
 static int coord_kind(ks_joint_type t, int i) {
-  switch (t) {
-    case KS_JOINT_PRISMATIC: return KIND_LENGTH;
-    case KS_JOINT_SPHERICAL: return KIND_QUAT;
-    case KS_JOINT_CYLINDRICAL: return i == 0 ? KIND_LENGTH : KIND_ANGLE;
-    case KS_JOINT_PLANAR: return i < 2 ? KIND_LENGTH : KIND_ANGLE;
-    case KS_JOINT_FREE: return i < 3 ? KIND_LENGTH : KIND_QUAT;
-    default: return KIND_ANGLE; /* revolute, universal */
-  }
+  const char *unit = ks_joint_coord_unit(t, 0, i);
+  if (unit && !strcmp(unit, "m")) return KIND_LENGTH;
+  return unit && !strcmp(unit, "quaternion") ? KIND_QUAT : KIND_ANGLE;
 }
 
 /* What rate i of a joint of type t is: the rate of coordinate i (RATE_ANGLE,
@@ -483,7 +481,13 @@ double ks_scene_length_scale(const ks_scene *s) {
 
 /* Check every number of s (scene_check.h). */
 int ks_scene_check_numbers(const ks_scene *s, ks_scene_warn_fn warn_fn, void *ctx, ks_error *err) {
-  check_ctx c = {s, s->source ? s->source : "<scene>", warn_fn, ctx, err, 1, 0};
+  return ks_scene_check_numbers_at(s, warn_fn, ctx, err, NULL);
+}
+
+/* The same, the failing number's path into fail_path (scene_check.h). */
+int ks_scene_check_numbers_at(const ks_scene *s, ks_scene_warn_fn warn_fn, void *ctx, ks_error *err,
+                              char *fail_path) {
+  check_ctx c = {s, s->source ? s->source : "<scene>", warn_fn, ctx, err, 1, 0, fail_path};
   int rc = check_raw_n(&c, at(OBJ_TOP, 0, "gravity", -1), "component", s->gravity, 3);
   for (int b = 0; b < s->nbody && !rc; b++) rc = raw_body(&c, b);
   for (int j = 0; j < s->njoint && !rc; j++) rc = raw_joint(&c, j);

@@ -48,4 +48,9 @@ double ks_scene_length_scale(const ks_scene *s);
  * is returned as is. */
 int ks_scene_check_numbers(const ks_scene *s, ks_scene_warn_fn warn, void *ctx, ks_error *err);
 
+/* The same, with the JSON path of the number that failed copied into
+ * fail_path (KS_PATH_LEN bytes, base/text.h; NULL: not wanted) when it
+ * returns KS_ERR_SCENE: the loader places it in the text (json_locate.h). */
+int ks_scene_check_numbers_at(const ks_scene *s, ks_scene_warn_fn warn, void *ctx, ks_error *err, char *fail_path);
+
 #endif

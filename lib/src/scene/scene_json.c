@@ -1,6 +1,7 @@
 /* Scene files: parse the JSON (jansson) into a ks_scene, validate every
  * field of the contract, and report the first problem as one line
- * "FILE: JSON.PATH: what is wrong". Unknown keys and unconnected bodies are
+ * "FILE:LINE:COL: JSON.PATH: what is wrong" (the line and column found in the
+ * text only then, json_locate.c). Unknown keys and unconnected bodies are
  * accepted with a warning in scene->warnings (unknown keys are errors with
  * KS_SCENE_STRICT). Last, the numbers' ranges and
  * products (scene_check.c: a 1e308 kg mass, an angle of 1e300 rad). */
@@ -20,6 +21,7 @@
 #endif
 
 #include "base/text.h"
+#include "scene/json_locate.h"
 #include "scene/scene_check.h"
 #include "scene/xml_model.h"
 
@@ -105,12 +107,14 @@ typedef struct {
   ks_scene *s;       /* the scene being filled */
   int warn_cap;      /* allocated length of s->warnings */
   int strict;        /* KS_SCENE_STRICT: an unknown key is an error */
+  char fail_path[PATH_LEN]; /* the JSON path of the error, "" before one */
 } parse_ctx;
 
 /* Record a scene error at a JSON path; returns KS_ERR_SCENE. */
 static int fail(parse_ctx *c, const char *path, const char *fmt, ...) KS_PRINTF(3, 4);
 static int fail(parse_ctx *c, const char *path, const char *fmt, ...) {
   KS_FORMAT_MESSAGE(msg, fmt);
+  snprintf(c->fail_path, sizeof c->fail_path, "%s", path);
   return ks_error_set(c->err, KS_ERR_SCENE, "%s: %s: %s", c->src, path, msg);
 }
 
@@ -751,7 +755,7 @@ static int parse_scene(parse_ctx *c, const json_t *root) {
   if (f && (rc = parse_simulation(c, f))) return rc;
 
   if ((rc = warn_unconnected(c))) return rc;
-  return ks_scene_check_numbers(s, warn_numbers, c, c->err);
+  return ks_scene_check_numbers_at(s, warn_numbers, c, c->err, c->fail_path);
 }
 
 /* ---------------------------------------------------------------------------
@@ -768,6 +772,20 @@ static void release_freed_heap(void) {
 #endif
 }
 
+/* Put the line and column of the error's JSON path in text after the source
+ * of err's "SOURCE: PATH: ..." line: "SOURCE:LINE:COL: PATH: ...". Only
+ * after an error: the text is walked once more (json_locate.h). */
+static void error_position(ks_error *err, const char *source, const char *text, size_t len, const char *path) {
+  size_t n = strlen(source);
+  int line, col;
+  if (!err || strncmp(err->text, source, n) || strncmp(err->text + n, ": ", 2) ||
+      ks_json_locate(text, len, path, &line, &col) < 0)
+    return;
+  char rest[KS_ERROR_TEXT];
+  memcpy(rest, err->text + n, sizeof rest - n);
+  snprintf(err->text + n, sizeof err->text - n, ":%d:%d%s", line, col, rest);
+}
+
 /* Parse len bytes of JSON text into a new scene (*out), or record the error. */
 static int load_buffer(const char *text, size_t len, const char *source, int flags, ks_scene **out,
                        ks_error *err) {
@@ -781,7 +799,7 @@ static int load_buffer(const char *text, size_t len, const char *source, int fla
   if (!root)
     return ks_error_set(err, KS_ERR_JSON, "%s:%d:%d: malformed JSON: %s", source, jerr.line,
                         jerr.column, jerr.text);
-  parse_ctx c = {source, err, calloc(1, sizeof(ks_scene)), 0, (flags & KS_SCENE_STRICT) != 0};
+  parse_ctx c = {source, err, calloc(1, sizeof(ks_scene)), 0, (flags & KS_SCENE_STRICT) != 0, ""};
   int rc;
   if (!c.s) {
     rc = fail_memory(&c);
@@ -794,6 +812,8 @@ static int load_buffer(const char *text, size_t len, const char *source, int fla
   json_decref(root);
   release_freed_heap();
   if (rc) {
+    if (rc == KS_ERR_SCENE && c.fail_path[0] && !(flags & KS_SCENE_NO_POSITION))
+      error_position(err, source, text, len, c.fail_path);
     ks_scene_free(&c.s);
     return rc;
   }
