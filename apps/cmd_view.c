@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "cli_opts.h"
@@ -31,7 +32,8 @@ static const char view_usage[] =
     "the page paused at t = 0.5 s.\n"
     "  -o, --output FILE   the page ('-': stdout)\n"
     "  --3d                the three.js view also for a planar model; --2d: the canvas\n"
-    "  --max-frames N      at most N rows of the run, evenly spread (default 2000)\n"
+    "  --max-frames N      at most N rows of the run, evenly spread (default 2000; fewer\n"
+    "                      for a large model: at most 10^7 values in the page)\n"
     "  --three DIR         the folder of three.min.js (default " KS_THREE_DIR ")\n"
     "  --strict            an unknown key in a JSON model is an error\n"
     "  -h, --help          this text\n";
@@ -79,18 +81,40 @@ static int parse_args(int argc, char **argv, view_args *a) {
   return 0;
 }
 
+/* Values a page may carry (positions, orientations, loads over its frames: about 10 bytes each in the page). */
+#define KS_VIEW_MAX_VALUES 10000000L
+
+/* The frames of the page: at most max_frames, and fewer when a large model's would pass KS_VIEW_MAX_VALUES
+ * (with a warning saying so). */
+static long frames_for(const view_args *a, const ks_model *model, const ks_view_run *run, const ks_view_map *map) {
+  long per_frame = 3L * model->nbody + (map->poses ? 4L * model->nbody : 0) + (map->loads ? model->njoint : 0) + 1;
+  long n = run->nrow < a->max_frames ? run->nrow : a->max_frames, cap = KS_VIEW_MAX_VALUES / per_frame;
+  if (cap < 2) cap = 2;
+  if (n > cap) {
+    ks_cli_warning("%s: %d bodies: the page keeps %ld of the run's %ld rows, evenly spread (at most %ld values)",
+                   a->run, model->nbody, cap, run->nrow, KS_VIEW_MAX_VALUES);
+    n = cap;
+  }
+  return n;
+}
+
 /* Write the page of the loaded model and run to a->out; 0 or 1 after an error line (a partial file removed). */
 static int write_page(const view_args *a, const ks_model *model, const ks_view_run *run, const ks_view_map *map) {
-  ks_view_setup setup = {a->model, a->run, a->dims ? a->dims : model->planar ? 2 : 3, a->max_frames};
+  ks_view_setup setup = {a->model, a->run, a->dims ? a->dims : model->planar ? 2 : 3, frames_for(a, model, run, map)};
   int to_stdout = !strcmp(a->out, "-");
   FILE *f = to_stdout ? stdout : fopen(a->out, "w");
   if (!f) return ks_cli_error("%s: cannot open for writing: %s", a->out, strerror(errno));
   const char *name = to_stdout ? "stdout" : a->out;
+  struct stat opened, named;
+  int regular = !to_stdout && fstat(fileno(f), &opened) == 0 && S_ISREG(opened.st_mode);
   int rc = ks_view_page_write(f, name, a->three, model, run, map, &setup);
   if (!to_stdout) {
     errno = 0;
     if (fclose(f) != 0 && !rc) rc = ks_cli_write_failed(name, errno);
-    if (rc) (void)unlink(a->out);
+    /* a partial page goes, when the name is that regular file itself (never a device, nor through a link) */
+    if (rc && regular && lstat(a->out, &named) == 0 && named.st_dev == opened.st_dev &&
+        named.st_ino == opened.st_ino)
+      (void)unlink(a->out);
   }
   return rc;
 }

@@ -18,7 +18,10 @@ import csv
 import json
 import math
 import os
+import resource
 import select
+import signal
+import stat
 import shutil
 import struct
 import subprocess
@@ -106,11 +109,16 @@ class Browser:
         os.close(to_r)
         os.close(from_w)
         self.buf, self.next_id, self.events, self.session, self.allowed = b"", 0, [], None, 0
-        target = self.call("Target.createTarget", url="about:blank")["targetId"]
-        self.session = self.call("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
-        for domain in ("Page", "Runtime", "Log"):
-            self.call(domain + ".enable")
-        self.call("Emulation.setDeviceMetricsOverride", width=W, height=H, deviceScaleFactor=1, mobile=False)
+        try:
+            target = self.call("Target.createTarget", url="about:blank")["targetId"]
+            self.session = self.call("Target.attachToTarget", targetId=target, flatten=True)["sessionId"]
+            for domain in ("Page", "Runtime", "Log"):
+                self.call(domain + ".enable")
+            self.call("Emulation.setDeviceMetricsOverride", width=W, height=H, deviceScaleFactor=1, mobile=False)
+        except SystemExit:
+            self.proc.kill()
+            self.proc.wait()
+            raise
 
     def read(self, deadline):
         """The next message."""
@@ -455,12 +463,23 @@ def check_errors(kanesim, scenes, tests, work):
     p = run([kanesim, "view", good, fb, "--max-frame", "3", "-o", out], expect=1)
     if "--max-frames" not in p.stderr:
         fail("view --max-frame: no suggestion: " + p.stderr)
-    # a write error is an error (a full disk)
-    if os.path.exists("/dev/full"):
+    # a write error is an error: a full disk (the device stays), a file-size limit (the partial page goes)
+    if os.path.exists("/dev/full") and stat.S_ISCHR(os.stat("/dev/full").st_mode):
         p = run([kanesim, "view", good, fb, "-o", "/dev/full"], expect=1)
         if "/dev/full: write failed" not in p.stderr:
             fail("view -o /dev/full: " + p.stderr)
+        if not stat.S_ISCHR(os.stat("/dev/full").st_mode):
+            fail("view -o /dev/full removed the device")
         print("ok: " + p.stderr.strip())
+
+    def small_files():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # write(2) fails with EFBIG instead
+        resource.setrlimit(resource.RLIMIT_FSIZE, (20000, 20000))
+    p = run([kanesim, "view", good, fb, "-o", out], expect=1, preexec_fn=small_files)
+    if out + ": write failed: File too large" not in p.stderr or os.path.exists(out):
+        fail("view under a 20 kB file-size limit: %s (the page %s)" % (p.stderr, "is left" if os.path.exists(out)
+                                                                         else "is gone"))
+    print("ok: " + p.stderr.strip())
     # the HDF5 reader's refusals: not HDF5 data of a run
     h5 = os.path.join(work, "fb.h5")
     run([kanesim, "run", fb, "--t-end", "0.1", "-o", h5])
