@@ -12,8 +12,8 @@
 #include "sweep_spec.h"
 
 static const char sweep_usage[] =
-    "usage: kanesim sweep SPEC.json [--jobs N] [--resume] [--dir DIR]\n"
-    "       kanesim sweep SPEC.json --slurm [--resume] [--submit] [--dir DIR]\n"
+    "usage: kanesim sweep SPEC.json [--jobs N] [--resume | --retry-failed] [--dir DIR]\n"
+    "       kanesim sweep SPEC.json --slurm [--resume | --retry-failed] [--submit] [--dir DIR]\n"
     "       kanesim sweep SPEC.json --collect [-o FILE] [--dir DIR]\n"
     "       kanesim sweep SPEC.json --list\n"
     "Many runs of one scene: SPEC names a base scene and what varies; sweep writes one\n"
@@ -50,6 +50,8 @@ static const char sweep_usage[] =
     "  --resume          keep the results of an earlier sweep of the same spec and run only\n"
     "                    the cases not finished (parallel --resume, through DIR/joblog; with\n"
     "                    --slurm: an array of the cases without a result.json)\n"
+    "  --retry-failed    --resume, and the cases that failed run again too (parallel\n"
+    "                    --resume-failed; with --slurm: the cases without an ok result)\n"
     "  --slurm           write DIR/sweep.sbatch (one array task a case) instead of running;\n"
     "                    submit it with sbatch (DIR on a file system the nodes share)\n"
     "  --submit          with --slurm: also run sbatch on it (prints the job id)\n"
@@ -69,10 +71,11 @@ static const char sweep_usage[] =
     "--collect: the table has its row, with the error).\n"
     "Examples: bench/sweeps/chain_scaling.json (a scaling study), bench/sweeps/four_bar_study.json\n";
 
-enum { OPT_JOBS = 256, OPT_RESUME, OPT_SLURM, OPT_SUBMIT, OPT_COLLECT, OPT_DIR, OPT_LIST, OPT_RUN_CASE };
+enum { OPT_JOBS = 256, OPT_RESUME, OPT_RETRY, OPT_SLURM, OPT_SUBMIT, OPT_COLLECT, OPT_DIR, OPT_LIST, OPT_RUN_CASE };
 
 static const struct option sweep_long[] = {
     {"jobs", required_argument, NULL, OPT_JOBS},   {"resume", no_argument, NULL, OPT_RESUME},
+    {"retry-failed", no_argument, NULL, OPT_RETRY},
     {"slurm", no_argument, NULL, OPT_SLURM},       {"submit", no_argument, NULL, OPT_SUBMIT},
     {"collect", no_argument, NULL, OPT_COLLECT},   {"output", required_argument, NULL, 'o'},
     {"dir", required_argument, NULL, OPT_DIR},     {"list", no_argument, NULL, OPT_LIST},
@@ -84,7 +87,8 @@ static const struct option sweep_long[] = {
 typedef struct {
   const char *spec, *output, *dir, *run_case;
   long jobs;
-  int resume, slurm, submit, collect, list;
+  int resume; /* 0 a fresh sweep, 1 --resume, 2 --retry-failed */
+  int slurm, submit, collect, list;
 } sweep_args;
 
 /* Parse the command line: 0, 1 after an error line, 2 after the help or version. */
@@ -100,7 +104,12 @@ static int parse_args(int argc, char **argv, sweep_args *a) {
       a->spec = optarg;
       break;
     case OPT_JOBS: if (ks_opt_count("sweep", "--jobs", optarg, 1, 4096, &a->jobs)) return 1; break;
-    case OPT_RESUME: a->resume = 1; break;
+    case OPT_RESUME:
+    case OPT_RETRY:
+      if (a->resume && a->resume != (c == OPT_RESUME ? 1 : 2))
+        return ks_cli_error("sweep: --resume and --retry-failed: give one");
+      a->resume = c == OPT_RESUME ? 1 : 2;
+      break;
     case OPT_SLURM: a->slurm = 1; break;
     case OPT_SUBMIT: a->submit = 1; break;
     case OPT_COLLECT: a->collect = 1; break;
@@ -127,7 +136,8 @@ static int parse_args(int argc, char **argv, sweep_args *a) {
   if (a->output && !a->collect) return ks_cli_error("sweep: -o FILE is the table of --collect");
   if (a->submit && !a->slurm) return ks_cli_error("sweep: --submit goes with --slurm");
   if (a->jobs && (a->slurm || a->collect || a->list)) return ks_cli_error("sweep: --jobs is for a local run (no --slurm, --collect, --list)");
-  if (a->resume && (a->collect || a->list)) return ks_cli_error("sweep: --resume is for running (not --collect, --list)");
+  if (a->resume && (a->collect || a->list))
+    return ks_cli_error("sweep: --resume and --retry-failed are for running (not --collect, --list)");
   return 0;
 }
 

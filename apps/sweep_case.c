@@ -238,7 +238,7 @@ int sw_cases_check(const sw_spec *sp) {
   json_decref(idx);
   if (!same)
     return ks_cli_error("sweep: %s: the sweep in %s was made from another version of the spec (or another base "
-                        "or dir); run 'kanesim sweep %s' again without --resume", sp->file, sp->dir, sp->file);
+                        "or dir); run 'kanesim sweep %s' again without --resume / --retry-failed", sp->file, sp->dir, sp->file);
   return 0;
 }
 

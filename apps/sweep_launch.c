@@ -49,7 +49,7 @@ int sw_launch_parallel(const sw_spec *sp, long jobs, int resume) {
   av[n++] = joblog;
   av[n++] = "--jobs";
   av[n++] = jtext;
-  if (resume) av[n++] = "--resume";
+  if (resume) av[n++] = resume == 2 ? "--resume-failed" : "--resume";
   av[n++] = "--arg-file";
   av[n++] = list;
   av[n++] = exe;
@@ -84,7 +84,8 @@ static int add_line(char *s, size_t cap, size_t *len, const char *line) {
   return 0;
 }
 
-/* The array's index list: 0-N for every case, else the cases without a result ("" if none). */
+/* The array's index list: 0-N for every case, else (resume) the cases without a result, and
+ * (resume 2) those whose result is not ok ("" if none). */
 static char *array_list(const sw_spec *sp, int resume) {
   size_t cap = 64 + (size_t)sp->ncase * 8, len = 0;
   char *s = malloc(cap);
@@ -97,7 +98,15 @@ static char *array_list(const sw_spec *sp, int resume) {
   for (long k = 0; k < sp->ncase; k++) {
     char d[PATH_MAX], p[PATH_MAX + 16];
     if (sw_case_dir(sp, k, d, sizeof d) || sw_path(p, sizeof p, "%s/result.json", d)) continue;
-    if (!access(p, F_OK)) continue;
+    if (resume == 1 && !access(p, F_OK)) continue;
+    if (resume == 2) {
+      char msg[64];
+      json_t *r = sw_read_json(p, msg, sizeof msg);
+      const char *st = json_string_value(json_object_get(r, "status"));
+      int ok = st && !strcmp(st, "ok");
+      json_decref(r);
+      if (ok) continue;
+    }
     len += (size_t)snprintf(s + len, cap - len, len ? ",%ld" : "%ld", k);
   }
   return s;

@@ -158,7 +158,7 @@ EOF
   # a changed spec refuses --resume and --collect of the old cases
   sed 's/"0.2"/"0.3"/' chain8.json > changed.json && mv changed.json chain8.json
   k sweep chain8.json --dir run --resume
-  one_error "error: sweep: chain8.json: the sweep in $PWD/run was made from another version of the spec (or another base or dir); run 'kanesim sweep chain8.json' again without --resume" "resume of a changed spec"
+  one_error "error: sweep: chain8.json: the sweep in $PWD/run was made from another version of the spec (or another base or dir); run 'kanesim sweep chain8.json' again without --resume / --retry-failed" "resume of a changed spec"
   ;;
 failure)
   mkdir -p sub && sed "s|\.\./\.\./apps/scenes/|$specs/../../apps/scenes/|" "$specs/fail4.json" > sub/fail4.json
@@ -191,6 +191,16 @@ failure)
   [ "$(field "$t" 0 pin1.q)" = 1 ] || fail "gravity 0: pin1.q $(field "$t" 0 pin1.q), not 1"
   [ "$(field "$t" 0 max:pin2.q)" = 0.5 ] || fail "gravity 0: max pin2.q $(field "$t" 0 max:pin2.q), not 0.5"
   awk -v q="$(field "$t" 2 pin1.q)" 'BEGIN { exit !(q < 0.99 && q > 0.5) }' || fail "gravity on: pin1.q $(field "$t" 2 pin1.q)"
+  # --retry-failed: the failed cases run again (parallel --resume-failed), the others stay
+  stamps "$d" > before.txt
+  sleep 1.1
+  k sweep sub/fail4.json --retry-failed
+  [ "$rc" = 1 ] && [ "$(grep -c '^error: sweep: case 000[13] failed' err.txt)" = 2 ] || fail "--retry-failed: exit $rc ($(cat err.txt))"
+  stamps "$d" > after.txt
+  [ "$(diff before.txt after.txt | grep -c '^>')" = 2 ] && diff before.txt after.txt | grep '^>' | grep -q /0001/ &&
+    diff before.txt after.txt | grep '^>' | grep -q /0003/ || fail "--retry-failed re-ran other cases: $(diff before.txt after.txt)"
+  k sweep sub/fail4.json --resume
+  [ "$rc" = 1 ] && ! grep -q 'case 000[0-3] failed' err.txt || fail "--resume re-ran failed cases: $(cat err.txt)"
   # the case files: the varied values written into each case's scene
   grep -q '"mass": -1' "$d/cases/0001/scene.json" || fail "case 1's scene has not mass -1"
   # a missing result is a row too
@@ -252,7 +262,7 @@ samples)
   ;;
 errors)
   k help sweep
-  [ "$rc" = 0 ] && [ "$(head -1 out.txt)" = "usage: kanesim sweep SPEC.json [--jobs N] [--resume] [--dir DIR]" ] || fail "help sweep: $(head -1 out.txt)"
+  [ "$rc" = 0 ] && [ "$(head -1 out.txt)" = "usage: kanesim sweep SPEC.json [--jobs N] [--resume | --retry-failed] [--dir DIR]" ] || fail "help sweep: $(head -1 out.txt)"
   mv out.txt help.txt
   k sweep --help
   cmp -s out.txt help.txt || fail "sweep --help differs from help sweep"
@@ -340,6 +350,10 @@ slurm)
   k sweep chain8.json --dir "$PWD/run" --slurm --resume
   [ "$rc" = 0 ] && [ "$(cat out.txt)" = "sweep: every case of $PWD/run has a result; nothing to submit" ] ||
     fail "--slurm --resume with nothing left: $(cat out.txt err.txt)"
+  # --retry-failed: the array of the cases whose result is not ok
+  sed 's/"status": "ok"/"status": "failed"/' run/cases/0002/result.json > r && mv r run/cases/0002/result.json
+  k sweep chain8.json --dir "$PWD/run" --slurm --retry-failed
+  [ "$rc" = 0 ] && grep -qx "#SBATCH --array=2" run/sweep.sbatch || fail "--slurm --retry-failed: $(grep array run/sweep.sbatch)"
   ;;
 *) fail "unknown case $case" ;;
 esac
