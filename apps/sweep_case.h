@@ -26,8 +26,8 @@ int sw_cases_write(const sw_spec *sp, int fresh);
 int sw_cases_check(const sw_spec *sp);
 
 /* Run the case in casedir (`kanesim sweep --run-case CASEDIR`, what parallel
- * and the SLURM array call): `kanesim check` when an output needs it, then
- * `kanesim run SCENE ARGS --stats --no-progress -o out.csv`, and its
+ * and the SLURM array call): `kanesim run SCENE ARGS --stats --no-progress
+ * -o out.csv`, then `kanesim check SCENE` when an output needs it, and its
  * result.json. Returns 0 when the case ran, 1 when it failed (result.json
  * says why; one line "error: sweep: case NNNN failed: ..." on stderr), 2 when
  * result.json could not be written. */

@@ -1,5 +1,5 @@
-/* Running one case of a sweep (sweep_case.h, sw_case_run): `kanesim check`
- * and `kanesim run` as child processes of this same program, their stats,
+/* Running one case of a sweep (sweep_case.h, sw_case_run): `kanesim run`
+ * and `kanesim check` as child processes of this same program, their stats,
  * error line, time and peak memory, and the chosen outputs, into result.json. */
 #define _POSIX_C_SOURCE 200809L /* getline */
 #include <errno.h>
@@ -179,6 +179,34 @@ static int needs_check(json_t *want) {
   return 0;
 }
 
+/* `kanesim check SCENE` into casedir/check.txt (stderr check.err), its KEY=value lines
+ * asked for by want into out as check.KEY; 0, or 1 with why in err. */
+static int run_check(char *exe, char *scene, const char *casedir, double timeout, json_t *want, json_t *out,
+                     char *err, size_t errsize) {
+  char *av[] = {exe, "check", scene, NULL};
+  char co[PATH_MAX], ce[PATH_MAX];
+  int status = -1, start_errno = 0, timed_out = 0;
+  if (sw_path(co, sizeof co, "%s/check.txt", casedir) || sw_path(ce, sizeof ce, "%s/check.err", casedir)) {
+    snprintf(err, errsize, "check: a path too long");
+    return 1;
+  }
+  if (sw_spawn_wait(av, co, ce, timeout, &status, &start_errno, &timed_out, NULL)) {
+    snprintf(err, errsize, "cannot run %s check: %s", exe, strerror(start_errno));
+    return 1;
+  }
+  if (status != 0 || timed_out) {
+    json_t *none = json_object();
+    stderr_info si = {none, err, errsize, 0};
+    each_line(ce, stderr_line, &si);
+    json_decref(none);
+    if (!*err) snprintf(err, errsize, timed_out ? "check: timed out" : "check: exit status %d", status);
+    return 1;
+  }
+  check_info ci = {want, out};
+  each_line(co, check_line, &ci);
+  return 0;
+}
+
 /* Run one case (sweep_case.h). */
 int sw_case_run(const char *casedir) {
   char p[PATH_MAX], msg[PATH_MAX + 256], exe[PATH_MAX], scene[PATH_MAX + 64], out[PATH_MAX], errf[PATH_MAX];
@@ -201,14 +229,6 @@ int sw_case_run(const char *casedir) {
   int status = -1, start_errno = 0, timed_out = 0;
   struct rusage ru;
   memset(&ru, 0, sizeof ru);
-  if (needs_check(want)) {
-    char *av[] = {exe, "check", scene, NULL};
-    char co[PATH_MAX], ce[PATH_MAX];
-    if (sw_path(co, sizeof co, "%s/check.txt", casedir) || sw_path(ce, sizeof ce, "%s/check.err", casedir)) return 2;
-    check_info ci = {want, outputs};
-    if (!sw_spawn_wait(av, co, ce, timeout, &status, &start_errno, &timed_out, NULL) && status == 0)
-      each_line(co, check_line, &ci);
-  }
   char *av[MAX_ARGS + 16];
   int n = 0;
   av[n++] = exe;
@@ -239,6 +259,7 @@ int sw_case_run(const char *casedir) {
     snprintf(err, sizeof err, status > 128 ? "killed by signal %d" : "exit status %d", status > 128 ? status - 128 : status);
   int ok = !spawn_failed && status == 0 && !timed_out;
   if (ok && read_columns(out, want, outputs, err, sizeof err)) ok = 0;
+  if (ok && needs_check(want) && run_check(exe, scene, casedir, timeout, want, outputs, err, sizeof err)) ok = 0;
   json_object_set_new(res, "case", json_incref(json_object_get(c, "case")));
   json_object_set_new(res, "status", json_string(ok ? "ok" : "failed"));
   json_object_set_new(res, "exit", json_integer(status));
