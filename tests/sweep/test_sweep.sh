@@ -165,12 +165,15 @@ failure)
   k sweep sub/fail4.json
   [ "$rc" = 1 ] || fail "sweep with failing cases: exit $rc, not 1"
   d=$PWD/sub/fail4.sweep
-  [ "$(grep -c '^error: sweep: case 000[13] failed: .*scene.json: bodies\[1\].mass: must be positive, got -1$' err.txt)" = 2 ] ||
+  # the loader's error: FILE[:LINE:COL]: bodies[1].mass: ... (the line and column where the loader gives them)
+  bad='scene.json\(:[0-9]*:[0-9]*\)\{0,1\}: bodies\[1\]\.mass: must be positive, got -1'
+  [ "$(grep -c "^error: sweep: case 000[13] failed: $d/cases/000[13]/$bad\$" err.txt)" = 2 ] ||
     fail "the failed cases' lines: $(cat err.txt)"
   [ "$(tail -1 err.txt)" = "error: sweep: 4 cases in $d: 2 ok, 2 failed, 0 did not run (kanesim sweep sub/fail4.json --collect: the table with the errors)" ] ||
     fail "sweep's last line: $(tail -1 err.txt)"
+  e1=$(grep "^error: sweep: case 0001 failed: " err.txt | sed 's/^error: sweep: case 0001 failed: //')
   k sweep sub/fail4.json --collect
-  one_error "error: sweep: 2 of 4 cases failed, 0 have no result (case 0001: $d/cases/0001/scene.json: bodies[1].mass: must be positive, got -1); the table: $d/summary.csv" "collect of failed cases"
+  one_error "error: sweep: 2 of 4 cases failed, 0 have no result (case 0001: $e1); the table: $d/summary.csv" "collect of failed cases"
   t=$d/summary.csv
   [ "$(wc -l < "$t")" = 5 ] || fail "$t: not 5 lines"
   for r in 0 1 2 3; do
@@ -180,7 +183,7 @@ failure)
     [ "$(field "$t" $r bodies[rod2].mass)" = $m ] || fail "row $r: mass $(field "$t" $r bodies[rod2].mass)"
     if [ $m = -1 ]; then
       [ "$(field "$t" $r status)" = failed ] || fail "row $r: status $(field "$t" $r status)"
-      sed -n "$((r + 2))p" "$t" | grep -q "^$r,failed,\"$d/cases/000$r/scene.json: bodies\[1\].mass: must be positive, got -1\"," ||
+      sed -n "$((r + 2))p" "$t" | grep -q "^$r,failed,\"$d/cases/000$r/$bad\"," ||
         fail "row $r: the error: $(sed -n "$((r + 2))p" "$t")"
       [ -z "$(field "$t" $r stat.steps)" ] || fail "row $r: stats of a failed case"
     else
@@ -206,7 +209,7 @@ failure)
   # a missing result is a row too
   rm "$d/cases/0002/result.json"
   k sweep sub/fail4.json --collect -o table.csv
-  one_error "error: sweep: 2 of 4 cases failed, 1 have no result (case 0001: $d/cases/0001/scene.json: bodies[1].mass: must be positive, got -1); the table: table.csv" "collect with a missing result"
+  one_error "error: sweep: 2 of 4 cases failed, 1 have no result (case 0001: $e1); the table: table.csv" "collect with a missing result"
   [ "$(field table.csv 2 status)" = missing ] || fail "the missing case's row: $(sed -n 4p table.csv)"
   # a write error of the table is an error (one line); the full device: a private node of it
   # where we may make one (as root), so that nothing another test does to /dev/full matters
