@@ -10,6 +10,7 @@
 #   slurm     the 8 cases of chain8.json as a SLURM job array on a one-node cluster this test
 #             starts (tests/sweep/slurm_cluster.sh) and stops at its end, also on failure;
 #             collected to the same known answers; --slurm --resume: an array of the rest
+#   examples  bench/sweeps/'s example specs: listed, the four-bar study run and collected
 #   errors    spec errors: one 'error:' line naming the file and the JSON path (line:column
 #             for malformed JSON), exit 1; the help
 #   test_sweep.sh KANESIM SPEC_DIR WORKDIR CASE
@@ -262,6 +263,30 @@ samples)
   done
   g=$(tr -d ' \n' < samples.sweep/cases/0000/scene.json | grep -o '"gravity":\[[^]]*\]' | cut -d, -f2)
   awk -v a="$g" -v b="$(field "$t" 0 'gravity[1]')" 'BEGIN { exit !(a == b) }' || fail "case 0's scene has gravity $g"
+  ;;
+examples)
+  # the example specs of bench/sweeps/ stay valid: the scaling study's cases listed, the
+  # four-bar study run whole (18 cases of 2 s) and collected
+  ex=$specs/../../bench/sweeps
+  k sweep "$ex/chain_scaling.json" --list
+  [ "$rc" = 0 ] && [ "$(cat out.txt | tr '\n' ' ')" = "case,base.n 0,100 1,300 2,1000 3,3000 4,10000 5,30000 6,100000 " ] ||
+    fail "chain_scaling --list: exit $rc ($(cat out.txt err.txt))"
+  k sweep "$ex/four_bar_study.json" --dir fb --jobs 2
+  [ "$rc" = 0 ] || fail "four_bar_study: exit $rc ($(cat err.txt))"
+  k sweep "$ex/four_bar_study.json" --dir fb --collect
+  [ "$rc" = 0 ] || fail "four_bar_study --collect: exit $rc ($(cat err.txt))"
+  t=fb/summary.csv
+  [ "$(wc -l < $t)" = 19 ] || fail "four_bar_study: not 18 rows"
+  for r in $(seq 0 17); do
+    [ "$(field $t $r status)" = ok ] || fail "four_bar_study row $r: $(field $t $r error)"
+    awk -v f="$(field $t $r absmax:crank_pin.Fy)" -v lo="$(field $t $r min:rocker_pin.q)" -v hi="$(field $t $r max:rocker_pin.q)" \
+      'BEGIN { exit !(f > 0 && lo < hi) }' || fail "four_bar_study row $r: |Fy| $(field $t $r absmax:crank_pin.Fy)"
+  done
+  # the tighter tolerance agrees with the looser one to about its tolerance (the rocker's range)
+  for r in 0 2 4 6 8 10 12 14 16; do
+    awk -v a="$(field $t $r max:rocker_pin.q)" -v b="$(field $t $((r + 1)) max:rocker_pin.q)" \
+      'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d < 1e-3) }' || fail "four_bar_study rows $r, $((r + 1)) differ"
+  done
   ;;
 errors)
   k help sweep
