@@ -1,5 +1,5 @@
-/* The spec of `kanesim sweep` (sweep_spec.h): reading and checking it, the
- * cases it makes, and JSON paths into a scene. */
+/* The spec of `kanesim sweep` (sweep_spec.h): reading and checking it (the
+ * case values: sweep_values.c; JSON paths into a scene: sweep_path.c). */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "sweep_spec.h"
 
@@ -158,28 +158,6 @@ static int parse_base(sw_spec *sp, json_t *b) {
   return 0;
 }
 
-/* 1 if path is a well-formed scene JSON path (key, .key, [N], [NAME]). */
-static int path_ok(const char *p) {
-  if (!*p || *p == '.' || *p == '[') return 0;
-  while (*p) {
-    size_t n = strcspn(p, ".[]");
-    if (!n) return 0;
-    p += n;
-    while (*p == '[') {
-      size_t m = strcspn(p + 1, "]");
-      if (!m || p[1 + m] != ']') return 0;
-      p += m + 2;
-    }
-    if (*p == '.') {
-      p++;
-      if (!*p) return 0;
-    } else if (*p) {
-      return 0;
-    }
-  }
-  return 1;
-}
-
 /* Classify and check a varied key named path (where: its place in the spec). */
 static int classify_key(sw_spec *sp, const char *path, const char *where, sw_key *k) {
   k->path = path;
@@ -201,7 +179,7 @@ static int classify_key(sw_spec *sp, const char *path, const char *where, sw_key
   }
   k->kind = SW_KEY_SCENE;
   if (path[0] == '-') return spec_error(sp, where, "a run option starts with '--'");
-  if (!path_ok(path))
+  if (!sw_path_valid(path))
     return spec_error(sp, where, "not a scene JSON path (e.g. bodies[0].mass, joints[pin1].q0, gravity[1], "
                                  "simulation.t_end), a run option (--rtol) or base.KEY");
   if (sp->base_file) {
@@ -520,130 +498,4 @@ void sw_spec_free(sw_spec *sp) {
   free(sp->dir);
   json_decref(sp->root);
   memset(sp, 0, sizeof *sp);
-}
-
-/* splitmix64's finaliser. */
-static uint64_t mix64(uint64_t x) {
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-/* A uniform number in [0, 1) for sample s and key j: splitmix64 of (seed, s, j). */
-static double sample_u(uint64_t seed, long s, int j) {
-  const uint64_t g = 0x9e3779b97f4a7c15ULL;
-  uint64_t x = mix64(seed + g);
-  x = mix64(x + g * (uint64_t)(s + 1));
-  x = mix64(x + g * (uint64_t)(j + 1));
-  return (double)(x >> 11) * 0x1p-53;
-}
-
-/* Key j's value in case k (sweep_spec.h): the grid's mixed radix (the last
- * vary key fastest), then the sample. */
-json_t *sw_case_value(const sw_spec *sp, long k, int j) {
-  long per = sp->nsample ? sp->nsample : 1, g = k / per, s = k % per;
-  const sw_key *key = &sp->keys[j];
-  if (key->values) {
-    long stride = 1;
-    for (int i = sp->nvary - 1; i > j; i--) stride *= (long)json_array_size(sp->keys[i].values);
-    long idx = (g / stride) % (long)json_array_size(key->values);
-    return json_incref(json_array_get(key->values, (size_t)idx));
-  }
-  double u = sample_u(sp->seed, s, j - sp->nvary);
-  if (key->dist == SW_DIST_INT) {
-    double x = floor(key->lo + u * (key->hi - key->lo + 1));
-    return json_integer((json_int_t)(x > key->hi ? key->hi : x));
-  }
-  if (key->dist == SW_DIST_LOG) return json_real(exp(log(key->lo) + u * (log(key->hi) - log(key->lo))));
-  return json_real(key->lo + u * (key->hi - key->lo));
-}
-
-/* The shortest exact text of a number (sweep_spec.h). */
-const char *sw_number_text(char *buf, size_t bufsize, double x) {
-  for (int prec = 15; prec <= 17; prec++) {
-    snprintf(buf, bufsize, "%.*g", prec, x);
-    if (strtod(buf, NULL) == x) break;
-  }
-  return buf;
-}
-
-/* A case value as text (sweep_spec.h). */
-char *sw_value_text(const json_t *v) {
-  char buf[64];
-  if (json_is_integer(v)) {
-    snprintf(buf, sizeof buf, "%lld", (long long)json_integer_value(v));
-    return strdup(buf);
-  }
-  if (json_is_real(v)) return strdup(sw_number_text(buf, sizeof buf, json_real_value(v)));
-  if (json_is_string(v)) return strdup(json_string_value(v));
-  if (json_is_true(v)) return strdup("true");
-  if (json_is_false(v)) return strdup("false");
-  return json_dumps(v, JSON_COMPACT | JSON_ENCODE_ANY);
-}
-
-/* Set a value at a scene JSON path (sweep_spec.h). */
-int sw_json_set_path(json_t *root, const char *path, json_t *v, char *msg, size_t msgsize) {
-  json_t *cur = root;
-  const char *p = path;
-  char done[512] = ""; /* the part of the path walked, for messages */
-  while (*p) {
-    size_t n = strcspn(p, ".[");
-    char key[256];
-    snprintf(key, sizeof key, "%.*s", (int)(n < 255 ? n : 255), p);
-    p += n;
-    if (!json_is_object(cur)) {
-      snprintf(msg, msgsize, "%s is not an object", *done ? done : "the scene");
-      return 1;
-    }
-    size_t dl = strlen(done);
-    snprintf(done + dl, sizeof done - dl, "%s%s", dl ? "." : "", key);
-    json_t *next = json_object_get(cur, key);
-    if (!*p) { /* the last key: may be new */
-      json_object_set(cur, key, v);
-      return 0;
-    }
-    if (!next) {
-      snprintf(msg, msgsize, "the base scene has no %s", done);
-      return 1;
-    }
-    cur = next;
-    while (*p == '[') {
-      size_t m = strcspn(p + 1, "]");
-      char sel[256];
-      snprintf(sel, sizeof sel, "%.*s", (int)(m < 255 ? m : 255), p + 1);
-      p += m + 2;
-      if (!json_is_array(cur)) {
-        snprintf(msg, msgsize, "%s is not a list", done);
-        return 1;
-      }
-      char *end;
-      long idx = strtol(sel, &end, 10);
-      size_t i = 0, len = json_array_size(cur);
-      if (*sel && !*end) {
-        if (idx < 0 || (size_t)idx >= len) {
-          snprintf(msg, msgsize, "the base scene has no %s[%ld] (%zu entries)", done, idx, len);
-          return 1;
-        }
-        i = (size_t)idx;
-      } else {
-        while (i < len && !(json_is_string(json_object_get(json_array_get(cur, i), "name")) &&
-                            !strcmp(json_string_value(json_object_get(json_array_get(cur, i), "name")), sel)))
-          i++;
-        if (i == len) {
-          snprintf(msg, msgsize, "the base scene's %s has no entry named '%s'", done, sel);
-          return 1;
-        }
-      }
-      dl = strlen(done);
-      snprintf(done + dl, sizeof done - dl, "[%s]", sel);
-      if (!*p) {
-        json_array_set(cur, i, v);
-        return 0;
-      }
-      cur = json_array_get(cur, i);
-    }
-    if (*p == '.') p++;
-  }
-  snprintf(msg, msgsize, "an empty path");
-  return 1;
 }

@@ -83,6 +83,11 @@ char *sw_value_text(const json_t *v);
 /* x as the shortest %.15g / %.16g / %.17g text that reads back as x, in buf. */
 const char *sw_number_text(char *buf, size_t bufsize, double x);
 
+/* 1 if path is a well-formed scene JSON path: keys joined by '.', each
+ * followed by any number of [N] or [NAME] selectors (bodies[0].mass, gravity[1],
+ * joints[pin1].q0). */
+int sw_path_valid(const char *path);
+
 /* Set the value at a scene JSON path (a.b[3].c, [NAME] picks the array element
  * whose "name" is NAME) in root to v (a new reference is taken). The last
  * object key may be new; every other step must exist. Returns 0, or 1 with
