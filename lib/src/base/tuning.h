@@ -22,7 +22,7 @@
  *   KS_KLU_INT32_LIMIT    klu_int32_limit     2^31 - 2  largest n, nnz or L + U estimate on KLU's 32-bit path
  *   KS_SPLIT              split               auto      1 / 0: the split solver always / never
  *   KS_OMP_VECTORS        omp_vectors         auto      1 / 0: OpenMP / serial IDA vectors on > 1 thread
- *   KS_JOINT_NEWTON       joint_newton        recursive recursive | every | dense: the joint path's Newton matrix
+ *   KS_JOINT_NEWTON       joint_newton        every     recursive | every | dense: the joint path's Newton matrix
  *   KS_JOINT_REFRESH      joint_refresh       1         steps a joint-path M(q) may be old
  *   KS_JOINT_ATOL_LAM     joint_atol_lam      1         factor on the joint path's λ tolerance
  *   KS_JOINT_NOISE_K      joint_noise_k       100       the joint path's noise-floor factor near singular loops

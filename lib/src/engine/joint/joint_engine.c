@@ -717,8 +717,12 @@ int ks_joint_engine_create(const ks_model *m, ks_maximal *kin, const ks_sim_opti
       je->x_scale = fmax(je->x_scale, fabs(m->q0[m->body_qadr[b] + c]) / m->length_scale);
   _Static_assert(KS_JNEWTON_RECURSIVE == 0 && KS_JNEWTON_RECURSIVE_EVERY == 1 && KS_JNEWTON_DENSE_FD == 2,
                  "tuning.h's joint_newton values");
-  if (je->tune.joint_newton >= 0 && ks_joint_engine_set_newton(je, je->tune.joint_newton)) /* experiments */
-    goto nomem;
+  /* M(q) refactored at every Newton iteration: the recursive matrix factored once per
+   * step attempt goes stale within an attempt where M has a small, turning
+   * eigendirection (rods' spins about their axes: gen ropeladder 1000 took 417
+   * steps with 188 Newton failures, against 47 and none) */
+  int newton = je->tune.joint_newton >= 0 ? je->tune.joint_newton : KS_JNEWTON_RECURSIVE_EVERY;
+  if (ks_joint_engine_set_newton(je, newton)) goto nomem;
   /* explicit runs project after each step where there is something to project */
   int erk = o && o->integrator == KS_INTEGRATOR_ERK;
   if (erk && je->nc && !je->reduced && ks_jrank_init(&je->prk, je->nc)) goto nomem;

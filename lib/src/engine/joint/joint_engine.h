@@ -49,8 +49,8 @@ int ks_joint_engine_fast_rate(const ks_model *m, double *omega, int *force);
  * symbolic analysis alone; 0 without closures, −1 when out of memory. */
 int ks_joint_engine_elim_width(const ks_model *m);
 
-/* Newton matrix: a ks_jnewton_mode of joint_linsol.h (default KS_JNEWTON_RECURSIVE,
- * the O(N) approximate one; KS_JNEWTON_DENSE_FD the exact dense one, small N only),
+/* Newton matrix: a ks_jnewton_mode of joint_linsol.h (default KS_JNEWTON_RECURSIVE_EVERY,
+ * the O(N) approximate one at every iterate; KS_JNEWTON_DENSE_FD the exact dense one, small N only),
  * before the integrator is created. The environment variable
  * KS_JOINT_NEWTON=recursive|every|dense sets it at create (experiments).
  * Returns 0, KS_ERR_ARGUMENT or KS_ERR_MEMORY. */

@@ -38,8 +38,8 @@
 #include "engine/joint/joint_tree.h"
 
 typedef enum {
-  KS_JNEWTON_RECURSIVE = 0,  /* M(q) factored once per step attempt (default) */
-  KS_JNEWTON_RECURSIVE_EVERY, /* M(q) factored at every Newton iteration */
+  KS_JNEWTON_RECURSIVE = 0,  /* M(q) factored once per step attempt */
+  KS_JNEWTON_RECURSIVE_EVERY, /* M(q) factored at every Newton iteration (the engine's default) */
   KS_JNEWTON_DENSE_FD         /* exact: dense finite-difference Newton matrix, LU */
 } ks_jnewton_mode;
 
