@@ -7,8 +7,9 @@
  *     with in-plane axes e1 x e2 = n; a spherical joint breaks it, named;
  *   - the joint path: declined above KS_JOINT_MAX_DENSE closure-Jacobian
  *     entries (ropeladder 430 / 431 rungs straddle it);
- *   - auto: the joint path up to 24 closure rows in planar mode (fourbars 12
- *     / 13) and 40 in 3-D (ropeladder 13 / 14), with the reasons. */
+ *   - auto: the reduced formulation for closures on a narrow spanning tree,
+ *     planar and 3-D alike and past the dense joint path's cap (fourbars 13 /
+ *     5000, ropeladder 14 / 431), with the reasons. */
 #include <math.h>
 
 #include "testutil.h"
@@ -79,9 +80,9 @@ int main(void) {
       {"ladder", 5, 10, 1, 1, R, "10 loop-closure rows eliminated where they close (at most 4 open"},
       {"ladder", 600, 1200, 1, 0, R, "1200 loop-closure rows eliminated where they close (at most 4 open"},
       {"ropeladder", 13, 39, 0, 1, R, "39 loop-closure rows eliminated where they close (at most 6 open"},
-      {"ropeladder", 14, 42, 0, 1, M, "42 loop-closure rows in 3-D: above 40"},
-      {"ropeladder", 430, 1290, 0, 1, M, "1290 loop-closure rows in 3-D: above 40"},
-      {"ropeladder", 431, 1293, 0, 0, M, "1293 loop-closure rows in 3-D: above 40"},
+      {"ropeladder", 14, 42, 0, 1, R, "42 loop-closure rows eliminated where they close (at most 6 open"},
+      {"ropeladder", 430, 1290, 0, 1, R, "1290 loop-closure rows eliminated where they close (at most 6 open"},
+      {"ropeladder", 431, 1293, 0, 0, R, "1293 loop-closure rows eliminated where they close (at most 6 open"},
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) check_case(&cases[i]);
   CHECK(!strcmp(ks_formulation_name(KS_FORMULATION_AUTO), "auto") && !strcmp(ks_formulation_name(J), "joint") &&

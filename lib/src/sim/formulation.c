@@ -44,11 +44,10 @@ const char *ks_formulation_name(int f) {
  *    against the dense joint path's 0.012 / 0.042 / 0.115 s and the maximal
  *    path's 0.067 / 0.259 / 0.185 s; --n 10^4 over 0.05 s 2.5 s against the
  *    maximal path's 8.6 s; gen fourbars --n 10^4 0.75 against 2.0 s;
- *  - except above KS_AUTO_MAX_CLOSURE_ROWS rows in 3-D, where the joint path's
- *    Newton iterations fail on the rope ladder (gen ropeladder --n 3333: 640
- *    steps for 0.05 s, 46.7 s, against the maximal path's 83 steps, 14.4 s; the
- *    dense joint path takes the same 58 steps and 5 failures as the reduced one
- *    at --n 400): the maximal path;
+ *    in 3-D too since M(q) is refactored at every Newton iteration (09a14ac):
+ *    gen ropeladder --n 3333 over 0.05 s 55 steps, 3.1 s, 139 MB against the
+ *    maximal path's 83 steps, 18.9 s, 483 MB (--n 1000 at rtol 1e-4 / 1e-8:
+ *    0.64 / 0.56 s against 4.5 / 5.3 s);
  *  - a wide tree (elimination width above KS_AUTO_MAX_ELIM_WIDTH): the joint
  *    path's dense closures up to the caps below, else the maximal path. */
 int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
@@ -64,7 +63,7 @@ int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
     return KS_FORMULATION_JOINT;
   }
   int planar = m->planar, width = ks_joint_engine_elim_width(m);
-  if (width >= 0 && width <= KS_AUTO_MAX_ELIM_WIDTH && (planar || nc <= KS_AUTO_MAX_CLOSURE_ROWS)) {
+  if (width >= 0 && width <= KS_AUTO_MAX_ELIM_WIDTH) {
     snprintf(why, (size_t)nwhy,
              "%d loop-closure rows eliminated where they close (at most %d open at a node of the spanning tree): "
              "the joint path's iterates in O(N)", nc, width);
@@ -72,12 +71,8 @@ int ks_formulation_choose(const ks_model *m, char *why, int nwhy) {
   }
   int cap = planar ? KS_AUTO_MAX_CLOSURE_ROWS_PLANAR : KS_AUTO_MAX_CLOSURE_ROWS;
   if (nc > cap || !m->joint_path) {
-    if (width > KS_AUTO_MAX_ELIM_WIDTH)
-      snprintf(why, (size_t)nwhy, "%d loop-closure rows, %d open at once on the spanning tree: the maximal path (the "
-               "joint path's dense closure solves cost more above %d%s)", nc, width, cap, planar ? " in planar mode" : "");
-    else
-      snprintf(why, (size_t)nwhy, "%d loop-closure rows in 3-D: above %d the joint path's Newton iterations fail "
-               "more often than the maximal path's (gen ropeladder)", nc, cap);
+    snprintf(why, (size_t)nwhy, "%d loop-closure rows, %d open at once on the spanning tree: the maximal path (the "
+             "joint path's dense closure solves cost more above %d%s)", nc, width, cap, planar ? " in planar mode" : "");
     return KS_FORMULATION_MAXIMAL;
   }
   snprintf(why, (size_t)nwhy,
