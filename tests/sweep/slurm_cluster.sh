@@ -7,6 +7,7 @@
 # ProctrackType=proctrack/linuxproc, TaskPlugin=task/none (no cgroups needed).
 #   cluster_start DIR   start munged, slurmctld, slurmd; wait for the node to be idle
 #   cluster_stop        stop the three daemons (by their pid files) and wait for them
+#   cluster_watchdog P DIR  stop them and remove DIR once process P has gone, even if it was killed
 #   cluster_wait JOB S  wait up to S seconds until job JOB (an array too) has left the queue
 
 # The first of two free TCP ports on 127.0.0.1 from a start picked by the pid ($1: tries).
@@ -89,6 +90,19 @@ EOF
   done
   { echo "slurm test: the node did not become idle in 20 s: $(sinfo 2>&1)"; cluster_log; } >&2
   return 1
+}
+
+# A watchdog in its own session that outlives a test killed without running its traps (SIGKILL,
+# a ctest timeout): when process $1 is gone it stops the daemons whose pid files are in the
+# directory $2, each only if its command line names that directory, and removes it.
+cluster_watchdog() {
+  (setsid sh -c 'while kill -0 "$1" 2> /dev/null; do sleep 1; done
+    for f in "$2/slurmd.pid" "$2/slurmctld.pid" "$2/munge/pid"; do
+      p=$(cat "$f" 2> /dev/null) || continue
+      tr "\0" " " < "/proc/$p/cmdline" 2> /dev/null | grep -qF "$2" && kill "$p"
+    done
+    sleep 2
+    rm -rf "$2"' watchdog "$1" "$2" < /dev/null > /dev/null 2>&1 &) # the subshell's exit leaves it to init
 }
 
 # Stop one daemon by its pid file ($1), waiting up to 5 s before SIGKILL.

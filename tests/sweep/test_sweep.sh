@@ -347,6 +347,7 @@ slurm)
   cdir=$(mktemp -d /tmp/kanesim-slurm.XXXXXX) || fail "mktemp"
   trap 'cluster_stop; rm -rf "$cdir"' EXIT
   trap 'exit 1' INT TERM HUP
+  cluster_watchdog $$ "$cdir"
   cluster_start "$cdir" || fail "the cluster did not start"
   cp "$specs/chain8.json" .
   k sweep chain8.json --dir "$PWD/run" --slurm
