@@ -8,3 +8,9 @@ set_tests_properties(scene_errors.locate PROPERTIES LABELS unit)
 add_test(NAME scene_errors.check
   COMMAND sh ${KANESIM_TEST_DIR}/test_scene_errors.sh ${KANESIM_CLI} ${CMAKE_CURRENT_BINARY_DIR}/scene_errors)
 set_tests_properties(scene_errors.check PROPERTIES LABELS unit)
+# The loader's JSON parser (scene/json_dom.c) accepts what jansson accepts and builds the same tree.
+ks_test_program(test_json_dom ${KANESIM_TEST_DIR}/test_json_dom.c)
+foreach(case edges mutations)
+  add_test(NAME scene_errors.json_${case} COMMAND test_json_dom ${case} ${KANESIM_SCENE_DIR})
+  set_tests_properties(scene_errors.json_${case} PROPERTIES LABELS unit)
+endforeach()

@@ -155,8 +155,8 @@ static int array_element(scanner *s, size_t at, unsigned long k, size_t *found) 
   }
 }
 
-/* Line and UTF-8 character column (1-based) of byte offset at. */
-static void position(const char *t, size_t at, int *line, int *col) {
+/* Line and UTF-8 character column (1-based) of byte offset at (json_locate.h). */
+void ks_json_offset_position(const char *t, size_t at, int *line, int *col) {
   int l = 1, c = 1;
   for (size_t i = 0; i < at; i++) {
     if (t[i] == '\n') l++, c = 1;
@@ -198,6 +198,6 @@ int ks_json_locate(const char *text, size_t len, const char *path, int *line, in
     }
     at = found;
   }
-  position(text, at, line, col);
+  ks_json_offset_position(text, at, line, col);
   return whole;
 }

@@ -16,4 +16,7 @@
  * a part of it, -1 when text holds no JSON value (*line, *col unset). */
 int ks_json_locate(const char *text, size_t len, const char *path, int *line, int *col);
 
+/* Line and column (as above) of byte offset at of text. */
+void ks_json_offset_position(const char *text, size_t at, int *line, int *col);
+
 #endif

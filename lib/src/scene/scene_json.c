@@ -1,10 +1,11 @@
-/* Scene files: parse the JSON (jansson) into a ks_scene, validate every
+/* Scene files: parse the JSON (json_dom.c; jansson only says why malformed text is) into a ks_scene, validate every
  * field of the contract, and report the first problem as one line
  * "FILE:LINE:COL: JSON.PATH: what is wrong" (the line and column found in the
  * text only then, json_locate.c). Unknown keys and unconnected bodies are
  * accepted with a warning in scene->warnings (unknown keys are errors with
  * KS_SCENE_STRICT). Last, the numbers' ranges and
  * products (scene_check.c: a 1e308 kg mass, an angle of 1e300 rad). */
+#define _DEFAULT_SOURCE /* madvise */
 #include "kanesim/scene.h"
 
 #include <errno.h>
@@ -16,11 +17,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <unistd.h>
 #ifdef __GLIBC__
 #include <malloc.h> /* malloc_trim */
 #endif
 
 #include "base/text.h"
+#include "scene/json_dom.h"
 #include "scene/json_locate.h"
 #include "scene/scene_check.h"
 #include "scene/xml_model.h"
@@ -144,36 +148,60 @@ static int fail_memory(parse_ctx *c) {
   return ks_error_set(c->err, KS_ERR_MEMORY, "%s: out of memory", c->src);
 }
 
-/* Mark a path that snprintf cut short (n = its untruncated length) with "...". */
-static void path_mark(char out[PATH_LEN], int n) {
-  if (n >= PATH_LEN) memcpy(out + PATH_LEN - 4, "...", 4);
+/* Append the n bytes of s to the path out (length *len), cut at PATH_LEN - 1
+ * bytes and then ending in "..." (memcpy, not snprintf: paths are built for
+ * every field of every body and joint, 13 % of a 10^5-body load by snprintf). */
+static void path_put(char out[PATH_LEN], size_t *len, const char *s, size_t n) {
+  if (*len + n >= PATH_LEN) {
+    size_t room = PATH_LEN - 1 - *len;
+    memcpy(out + *len, s, room);
+    memcpy(out + PATH_LEN - 4, "...", 4);
+    *len = PATH_LEN - 1;
+    return;
+  }
+  memcpy(out + *len, s, n);
+  *len += n;
+  out[*len] = '\0';
 }
 
 /* Path of a key below base ("base.key", or "key" at the top level). */
 static void path_key(char out[PATH_LEN], const char *base, const char *key) {
-  path_mark(out, base[0] ? snprintf(out, PATH_LEN, "%s.%s", base, key)
-                         : snprintf(out, PATH_LEN, "%s", key));
+  size_t len = 0;
+  out[0] = '\0';
+  if (base[0]) {
+    path_put(out, &len, base, strlen(base));
+    path_put(out, &len, ".", 1);
+  }
+  path_put(out, &len, key, strlen(key));
 }
 
 /* Path of an array element below base ("base[i]"). */
 static void path_index(char out[PATH_LEN], const char *base, size_t i) {
-  path_mark(out, snprintf(out, PATH_LEN, "%s[%zu]", base, i));
+  char digits[24];
+  int k = (int)sizeof digits;
+  digits[--k] = ']';
+  do digits[--k] = (char)('0' + i % 10);
+  while ((i /= 10) > 0);
+  digits[--k] = '[';
+  size_t len = 0;
+  out[0] = '\0';
+  path_put(out, &len, base, strlen(base));
+  path_put(out, &len, digits + k, sizeof digits - (size_t)k);
 }
 
 /* What a JSON value is, for messages ("a string", "an array of 2 elements"). */
-static const char *json_kind(const json_t *v, char buf[48]) {
-  switch (json_typeof(v)) {
-    case JSON_OBJECT: return "an object";
-    case JSON_ARRAY:
-      snprintf(buf, 48, "an array of %zu element%s", json_array_size(v),
-               json_array_size(v) == 1 ? "" : "s");
+static const char *json_kind(const ks_json *v, char buf[48]) {
+  switch (v->type) {
+    case KS_JSON_OBJECT: return "an object";
+    case KS_JSON_ARRAY:
+      snprintf(buf, 48, "an array of %zu element%s", ks_json_array_size(v),
+               ks_json_array_size(v) == 1 ? "" : "s");
       return buf;
-    case JSON_STRING: return "a string";
-    case JSON_INTEGER:
-    case JSON_REAL: return "a number";
-    case JSON_TRUE:
-    case JSON_FALSE: return "a boolean";
-    case JSON_NULL: return "null";
+    case KS_JSON_STRING: return "a string";
+    case KS_JSON_NUMBER: return "a number";
+    case KS_JSON_TRUE:
+    case KS_JSON_FALSE: return "a boolean";
+    case KS_JSON_NULL: return "null";
   }
   return "an unknown value";
 }
@@ -191,13 +219,12 @@ static char *copy_string(const char *s) {
  * ------------------------------------------------------------------------- */
 
 /* Check that v is an object; warn about each key not in known (NULL-ended). */
-static int check_object(parse_ctx *c, const json_t *v, const char *path, const char *const *known) {
+static int check_object(parse_ctx *c, const ks_json *v, const char *path, const char *const *known) {
   char kind[48];
-  if (!json_is_object(v))
+  if (!ks_json_is_object(v))
     return fail(c, path[0] ? path : "top level", "expected an object, got %s", json_kind(v, kind));
-  const char *key;
-  json_t *val;
-  json_object_foreach((json_t *)v, key, val) {
+  for (unsigned m = 0; m < v->n; m++) {
+    const char *key = v->u.members[m].key;
     int ok = 0, nknown = 0;
     for (const char *const *k = known; *k && !ok; k++) ok = !strcmp(*k, key);
     if (!ok) {
@@ -215,9 +242,9 @@ static int check_object(parse_ctx *c, const json_t *v, const char *path, const c
 }
 
 /* Field key of obj: NULL if absent; fails (*rc) if absent and required. */
-static json_t *get_field(parse_ctx *c, const json_t *obj, const char *path, const char *key,
+static const ks_json *get_field(parse_ctx *c, const ks_json *obj, const char *path, const char *key,
                          int required, char fpath[PATH_LEN], int *rc) {
-  json_t *f = json_object_get(obj, key);
+  const ks_json *f = ks_json_object_get(obj, key);
   path_key(fpath, path, key);
   *rc = KS_OK;
   if (!f && required) *rc = fail(c, fpath, "required field is missing");
@@ -225,17 +252,17 @@ static json_t *get_field(parse_ctx *c, const json_t *obj, const char *path, cons
 }
 
 /* A finite number. */
-static int read_number(parse_ctx *c, const json_t *v, const char *path, double *out) {
+static int read_number(parse_ctx *c, const ks_json *v, const char *path, double *out) {
   char kind[48];
-  if (!json_is_number(v)) return fail(c, path, "expected a number, got %s", json_kind(v, kind));
-  double x = json_number_value(v);
+  if (!ks_json_is_number(v)) return fail(c, path, "expected a number, got %s", json_kind(v, kind));
+  double x = ks_json_number_value(v);
   if (!isfinite(x)) return fail(c, path, "not a finite number");
   *out = x;
   return KS_OK;
 }
 
 /* A number that must be > 0 (positive) or >= 0 (non-negative). */
-static int read_bounded(parse_ctx *c, const json_t *v, const char *path, int positive, double *out) {
+static int read_bounded(parse_ctx *c, const ks_json *v, const char *path, int positive, double *out) {
   int rc = read_number(c, v, path, out);
   if (rc) return rc;
   if (positive && !(*out > 0)) return fail(c, path, "must be positive, got %.17g", *out);
@@ -244,14 +271,14 @@ static int read_bounded(parse_ctx *c, const json_t *v, const char *path, int pos
 }
 
 /* An array of exactly n finite numbers. */
-static int read_vector(parse_ctx *c, const json_t *v, const char *path, size_t n, double *out) {
+static int read_vector(parse_ctx *c, const ks_json *v, const char *path, size_t n, double *out) {
   char kind[48];
-  if (!json_is_array(v) || json_array_size(v) != n)
+  if (!ks_json_is_array(v) || ks_json_array_size(v) != n)
     return fail(c, path, "expected an array of %zu numbers, got %s", n, json_kind(v, kind));
   for (size_t i = 0; i < n; i++) {
     char p[PATH_LEN];
     path_index(p, path, i);
-    int rc = read_number(c, json_array_get(v, i), p, &out[i]);
+    int rc = read_number(c, ks_json_array_get(v, i), p, &out[i]);
     if (rc) return rc;
   }
   return KS_OK;
@@ -269,21 +296,21 @@ static int check_quaternion(parse_ctx *c, const char *path, double q[4]) {
 }
 
 /* A unit quaternion [w, x, y, z] (normalised on return). */
-static int read_quaternion(parse_ctx *c, const json_t *v, const char *path, double q[4]) {
+static int read_quaternion(parse_ctx *c, const ks_json *v, const char *path, double q[4]) {
   int rc = read_vector(c, v, path, 4, q);
   return rc ? rc : check_quaternion(c, path, q);
 }
 
 /* A string. */
-static int read_string(parse_ctx *c, const json_t *v, const char *path, const char **out) {
+static int read_string(parse_ctx *c, const ks_json *v, const char *path, const char **out) {
   char kind[48];
-  if (!json_is_string(v)) return fail(c, path, "expected a string, got %s", json_kind(v, kind));
-  *out = json_string_value(v);
+  if (!ks_json_is_string(v)) return fail(c, path, "expected a string, got %s", json_kind(v, kind));
+  *out = ks_json_string_value(v);
   return KS_OK;
 }
 
 /* A body or joint name: non-empty, and usable as a CSV column prefix. */
-static int read_name(parse_ctx *c, const json_t *v, const char *path, const char **out) {
+static int read_name(parse_ctx *c, const ks_json *v, const char *path, const char **out) {
   int rc = read_string(c, v, path, out);
   if (rc) return rc;
   if (!(*out)[0]) return fail(c, path, "empty name");
@@ -297,12 +324,12 @@ static int read_name(parse_ctx *c, const json_t *v, const char *path, const char
 }
 
 /* A body reference: a body name or "ground" (-1). */
-static int read_body_ref(parse_ctx *c, const json_t *v, const char *path, int *out) {
+static int read_body_ref(parse_ctx *c, const ks_json *v, const char *path, int *out) {
   const char *name;
   char kind[48];
-  if (!json_is_string(v))
+  if (!ks_json_is_string(v))
     return fail(c, path, "expected a string (a body name or \"ground\"), got %s", json_kind(v, kind));
-  name = json_string_value(v);
+  name = ks_json_string_value(v);
   int k = ks_scene_body_index(c->s, name);
   if (k == -2) return fail(c, path, "unknown body '%s'", name);
   *out = k;
@@ -383,7 +410,7 @@ static int check_inertia(parse_ctx *c, const char *path, const double in[6]) {
  * ------------------------------------------------------------------------- */
 
 /* Parse bodies[i] into b and register its name. */
-static int parse_body(parse_ctx *c, const json_t *v, size_t i, ks_scene_body *b) {
+static int parse_body(parse_ctx *c, const ks_json *v, size_t i, ks_scene_body *b) {
   static const char *const known[] = {"name", "mass", "inertia", "position", "rotation",
                                       "velocity", "angular_velocity", NULL};
   char path[PATH_LEN], fp[PATH_LEN];
@@ -393,7 +420,7 @@ static int parse_body(parse_ctx *c, const json_t *v, size_t i, ks_scene_body *b)
   b->rotation[0] = 1;
 
   const char *name = NULL;
-  json_t *f = get_field(c, v, path, "name", 1, fp, &rc);
+  const ks_json *f = get_field(c, v, path, "name", 1, fp, &rc);
   if (rc || (rc = read_name(c, f, fp, &name))) return rc;
   if (!strcmp(name, "ground")) return fail(c, fp, "'ground' is reserved for the fixed world body");
   if (!(b->name = copy_string(name))) return fail_memory(c);
@@ -406,7 +433,7 @@ static int parse_body(parse_ctx *c, const json_t *v, size_t i, ks_scene_body *b)
   f = get_field(c, v, path, "inertia", 0, fp, &rc);
   if (f) {
     char kind[48];
-    size_t n = json_is_array(f) ? json_array_size(f) : 0;
+    size_t n = ks_json_is_array(f) ? ks_json_array_size(f) : 0;
     if (n != 3 && n != 6)
       return fail(c, fp, "expected an array of 3 numbers [Ixx, Iyy, Izz] or 6 [Ixx, Iyy, Izz, Ixy, Ixz, Iyz], got %s",
                   json_kind(f, kind));
@@ -438,7 +465,7 @@ static int parse_body(parse_ctx *c, const json_t *v, size_t i, ks_scene_body *b)
   if (b->is_particle) {
     const char *orient[] = {"rotation", "angular_velocity"};
     for (int k = 0; k < 2; k++)
-      if (json_object_get(v, orient[k])) {
+      if (ks_json_object_get(v, orient[k])) {
         path_key(fp, path, orient[k]);
         if ((rc = warn(c, fp, "ignored: body '%s' is a particle (no inertia), it has no orientation",
                        b->name)))
@@ -449,14 +476,14 @@ static int parse_body(parse_ctx *c, const json_t *v, size_t i, ks_scene_body *b)
 }
 
 /* Parse a joint frame {position, rotation} at path (absent: origin, identity). */
-static int parse_frame(parse_ctx *c, const json_t *v, const char *path, double pos[3], double rot[4]) {
+static int parse_frame(parse_ctx *c, const ks_json *v, const char *path, double pos[3], double rot[4]) {
   static const char *const known[] = {"position", "rotation", NULL};
   char fp[PATH_LEN];
   int rc;
   rot[0] = 1;
   if (!v) return KS_OK;
   if ((rc = check_object(c, v, path, known))) return rc;
-  json_t *f = get_field(c, v, path, "position", 0, fp, &rc);
+  const ks_json *f = get_field(c, v, path, "position", 0, fp, &rc);
   if (f && (rc = read_vector(c, f, fp, 3, pos))) return rc;
   f = get_field(c, v, path, "rotation", 0, fp, &rc);
   if (f && (rc = read_quaternion(c, f, fp, rot))) return rc;
@@ -476,17 +503,17 @@ static const char *coordinate_hint(ks_joint_type t, int rates) {
 }
 
 /* Read q0 or u0 (n values; a number when n is 1) of a joint of type t. */
-static int read_coordinates(parse_ctx *c, const json_t *v, const char *path, ks_joint_type t,
+static int read_coordinates(parse_ctx *c, const ks_json *v, const char *path, ks_joint_type t,
                             int n, int rates, double *out) {
   char kind[48];
   if (n == 0)
     return fail(c, path, "a %s joint has no coordinates, so no %s", ks_joint_type_name(t),
                 rates ? "u0" : "q0");
   if (n == 1) {
-    if (json_is_array(v) && json_array_size(v) == 1) v = json_array_get(v, 0);
+    if (ks_json_is_array(v) && ks_json_array_size(v) == 1) v = ks_json_array_get(v, 0);
     return read_number(c, v, path, out);
   }
-  if (!json_is_array(v) || json_array_size(v) != (size_t)n)
+  if (!ks_json_is_array(v) || ks_json_array_size(v) != (size_t)n)
     return fail(c, path, "a %s joint has %d %s%s: expected an array of %d numbers, got %s",
                 ks_joint_type_name(t), n, rates ? "rates" : "coordinates", coordinate_hint(t, rates), n,
                 json_kind(v, kind));
@@ -502,7 +529,7 @@ static int read_coordinates(parse_ctx *c, const json_t *v, const char *path, ks_
 }
 
 /* Parse joints[i] into j and register its name (bodies already parsed). */
-static int parse_joint(parse_ctx *c, const json_t *v, size_t i, ks_scene_joint *j) {
+static int parse_joint(parse_ctx *c, const ks_json *v, size_t i, ks_scene_joint *j) {
   static const char *const known[] = {"name", "type", "parent", "child", "parent_frame",
                                       "child_frame", "q0", "u0", "hold", "length", NULL};
   const ks_scene *s = c->s;
@@ -512,7 +539,7 @@ static int parse_joint(parse_ctx *c, const json_t *v, size_t i, ks_scene_joint *
   if ((rc = check_object(c, v, path, known))) return rc;
 
   const char *str = NULL;
-  json_t *f = get_field(c, v, path, "name", 1, fp, &rc);
+  const ks_json *f = get_field(c, v, path, "name", 1, fp, &rc);
   if (rc || (rc = read_name(c, f, fp, &str))) return rc;
   if (!(j->name = copy_string(str))) return fail_memory(c);
   int other = table_insert(&c->s->names->joints, j->name, (int)i);
@@ -566,8 +593,8 @@ static int parse_joint(parse_ctx *c, const json_t *v, size_t i, ks_scene_joint *
   f = get_field(c, v, path, "hold", 0, fp, &rc);
   if (f) {
     char kind[48];
-    if (!json_is_boolean(f)) return fail(c, fp, "expected true or false, got %s", json_kind(f, kind));
-    j->hold = json_is_true(f);
+    if (!ks_json_is_boolean(f)) return fail(c, fp, "expected true or false, got %s", json_kind(f, kind));
+    j->hold = ks_json_is_true(f);
     if (j->hold && j->nq == 0) {
       if ((rc = warn(c, fp, "ignored: a %s joint has no coordinates to hold", ks_joint_type_name(j->type))))
         return rc;
@@ -586,7 +613,7 @@ static int parse_joint(parse_ctx *c, const json_t *v, size_t i, ks_scene_joint *
 }
 
 /* Parse forces[i] into fo (bodies and joints already parsed). */
-static int parse_force(parse_ctx *c, const json_t *v, size_t i, ks_scene_force *fo) {
+static int parse_force(parse_ctx *c, const ks_json *v, size_t i, ks_scene_force *fo) {
   static const char *const known_torque[] = {"type", "joint", "value", NULL};
   static const char *const known_spring[] = {"type", "body1", "point1", "body2", "point2",
                                              "stiffness", "damping", "rest_length", NULL};
@@ -594,9 +621,9 @@ static int parse_force(parse_ctx *c, const json_t *v, size_t i, ks_scene_force *
   char path[PATH_LEN], fp[PATH_LEN], kind[48];
   int rc;
   path_index(path, "forces", i);
-  if (!json_is_object(v)) return fail(c, path, "expected an object, got %s", json_kind(v, kind));
+  if (!ks_json_is_object(v)) return fail(c, path, "expected an object, got %s", json_kind(v, kind));
   const char *str = NULL;
-  json_t *f = get_field(c, v, path, "type", 1, fp, &rc);
+  const ks_json *f = get_field(c, v, path, "type", 1, fp, &rc);
   if (rc || (rc = read_string(c, f, fp, &str))) return rc;
   fo->body1 = fo->body2 = fo->joint = -1;
   if (!strcmp(str, "joint_torque")) {
@@ -643,13 +670,13 @@ static int parse_force(parse_ctx *c, const json_t *v, size_t i, ks_scene_force *
 }
 
 /* Parse the "simulation" object. */
-static int parse_simulation(parse_ctx *c, const json_t *v) {
+static int parse_simulation(parse_ctx *c, const ks_json *v) {
   static const char *const known[] = {"t_end", "dt_out", NULL};
   ks_scene *s = c->s;
   char fp[PATH_LEN];
   int rc;
   if ((rc = check_object(c, v, "simulation", known))) return rc;
-  json_t *f = get_field(c, v, "simulation", "t_end", 0, fp, &rc);
+  const ks_json *f = get_field(c, v, "simulation", "t_end", 0, fp, &rc);
   if (f) {
     if ((rc = read_bounded(c, f, fp, 1, &s->t_end))) return rc;
     s->has_t_end = 1;
@@ -663,10 +690,10 @@ static int parse_simulation(parse_ctx *c, const json_t *v) {
 }
 
 /* Check that an array field is an array; returns its length in *n. */
-static int read_array(parse_ctx *c, const json_t *v, const char *path, size_t *n) {
+static int read_array(parse_ctx *c, const ks_json *v, const char *path, size_t *n) {
   char kind[48];
-  if (!json_is_array(v)) return fail(c, path, "expected an array, got %s", json_kind(v, kind));
-  *n = json_array_size(v);
+  if (!ks_json_is_array(v)) return fail(c, path, "expected an array, got %s", json_kind(v, kind));
+  *n = ks_json_array_size(v);
   if (*n > (size_t)INT32_MAX / 2) return fail(c, path, "too many elements");
   return KS_OK;
 }
@@ -703,26 +730,26 @@ static int warn_numbers(void *ctx, const char *path, const char *text) {
 }
 
 /* Fill c->s from the parsed document root. */
-static int parse_scene(parse_ctx *c, const json_t *root) {
+static int parse_scene(parse_ctx *c, const ks_json *root) {
   static const char *const known[] = {"name", "gravity", "bodies", "joints", "forces", "simulation", NULL};
   ks_scene *s = c->s;
   char fp[PATH_LEN];
-  size_t n;
+  size_t n = 0;
   int rc;
   if ((rc = check_object(c, root, "", known))) return rc;
 
   const char *str = "";
-  json_t *f = get_field(c, root, "", "name", 0, fp, &rc);
+  const ks_json *f = get_field(c, root, "", "name", 0, fp, &rc);
   if (f && (rc = read_string(c, f, fp, &str))) return rc;
   if (!(s->name = copy_string(str))) return fail_memory(c);
 
   f = get_field(c, root, "", "gravity", 0, fp, &rc);
   if (f && (rc = read_vector(c, f, fp, 3, s->gravity))) return rc;
 
-  json_t *bodies = get_field(c, root, "", "bodies", 1, fp, &rc);
+  const ks_json *bodies = get_field(c, root, "", "bodies", 1, fp, &rc);
   if (rc || (rc = read_array(c, bodies, fp, &n))) return rc;
   if (n == 0) return fail(c, fp, "a scene needs at least one body");
-  json_t *joints = get_field(c, root, "", "joints", 0, fp, &rc);
+  const ks_json *joints = get_field(c, root, "", "joints", 0, fp, &rc);
   size_t nj = 0;
   if (joints && (rc = read_array(c, joints, fp, &nj))) return rc;
 
@@ -732,22 +759,22 @@ static int parse_scene(parse_ctx *c, const json_t *root) {
   if (!(s->bodies = calloc(n, sizeof *s->bodies))) return fail_memory(c);
   for (size_t i = 0; i < n; i++) {
     s->nbody = (int)i + 1; /* counted first: a failed body's name is freed too */
-    if ((rc = parse_body(c, json_array_get(bodies, i), i, &s->bodies[i]))) return rc;
+    if ((rc = parse_body(c, ks_json_array_get(bodies, i), i, &s->bodies[i]))) return rc;
   }
 
   if (nj && !(s->joints = calloc(nj, sizeof *s->joints))) return fail_memory(c);
   for (size_t i = 0; i < nj; i++) {
     s->njoint = (int)i + 1;
-    if ((rc = parse_joint(c, json_array_get(joints, i), i, &s->joints[i]))) return rc;
+    if ((rc = parse_joint(c, ks_json_array_get(joints, i), i, &s->joints[i]))) return rc;
   }
 
-  json_t *forces = get_field(c, root, "", "forces", 0, fp, &rc);
+  const ks_json *forces = get_field(c, root, "", "forces", 0, fp, &rc);
   if (forces) {
     if ((rc = read_array(c, forces, fp, &n))) return rc;
     if (n && !(s->forces = calloc(n, sizeof *s->forces))) return fail_memory(c);
     for (size_t i = 0; i < n; i++) {
       s->nforce = (int)i + 1;
-      if ((rc = parse_force(c, json_array_get(forces, i), i, &s->forces[i]))) return rc;
+      if ((rc = parse_force(c, ks_json_array_get(forces, i), i, &s->forces[i]))) return rc;
     }
   }
 
@@ -762,10 +789,11 @@ static int parse_scene(parse_ctx *c, const json_t *root) {
  * Public entry points.
  * ------------------------------------------------------------------------- */
 
-/* Give the heap pages the parsed JSON tree occupied back to the system: the
- * tree is ~1 KB per body of small blocks, freed before the model and the
- * integrator allocate their arrays (large blocks, mmap'ed, which cannot reuse
- * them), so without this they stay resident and count in the run's peak. */
+/* Give the heap pages that parsing freed back to the system (the tree's
+ * first blocks and work stacks, malloc'ed; its large blocks are unmapped),
+ * before the model and the integrator allocate their arrays (large blocks,
+ * mmap'ed, which cannot reuse them), so that they do not stay resident and
+ * count in the run's peak. */
 static void release_freed_heap(void) {
 #ifdef __GLIBC__
   malloc_trim(0);
@@ -786,6 +814,20 @@ static void error_position(ks_error *err, const char *source, const char *text, 
   snprintf(err->text + n, sizeof err->text - n, ":%d:%d%s", line, col, rest);
 }
 
+/* The error of malformed text: jansson's message and place (the tree of
+ * json_dom.c finds that the text is malformed, not why); should jansson take
+ * the text, the place json_dom.c stopped at. Returns KS_ERR_JSON. */
+static int malformed(ks_error *err, const char *source, const char *text, size_t len, size_t bad) {
+  json_error_t jerr;
+  json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &jerr);
+  if (!root)
+    return ks_error_set(err, KS_ERR_JSON, "%s:%d:%d: malformed JSON: %s", source, jerr.line, jerr.column, jerr.text);
+  json_decref(root);
+  int line, col;
+  ks_json_offset_position(text, bad, &line, &col);
+  return ks_error_set(err, KS_ERR_JSON, "%s:%d:%d: malformed JSON", source, line, col);
+}
+
 /* Parse len bytes of JSON text into a new scene (*out), or record the error. */
 static int load_buffer(const char *text, size_t len, const char *source, int flags, ks_scene **out,
                        ks_error *err) {
@@ -794,11 +836,11 @@ static int load_buffer(const char *text, size_t len, const char *source, int fla
     text += 3;
     len -= 3;
   }
-  json_error_t jerr;
-  json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES | JSON_DECODE_INT_AS_REAL, &jerr);
-  if (!root)
-    return ks_error_set(err, KS_ERR_JSON, "%s:%d:%d: malformed JSON: %s", source, jerr.line,
-                        jerr.column, jerr.text);
+  ks_json_doc *doc = NULL;
+  size_t bad = 0;
+  int prc = ks_json_parse(text, len, &doc, &bad);
+  if (prc < 0) return ks_error_set(err, KS_ERR_MEMORY, "%s: out of memory parsing the scene", source);
+  if (prc) return malformed(err, source, text, len, bad);
   parse_ctx c = {source, err, calloc(1, sizeof(ks_scene)), 0, (flags & KS_SCENE_STRICT) != 0, ""};
   int rc;
   if (!c.s) {
@@ -807,9 +849,9 @@ static int load_buffer(const char *text, size_t len, const char *source, int fla
     c.s->t_end = 1.0;
     c.s->dt_out = 0.01;
     c.s->source = copy_string(source);
-    rc = c.s->source ? parse_scene(&c, root) : fail_memory(&c);
+    rc = c.s->source ? parse_scene(&c, ks_json_root(doc)) : fail_memory(&c);
   }
-  json_decref(root);
+  ks_json_free(&doc);
   release_freed_heap();
   if (rc) {
     if (rc == KS_ERR_SCENE && c.fail_path[0] && !(flags & KS_SCENE_NO_POSITION))
@@ -819,6 +861,23 @@ static int load_buffer(const char *text, size_t len, const char *source, int fla
   }
   *out = c.s;
   return KS_OK;
+}
+
+/* Fault in the pages of a large buffer in one call (Linux 5.14's
+ * MADV_POPULATE_WRITE) rather than one page fault per 4 KB while fread fills
+ * it: 7 % of a 32 MB scene's load on a virtual machine. Elsewhere, or when the
+ * kernel does not know the advice, nothing. */
+static void prefault(void *buf, size_t n) {
+#ifdef MADV_POPULATE_WRITE
+  long page = sysconf(_SC_PAGESIZE);
+  if (page <= 0 || n < ((size_t)1 << 20)) return;
+  uintptr_t a = ((uintptr_t)buf + (uintptr_t)page - 1) & ~((uintptr_t)page - 1);
+  uintptr_t b = ((uintptr_t)buf + n) & ~((uintptr_t)page - 1);
+  if (b > a) (void)madvise((void *)a, b - a, MADV_POPULATE_WRITE);
+#else
+  (void)buf;
+  (void)n;
+#endif
 }
 
 /* Parse and validate a scene file. */
@@ -837,7 +896,7 @@ int ks_scene_load_file_flags(const char *path, int flags, ks_scene **out, ks_err
     long size = ftell(fp);
     /* a directory reports LONG_MAX */
     if (size > 0 && size < LONG_MAX && (unsigned long)size <= SIZE_MAX / 4 && (buf = malloc((size_t)size + 1)))
-      cap = (size_t)size + 1;
+      prefault(buf, cap = (size_t)size + 1);
     rewind(fp);
   }
   if (!buf) buf = malloc(cap = 1 << 16); /* a pipe, or no usable size */
