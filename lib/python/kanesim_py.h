@@ -35,6 +35,10 @@ PyObject *ksp_model_make(int rc, ks_scene *scene, ks_error *err);
 /* Model.check(): the structure report (ks_model_report's lines) as a dict. */
 PyObject *ksp_model_check(ksp_model *self, PyObject *unused);
 
+/* The structure report of m under options o (ks_model_report_options; NULL:
+ * Model.check()'s) as a dict. */
+PyObject *ksp_report_dict(const ks_model *m, const ks_sim_options *o);
+
 extern PyTypeObject ksp_sim_type;    /* kanesim.Simulation */
 extern PyTypeObject ksp_simx_type;   /* kanesim.Sim: a Simulation whose run() gives a Result */
 extern PyTypeObject ksp_result_type; /* kanesim.Result */

@@ -233,14 +233,14 @@ static PyGetSetDef model_getset[] = {
      "The warnings of loading and assembly (a tuple of str), also issued as kanesim.SceneWarning.", NULL},
     {NULL, NULL, NULL, NULL, NULL}};
 
-/* ks_model_report for m into a new malloc'd text *buf (`kanesim check`'s
- * standard output): 0, or -1 with MemoryError (the only write errors of a
- * memory stream). */
-static int report_buffer(const ks_model *m, char **buf) {
+/* ks_model_report_options for m under o (NULL: `kanesim check`'s standard
+ * output) into a new malloc'd text *buf: 0, or -1 with MemoryError (the only
+ * write errors of a memory stream). */
+static int report_buffer(const ks_model *m, const ks_sim_options *o, char **buf) {
   size_t len = 0;
   *buf = NULL;
   FILE *f = open_memstream(buf, &len); /* in memory: no file left behind */
-  int rc = f ? ks_model_report(m, f) : KS_ERR_MEMORY;
+  int rc = f ? ks_model_report_options(m, o, f) : KS_ERR_MEMORY;
   if (f && fclose(f) && !rc) rc = KS_ERR_IO;
   if (!rc) return 0;
   free(*buf);
@@ -252,7 +252,7 @@ static int report_buffer(const ks_model *m, char **buf) {
 /* ks_model_report's text for m as a str. */
 static PyObject *report_text(const ks_model *m) {
   char *buf;
-  if (report_buffer(m, &buf)) return NULL;
+  if (report_buffer(m, NULL, &buf)) return NULL;
   PyObject *text = ksp_str(buf);
   free(buf);
   return text;
@@ -273,12 +273,15 @@ static PyObject *report_value(const char *v) {
   return numeric && end && !*end ? PyFloat_FromDouble(x) : ksp_str(v);
 }
 
-/* Model.check() -> dict: ks_model_report's key=value lines in their order,
- * whole numbers as int, planar as bool, planar_reason None when planar, the
+/* Model.check() -> dict: ks_model_report's key=value lines in their order. */
+PyObject *ksp_model_check(ksp_model *self, PyObject *unused) { return ksp_report_dict(self->model, NULL); }
+
+/* The report of m under o as a dict (kanesim_py.h): whole numbers as int,
+ * other numbers as float, planar as bool, planar_reason None when planar, the
  * redundant_row lines as the list redundant_rows (last). */
-PyObject *ksp_model_check(ksp_model *self, PyObject *unused) {
+PyObject *ksp_report_dict(const ks_model *m, const ks_sim_options *o) {
   char *buf;
-  if (report_buffer(self->model, &buf)) return NULL;
+  if (report_buffer(m, o, &buf)) return NULL;
   PyObject *d = PyDict_New(), *rows = PyList_New(0);
   int bad = !d || !rows;
   char *line = buf, *next;

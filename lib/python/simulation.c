@@ -755,8 +755,10 @@ static PyObject *simx_run(ksp_sim *self, PyObject *args, PyObject *kw) {
   return res;
 }
 
-/* Sim.check() -> dict */
-static PyObject *simx_check(ksp_sim *self, PyObject *unused) { return ksp_model_check(self->model, NULL); }
+/* Sim.check() -> dict: the report at this Sim's options. */
+static PyObject *simx_check(ksp_sim *self, PyObject *unused) {
+  return ksp_report_dict(self->model->model, &self->opt);
+}
 
 static PyObject *simx_get_stats(ksp_sim *self, void *c) { return sim_stats(self, NULL); }
 
@@ -776,7 +778,11 @@ static PyMethodDef simx_methods[] = {
      "exceptions are Simulation.run's (a failure's or Ctrl-C's exception also has .result: the\n"
      "rows computed before it, as a Result)."},
     {"check", (PyCFunction)simx_check, METH_NOARGS,
-     "check() -> dict\n\nThe scene's structure report, the keys `kanesim check` prints (Scene.check())."},
+     "check() -> dict\n\n"
+     "The scene's structure report at this Sim's options: the keys `kanesim check` prints\n"
+     "(Scene.check()), with formulation and integrator the ones this Sim runs (its options' choice,\n"
+     "the reason then \"chosen in the options (auto would pick ...)\"; auto's at its rtol and\n"
+     "t_stop), and threads, rtol, atol after them."},
     {NULL, NULL, 0, NULL}};
 
 PyDoc_STRVAR(simx_doc,

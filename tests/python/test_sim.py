@@ -77,10 +77,34 @@ class TestSim(unittest.TestCase):
         self.assertEqual(set(st), set(kanesim.Simulation(self.scene).stats()))
         self.assertIs(sim.scene, self.scene)
         d = sim.check()
-        self.assertEqual(d, self.scene.check())
+        # at the default options: the scene's report, and this Sim's threads and tolerances after the integrator
+        self.assertEqual({k: v for k, v in d.items() if k not in ("threads", "rtol", "atol")}, self.scene.check())
+        self.assertEqual((d["threads"], d["rtol"], d["atol"]), (1, 1e-6, 1e-8))
+        self.assertEqual(list(d).index("threads"), list(d).index("integrator_reason") + 1)
         self.assertEqual((d["bodies"], d["joints"], d["coordinates"], d["constraints"], d["dof"], d["planar"]),
                          (3, 4, 18, 20, 1, True))
         self.assertEqual(kanesim.Sim(kanesim.gen.chain(5)).check()["dof"], 5)
+
+    def test_check_at_options(self):
+        """Sim.check() reports what this Sim runs: the formulation and integrator its options choose
+        (auto's pick named in the reason), auto's integrator reason at its rtol, its threads and
+        tolerances; the formulation agrees with the stats of the run."""
+        self.assertEqual(self.scene.check()["formulation"], "reduced")
+        d = kanesim.Sim(self.scene, formulation="maximal", threads=2, rtol=1e-9, atol=1e-11).check()
+        self.assertEqual((d["formulation"], d["formulation_reason"]),
+                         ("maximal", "chosen in the options (auto would pick reduced)"))
+        self.assertEqual((d["integrator"], d["integrator_reason"]),
+                         ("bdf", "the explicit integrator runs on the joint-coordinate path only (formulation maximal)"))
+        self.assertEqual((d["threads"], d["rtol"], d["atol"]), (2, 1e-9, 1e-11))
+        sim = kanesim.Sim(self.scene, formulation="joint")
+        sim.run(t_end=0.05)
+        self.assertEqual(sim.check()["formulation"], sim.stats["formulation"])
+        self.assertEqual(sim.check()["formulation"], "joint")
+        chain = kanesim.gen.chain(5)
+        self.assertIn("at rtol 1e-06)", chain.check()["integrator_reason"])
+        self.assertIn("at rtol 1e-09)", kanesim.Sim(chain, rtol=1e-9).check()["integrator_reason"])
+        d = kanesim.Sim(chain, integrator="erk").check()
+        self.assertEqual((d["integrator"], d["integrator_reason"]), ("erk", "chosen in the options (auto would pick bdf)"))
 
     def test_failure_carries_result(self):
         full = kanesim.Sim(self.scene).run()

@@ -170,6 +170,13 @@ KANESIM_API int ks_sim_time_evaluations(ks_sim *s, int reps, double *residual_s,
  * a write error. */
 KANESIM_API int ks_model_report(const ks_model *m, FILE *f);
 
+/* The same report for a simulation of m with options o (NULL: exactly
+ * ks_model_report): formulation and integrator are the ones such a
+ * simulation runs (the options' choice, the reason then "chosen in the
+ * options (auto would pick ...)"; auto's under o's tolerances and t_stop),
+ * and after them threads, rtol and atol of o. */
+KANESIM_API int ks_model_report_options(const ks_model *m, const ks_sim_options *o, FILE *f);
+
 /* The name of an ordering option value ("auto", "metis", ...; "-" for -1). */
 KANESIM_API const char *ks_ordering_option_name(int ordering);
 

@@ -1,10 +1,14 @@
-/* The structure report of a model (`kanesim check`'s lines), public. */
+/* The structure report of a model (`kanesim check`'s lines), also under a
+ * simulation's options (Python's Sim.check()), public. */
 #include <stdio.h>
 
 #include "kanesim/sim.h"
 
 /* Write the report's key=value lines to f. */
-int ks_model_report(const ks_model *m, FILE *f) {
+int ks_model_report(const ks_model *m, FILE *f) { return ks_model_report_options(m, NULL, f); }
+
+/* The report of a simulation of m with options o (NULL: the defaults). */
+int ks_model_report_options(const ks_model *m, const ks_sim_options *o, FILE *f) {
   fprintf(f, "bodies=%d\n", m->nbody);
   fprintf(f, "joints=%d\n", m->njoint);
   fprintf(f, "coordinates=%d\n", m->nv);
@@ -15,11 +19,18 @@ int ks_model_report(const ks_model *m, FILE *f) {
   int closures = 0;
   for (int j = 0; j < m->njoint; j++) closures += !m->joint_in_tree[j];
   fprintf(f, "loop_closures=%d\n", closures);
-  char why[512];
-  int form = ks_formulation_choose(m, why, sizeof why);
+  char why[512], auto_why[512];
+  int form = o ? o->formulation : KS_FORMULATION_AUTO;
+  if (form == KS_FORMULATION_AUTO) form = ks_formulation_choose(m, why, sizeof why);
+  else snprintf(why, sizeof why, "chosen in the options (auto would pick %s)",
+                ks_formulation_name(ks_formulation_choose(m, auto_why, sizeof auto_why)));
   fprintf(f, "formulation=%s\nformulation_reason=%s\n", ks_formulation_name(form), why);
-  int integ = ks_integrator_choose(m, NULL, why, sizeof why); /* at the default tolerances */
+  int integ = o ? o->integrator : KS_INTEGRATOR_AUTO;
+  if (integ == KS_INTEGRATOR_AUTO) integ = ks_integrator_choose(m, o, why, sizeof why); /* o NULL: the defaults */
+  else snprintf(why, sizeof why, "chosen in the options (auto would pick %s)",
+                ks_integrator_name(ks_integrator_choose(m, o, auto_why, sizeof auto_why)));
   fprintf(f, "integrator=%s\nintegrator_reason=%s\n", ks_integrator_name(integ), why);
+  if (o) fprintf(f, "threads=%d\nrtol=%.17g\natol=%.17g\n", o->threads, o->rtol, o->atol);
   int planar = ks_model_planar(m, why, sizeof why);
   fprintf(f, "planar=%d\n", planar);
   if (!planar) fprintf(f, "planar_reason=%s\n", why);
