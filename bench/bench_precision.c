@@ -1,6 +1,9 @@
 /* Work-precision sweep (issue #5, bench/precision): wall time against error
  * for rtol = 1e-3 .. 1e-11 (atol = rtol / 100: every case is metre-scale, so
- * atol is rtol times 1 cm of position or 0.01 rad), on both formulations.
+ * atol is rtol times 1 cm of position or 0.01 rad), on every formulation and
+ * integrator a case takes: maximal + bdf, joint + bdf, joint + erk and, for
+ * scenes with loop closures, reduced + bdf and reduced + erk (the formulation
+ * auto takes for them; erk is ARKODE's Dormand-Prince 5(4), issue 16).
  *
  * Cases and references (error = max over the output times and the tracked
  * quantities of |got - ref|; Andrews: max relative error of its seven angles
@@ -22,15 +25,21 @@
  * same tolerance where that path accepts the scene.
  *
  *   bench_precision SCENE_DIR [--reps N] [--table FILE] [--only CASE] [--limit S]
- *                   [--emin E] [--emax E] [--form maximal|joint] [--no-planar 1] [--no-check 1]
- * --emin/--emax: rtol = 1e-emin .. 1e-emax (default 3 .. 11); --form: one
- * formulation only; --no-planar 1: the maximal path in 3-D for planar scenes;
- * --no-check 1: no cross-check runs of the reference (reruns of a few cases).
- * one line per run:
- *   bench=precision case=.. formulation=.. rtol=.. atol=.. status=ok wall_s=.. cpu_s=.. steps=.. res_evals=..
- *     jac_evals=.. error=.. reps=..
- *   bench=precision case=.. formulation=.. rtol=.. status=failed t_fail=.. reason="..."
- *   bench=precision case=.. formulation=.. status=declined reason="..."
+ *                   [--emin E] [--emax E] [--form maximal|joint|reduced] [--integ bdf|erk]
+ *                   [--max-steps N] [--no-planar 1] [--no-check 1]
+ * --emin/--emax: rtol = 1e-emin .. 1e-emax (default 3 .. 11); --form, --integ:
+ * those series only; --max-steps: ks_sim_options.max_steps of every measured
+ * run (default 20000000: a guard beside the wall-time limit); --no-planar 1:
+ * the maximal path in 3-D for planar scenes; --no-check 1: no cross-check runs
+ * of the reference (reruns of a few cases).
+ * one line per run (integrator= is new in issue 16; a line without it is bdf):
+ *   bench=precision case=.. formulation=.. integrator=.. rtol=.. atol=.. status=ok wall_s=.. cpu_s=.. steps=..
+ *     res_evals=.. jac_evals=.. error=.. reps=..
+ *   bench=precision case=.. formulation=.. integrator=.. rtol=.. status=failed t_fail=.. reason="..."
+ *   bench=precision case=.. formulation=.. integrator=.. status=declined reason="..."
+ * res_evals: IDA's residual evaluations (bdf) or ERKStep's right-hand-side
+ * evaluations (erk); jac_evals: Newton-matrix evaluations (0 for erk). A run
+ * whose tracked values are not finite is reported failed ("non-finite").
  *   bench=precision_ref case=.. kind=.. ... and bench=precision_check case=.. against=.. diff=..
  * wall_s: the simulation's own wall time (ks_sim_stats), median; cpu_s: CPU time of
  * the process over the ks_sim_advance calls, median (steadier on a loaded machine).
@@ -76,6 +85,7 @@ typedef struct {
 
 static volatile int g_cancel;
 static int g_no_planar; /* --no-planar 1: ks_sim_options.no_planar */
+static long g_max_steps = 20000000L; /* --max-steps: ks_sim_options.max_steps */
 static volatile sig_atomic_t g_alarm;
 
 /* Alarm handler: cancel the running simulation. */
@@ -107,13 +117,15 @@ static double cpu_now(void) {
   return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-/* Run model m with the given tolerances and formulation, recording the case's
- * tracked columns at every output time into tr. limit: wall seconds. */
-static void run_once(const pcase *c, const ks_model *m, double rtol, double atol, int form, int limit,
+/* Run model m with the given tolerances, formulation and integrator, recording
+ * the case's tracked columns at every output time into tr. limit: wall seconds. */
+static void run_once(const pcase *c, const ks_model *m, double rtol, double atol, int form, int integ, int limit,
                      track *tr, outcome *oc) {
   ks_sim_options o;
   ks_sim_options_default(&o);
   o.formulation = form;
+  o.integrator = integ;
+  o.max_steps = g_max_steps;
   o.rtol = rtol;
   o.atol = atol;
   o.t_stop = c->t_end;
@@ -158,7 +170,18 @@ static void run_once(const pcase *c, const ks_model *m, double rtol, double atol
       break;
     }
     ks_sim_output_row(s, row, &err);
-    for (int q = 0; q < c->nq; q++) tr->v[k][q] = row[idx[q]];
+    int bad = -1;
+    for (int q = 0; q < c->nq; q++) {
+      tr->v[k][q] = row[idx[q]];
+      if (!isfinite(row[idx[q]]) && bad < 0) bad = q;
+    }
+    if (bad >= 0) {
+      oc->status = 1;
+      oc->t_fail = t;
+      snprintf(oc->reason, sizeof oc->reason, "non-finite output: %s = %g at t = %.6g", c->col[bad],
+               row[idx[bad]], t);
+      break;
+    }
   }
   alarm(0);
   ks_sim_get_stats(s, &oc->st);
@@ -311,19 +334,19 @@ fail:
   return NULL;
 }
 
-/* Print the one-line form of a failed or declined run. */
-static void print_not_ok(const pcase *c, int form, double rtol, const outcome *oc, FILE *tf) {
+/* Print the one-line form of a failed or declined run of series (form, integ). */
+static void print_not_ok(const pcase *c, int form, int integ, double rtol, const outcome *oc, FILE *tf) {
+  const char *fn = ks_formulation_name(form), *in = ks_integrator_name(integ);
   if (oc->status == 2) {
-    printf("bench=precision case=%s formulation=%s status=declined reason=\"%s\"\n", c->name,
-           ks_formulation_name(form), oc->reason);
-    if (tf) fprintf(tf, "| %s | %s | all | declined: %s | | | | | |\n", c->name, ks_formulation_name(form), oc->reason);
-  } else {
-    printf("bench=precision case=%s formulation=%s rtol=%.0e atol=%.0e status=failed t_fail=%.6g steps=%ld "
-           "reason=\"%s\"\n", c->name, ks_formulation_name(form), rtol, rtol * 1e-2, oc->t_fail, oc->st.steps,
+    printf("bench=precision case=%s formulation=%s integrator=%s status=declined reason=\"%s\"\n", c->name, fn, in,
            oc->reason);
+    if (tf) fprintf(tf, "| %s | %s | %s | all | declined: %s | | | | | |\n", c->name, fn, in, oc->reason);
+  } else {
+    printf("bench=precision case=%s formulation=%s integrator=%s rtol=%.0e atol=%.0e status=failed t_fail=%.6g "
+           "steps=%ld reason=\"%s\"\n", c->name, fn, in, rtol, rtol * 1e-2, oc->t_fail, oc->st.steps, oc->reason);
     if (tf)
-      fprintf(tf, "| %s | %s | %.0e | failed at t = %.4g s after %ld steps: %s | | | | | |\n", c->name,
-              ks_formulation_name(form), rtol, oc->t_fail, oc->st.steps, oc->reason);
+      fprintf(tf, "| %s | %s | %s | %.0e | failed at t = %.4g s after %ld steps: %s | | | | | |\n", c->name, fn, in,
+              rtol, oc->t_fail, oc->st.steps, oc->reason);
   }
   fflush(stdout);
 }
@@ -334,7 +357,7 @@ static void cross_check(const pcase *c, const ks_model *m, int f, int limit, con
                         const char *refname) {
   outcome oc;
   for (double r = 1e-12; r <= 1.1e-8; r *= 10) {
-    run_once(c, m, r, r * 1e-2, f, limit * 5, tmp, &oc);
+    run_once(c, m, r, r * 1e-2, f, KS_INTEGRATOR_BDF, limit * 5, tmp, &oc);
     if (oc.status == 0) {
       printf("bench=precision_check case=%s reference=%s against=%s rtol=%.0e atol=%.0e diff=%.3e\n", c->name,
              refname, ks_formulation_name(f), r, r * 1e-2, track_error(c, tmp, ref));
@@ -406,7 +429,7 @@ static int make_reference(const pcase *c, const ks_model *m, int limit, int chec
   int other = first == KS_FORMULATION_JOINT ? KS_FORMULATION_MAXIMAL : KS_FORMULATION_JOINT;
   double rt = 0;
   for (double r = 1e-12; r <= 1.1e-10; r *= 10) {
-    run_once(c, m, r, r * 1e-2, first, limit * 5, ref, &oc);
+    run_once(c, m, r, r * 1e-2, first, KS_INTEGRATOR_BDF, limit * 5, ref, &oc);
     if (oc.status == 0) {
       rt = r;
       break;
@@ -424,10 +447,11 @@ static int make_reference(const pcase *c, const ks_model *m, int limit, int chec
 int main(int argc, char **argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: bench_precision SCENE_DIR [--reps N] [--table FILE] [--only CASE] [--limit S] "
-                    "[--emin E] [--emax E] [--form maximal|joint] [--no-planar 1] [--no-check 1]\n");
+                    "[--emin E] [--emax E] [--form maximal|joint|reduced] [--integ bdf|erk] [--max-steps N] [--no-planar 1] "
+                    "[--no-check 1]\n");
     return 2;
   }
-  int reps = 5, limit = 180, emin = 3, emax = 11, form_lo = KS_FORMULATION_MAXIMAL, form_hi = KS_FORMULATION_JOINT;
+  int reps = 5, limit = 180, emin = 3, emax = 11, only_form = -1, only_integ = -1;
   int check = 1;
   const char *table = NULL, *only = NULL;
   for (int i = 2; i + 1 < argc; i += 2) {
@@ -439,8 +463,12 @@ int main(int argc, char **argv) {
     if (!strcmp(argv[i], "--emax")) emax = atoi(argv[i + 1]);
     if (!strcmp(argv[i], "--no-planar")) g_no_planar = atoi(argv[i + 1]);
     if (!strcmp(argv[i], "--no-check")) check = !atoi(argv[i + 1]);
+    if (!strcmp(argv[i], "--max-steps")) g_max_steps = atol(argv[i + 1]);
     if (!strcmp(argv[i], "--form"))
-      form_lo = form_hi = !strcmp(argv[i + 1], "joint") ? KS_FORMULATION_JOINT : KS_FORMULATION_MAXIMAL;
+      only_form = !strcmp(argv[i + 1], "joint")     ? KS_FORMULATION_JOINT
+                  : !strcmp(argv[i + 1], "reduced") ? KS_FORMULATION_REDUCED
+                                                    : KS_FORMULATION_MAXIMAL;
+    if (!strcmp(argv[i], "--integ")) only_integ = !strcmp(argv[i + 1], "erk") ? KS_INTEGRATOR_ERK : KS_INTEGRATOR_BDF;
   }
   if (reps < 1) reps = 1;
   if (reps > 64) reps = 64;
@@ -462,9 +490,9 @@ int main(int argc, char **argv) {
   };
   FILE *tf = table ? fopen(table, "w") : NULL;
   if (tf) {
-    fprintf(tf, "| case | formulation | rtol | wall time (ms, median) | CPU time (ms, median) | steps | residual evals "
-                "| Jacobian evals | error |\n");
-    fprintf(tf, "|---|---|---|---|---|---|---|---|---|\n");
+    fprintf(tf, "| case | formulation | integrator | rtol | wall time (ms, median) | CPU time (ms, median) | steps "
+                "| residual / rhs evals | Jacobian evals | error |\n");
+    fprintf(tf, "|---|---|---|---|---|---|---|---|---|---|\n");
   }
   static track ref, got, tmp;
   for (size_t ci = 0; ci < sizeof cases / sizeof cases[0]; ci++) {
@@ -480,7 +508,14 @@ int main(int argc, char **argv) {
       continue;
     }
     fflush(stdout);
-    for (int f = form_lo; f <= form_hi; f++) {
+    /* the series: formulation + integrator; reduced only where there are loops */
+    static const int series[][2] = {{KS_FORMULATION_MAXIMAL, KS_INTEGRATOR_BDF}, {KS_FORMULATION_JOINT, KS_INTEGRATOR_BDF},
+                                    {KS_FORMULATION_JOINT, KS_INTEGRATOR_ERK},   {KS_FORMULATION_REDUCED, KS_INTEGRATOR_BDF},
+                                    {KS_FORMULATION_REDUCED, KS_INTEGRATOR_ERK}};
+    for (size_t si = 0; si < sizeof series / sizeof series[0]; si++) {
+      int f = series[si][0], in = series[si][1];
+      if ((only_form >= 0 && f != only_form) || (only_integ >= 0 && in != only_integ)) continue;
+      if (f == KS_FORMULATION_REDUCED && m->nclosure_row == 0) continue;
       for (int e = emin; e <= emax; e++) {
         double rtol = pow(10.0, -e), atol = rtol * 1e-2, wall[64];
         outcome oc;
@@ -488,7 +523,7 @@ int main(int argc, char **argv) {
         double err = 0, cpu[64];
         int want = reps;
         for (int r = 0; r < want && r < 64; r++) {
-          run_once(c, m, rtol, atol, f, limit, &got, &oc);
+          run_once(c, m, rtol, atol, f, in, limit, &got, &oc);
           if (oc.status) break;
           cpu[n] = oc.cpu_s;
           wall[n++] = oc.st.wall_s;
@@ -497,7 +532,7 @@ int main(int argc, char **argv) {
           if (oc.st.wall_s > 2.0 || (r >= 2 && oc.st.wall_s > 0.3)) break; /* fewer for slow runs */
         }
         if (oc.status) {
-          print_not_ok(c, f, rtol, &oc, tf);
+          print_not_ok(c, f, in, rtol, &oc, tf);
           if (oc.status == 2) break;
           continue;
         }
@@ -505,13 +540,13 @@ int main(int argc, char **argv) {
         qsort(cpu, (size_t)n, sizeof(double), cmp_double);
         double med = n % 2 ? wall[n / 2] : 0.5 * (wall[n / 2 - 1] + wall[n / 2]);
         double cmed = n % 2 ? cpu[n / 2] : 0.5 * (cpu[n / 2 - 1] + cpu[n / 2]);
-        printf("bench=precision case=%s formulation=%s rtol=%.0e atol=%.0e status=ok wall_s=%.6f cpu_s=%.6f "
-               "steps=%ld res_evals=%ld jac_evals=%ld error=%.3e reps=%d\n", c->name, ks_formulation_name(f), rtol, atol, med, cmed,
-               oc.st.steps, oc.st.res_evals, oc.st.jac_evals, err, n);
+        printf("bench=precision case=%s formulation=%s integrator=%s rtol=%.0e atol=%.0e status=ok wall_s=%.6f "
+               "cpu_s=%.6f steps=%ld res_evals=%ld jac_evals=%ld error=%.3e reps=%d\n", c->name, ks_formulation_name(f),
+               ks_integrator_name(in), rtol, atol, med, cmed, oc.st.steps, oc.st.res_evals, oc.st.jac_evals, err, n);
         if (tf)
-          fprintf(tf, "| %s | %s | %.0e | %.3f (%d) | %.3f | %ld | %ld | %ld | %.2e |\n", c->name,
-                  ks_formulation_name(f), rtol, 1e3 * med, n, 1e3 * cmed, oc.st.steps, oc.st.res_evals, oc.st.jac_evals,
-                  err);
+          fprintf(tf, "| %s | %s | %s | %.0e | %.3f (%d) | %.3f | %ld | %ld | %ld | %.2e |\n", c->name,
+                  ks_formulation_name(f), ks_integrator_name(in), rtol, 1e3 * med, n, 1e3 * cmed, oc.st.steps,
+                  oc.st.res_evals, oc.st.jac_evals, err);
         fflush(stdout);
       }
     }

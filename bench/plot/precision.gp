@@ -1,32 +1,42 @@
-# Log-log error against wall time of one work-precision case (bench/run_precision.sh).
-# Variables: case, dmax, djoint (files "wall_s error rtol"), hasmax, hasjoint (0/1:
-# the file has points), failed (text: runs that failed or declined, "" for none), out (PNG).
-set terminal pngcairo size 800,560 font ",11"
+# Log-log work-precision plot of one case (bench/run_precision.sh): error against
+# CPU time (left) and against residual / right-hand-side evaluations (right), one
+# curve per formulation + integrator.
+# Variables: case; dir (a folder of files, one per series, named FORMULATION+INTEGRATOR,
+# lines "cpu_s error rtol_exponent res_evals"); series (the names of the files with
+# points, space-separated, "" for none); failed (text: runs that failed or declined,
+# "" for none); out (PNG).
+set terminal pngcairo size 1300,580 font ",11"
 set output out
 set logscale xy
 set format x "10^{%T}"
 set format y "10^{%T}"
-set xlabel "wall time of the simulation (s, median)"
-set ylabel "error against the reference"
-set title sprintf("work-precision: %s (rtol 1e-3 .. 1e-11, atol = rtol/100)", case)
 set grid
-set key bottom left
+set key bottom left font ",10"
 set tmargin 5
-if (strlen(failed) > 0) set label 2 failed at screen 0.5, 0.96 center font ",9" tc rgb "red"
-if (hasmax && hasjoint) {
-  plot dmax using 1:2 with linespoints pt 7 title "maximal", \
-       '' using 1:2:3 with labels offset 2.5,0.6 font ",8" notitle, \
-       djoint using 1:2 with linespoints pt 5 title "joint", \
-       '' using 1:2:3 with labels offset -2.5,-0.6 font ",8" notitle
-} else { if (!hasmax && !hasjoint) {
+n = words(series)
+label(s) = system("echo ".s." | sed 's/+/ + /'")
+set label 3 sprintf("work-precision: %s (rtol 1e-3 .. 1e-11, atol = rtol/100; point labels: -log10 rtol)", case) \
+  at screen 0.5, 0.975 center font ",12"
+if (strlen(failed) > 0) set label 2 failed at screen 0.5, 0.935 center font ",9" tc rgb "red"
+set multiplot layout 1, 2
+if (n == 0) {
   set label 1 "no successful run" at graph 0.5, 0.5 center
   set xrange [1e-4:1]
   set yrange [1e-12:1]
   plot NaN notitle
-} else { if (hasmax) {
-  plot dmax using 1:2 with linespoints pt 7 title "maximal (joint path declines)", \
-       '' using 1:2:3 with labels offset 2.5,0.6 font ",8" notitle
+  unset label 1
+  plot NaN notitle
 } else {
-  plot djoint using 1:2 with linespoints pt 5 title "joint", \
-       '' using 1:2:3 with labels offset 2.5,0.6 font ",8" notitle
-} } }
+  set xlabel "CPU time of the simulation (s, median of repeats)"
+  set ylabel "error against the reference"
+  plot for [i=1:n] dir."/".word(series, i) using 1:2 with linespoints pt (4 + i) lw 1.5 title label(word(series, i)), \
+       for [i=1:n] dir."/".word(series, i) using 1:2:3 with labels offset char 1.2, char (0.5 - 0.3 * i) \
+         font ",7" tc lt i notitle
+  unset label 2
+  unset label 3
+  set xlabel "residual (bdf) or right-hand-side (erk) evaluations"
+  plot for [i=1:n] dir."/".word(series, i) using 4:2 with linespoints pt (4 + i) lw 1.5 title label(word(series, i)), \
+       for [i=1:n] dir."/".word(series, i) using 4:2:3 with labels offset char 1.2, char (0.5 - 0.3 * i) \
+         font ",7" tc lt i notitle
+}
+unset multiplot
