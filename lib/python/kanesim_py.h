@@ -54,11 +54,18 @@ extern PyObject *ksp_error_type;
 /* kanesim.SceneWarning (a UserWarning): a scene accepted with a warning. */
 extern PyObject *ksp_warning_type;
 
+/* kanesim.Cancelled (a kanesim.Error): a call stopped by Simulation.cancel(). */
+extern PyObject *ksp_cancelled_type;
+
 /* A new kanesim.Error instance for err (NULL with a Python error set on failure). */
 PyObject *ksp_error_new(const ks_error *err);
+/* The same of type, kanesim.Error or a subclass. */
+PyObject *ksp_error_new_as(PyObject *type, const ks_error *err);
 
 /* Raise kanesim.Error for err; returns NULL. */
 PyObject *ksp_raise(const ks_error *err);
+/* Raise an exception of type (kanesim.Error or a subclass) for err; returns NULL. */
+PyObject *ksp_raise_as(PyObject *type, const ks_error *err);
 
 /* A str from the library's bytes (file names may not be UTF-8: undecodable
  * bytes become surrogates, as os.fsdecode does). */

@@ -16,6 +16,7 @@
 #include <numpy/arrayobject.h>
 
 PyObject *ksp_error_type = NULL;
+PyObject *ksp_cancelled_type = NULL;
 PyObject *ksp_warning_type = NULL;
 
 /* ---- errors ---- */
@@ -24,10 +25,13 @@ PyObject *ksp_warning_type = NULL;
 PyObject *ksp_str(const char *text) { return PyUnicode_DecodeFSDefault(text ? text : ""); }
 
 /* A new kanesim.Error for err, with .code and .status. */
-PyObject *ksp_error_new(const ks_error *err) {
+PyObject *ksp_error_new(const ks_error *err) { return ksp_error_new_as(ksp_error_type, err); }
+
+/* The same of type (kanesim.Error or a subclass). */
+PyObject *ksp_error_new_as(PyObject *type, const ks_error *err) {
   PyObject *msg = ksp_str(err->text[0] ? err->text : ks_status_text(err->code));
   if (!msg) return NULL;
-  PyObject *exc = PyObject_CallOneArg(ksp_error_type, msg);
+  PyObject *exc = PyObject_CallOneArg(type, msg);
   Py_DECREF(msg);
   if (!exc) return NULL;
   PyObject *code = PyLong_FromLong(err->code);
@@ -51,10 +55,13 @@ int ksp_dict_put(PyObject *d, const char *key, PyObject *v) {
 }
 
 /* Raise kanesim.Error for err. */
-PyObject *ksp_raise(const ks_error *err) {
-  PyObject *exc = ksp_error_new(err);
+PyObject *ksp_raise(const ks_error *err) { return ksp_raise_as(ksp_error_type, err); }
+
+/* Raise an exception of type (kanesim.Error or a subclass) for err. */
+PyObject *ksp_raise_as(PyObject *type, const ks_error *err) {
+  PyObject *exc = ksp_error_new_as(type, err);
   if (exc) {
-    PyErr_SetObject(ksp_error_type, exc);
+    PyErr_SetObject(type, exc);
     Py_DECREF(exc);
   }
   return NULL;
@@ -318,6 +325,10 @@ PyDoc_STRVAR(module_doc,
 static struct PyModuleDef ksp_module = {
     PyModuleDef_HEAD_INIT, "kanesim", module_doc, -1, ksp_methods, NULL, NULL, NULL, NULL};
 
+PyDoc_STRVAR(cancelled_doc,
+             "A Simulation's advance or run stopped by Simulation.cancel() (from any thread), or by\n"
+             "Ctrl-C while it ran outside the main thread: a kanesim.Error whose time, rows, columns and\n"
+             "result are the state and rows reached, as for a failure. advance(t) again goes on.");
 PyDoc_STRVAR(error_doc,
              "A kanesim library error: str(e) is the library's one-line message (it names the\n"
              "file, line:column and JSON path of a scene error, the time and joint of an integrator\n"
@@ -341,8 +352,12 @@ PyMODINIT_FUNC PyInit_kanesim(void) {
   if (!m) return NULL;
   ksp_error_type = PyErr_NewExceptionWithDoc("kanesim.Error", error_doc, PyExc_RuntimeError, NULL);
   ksp_warning_type = PyErr_NewExceptionWithDoc("kanesim.SceneWarning", warning_doc, PyExc_UserWarning, NULL);
+  ksp_cancelled_type = ksp_error_type ? PyErr_NewExceptionWithDoc("kanesim.Cancelled", cancelled_doc, ksp_error_type,
+                                                                   NULL)
+                                      : NULL;
   PyObject *gen = PyType_Ready(&gen_type) ? NULL : PyType_GenericAlloc(&gen_type, 0);
-  if (!gen || !ksp_error_type || !ksp_warning_type || PyModule_AddObjectRef(m, "Error", ksp_error_type) ||
+  if (!gen || !ksp_error_type || !ksp_warning_type || !ksp_cancelled_type ||
+      PyModule_AddObjectRef(m, "Error", ksp_error_type) || PyModule_AddObjectRef(m, "Cancelled", ksp_cancelled_type) ||
       PyModule_AddObjectRef(m, "SceneWarning", ksp_warning_type) || add_type(m, &ksp_model_type, "Model") ||
       add_type(m, &ksp_model_type, "Scene") || add_type(m, &ksp_sim_type, "Simulation") ||
       add_type(m, &ksp_simx_type, "Sim") || add_type(m, &ksp_result_type, "Result") ||

@@ -9,6 +9,7 @@
 #include <math.h>
 #include <signal.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -25,11 +26,56 @@ typedef struct {
   int t_stop_given;   /* 1: the caller chose t_stop (run() never changes it then) */
   int advanced;       /* 1: advanced once (run() no longer re-creates the ks_sim) */
   int busy;           /* 1: a call is integrating with the GIL released */
-  volatile int cancel; /* opt.cancel points here: set by SIGINT while the main thread integrates */
+  int slot;           /* its flags in the static slots below, -1: in own_cancel, own_requested */
+  volatile int *cancel;    /* = opt.cancel: nonzero stops the integrator before its next step */
+  atomic_int *requested;   /* cancel() (or Ctrl-C for another thread's call): the call raises Cancelled */
+  volatile int own_cancel; /* the flags when every slot is taken */
+  atomic_int own_requested;
 } ksp_sim;
 
 /* integrate()'s status when a Python exception is set (KeyboardInterrupt) */
 #define KSP_PYERR INT_MIN
+/* integrate()'s status when cancel() stopped the call (err says where) */
+#define KSP_CANCELLED (INT_MIN + 1)
+
+/* Cancel flags of the live Simulations in static storage, one slot each
+ * while there are free ones, so that the SIGINT handler may write them
+ * whenever it runs, whatever happens to the objects meanwhile. Taken and
+ * given back with the GIL held. */
+#define KSP_SLOTS 1024
+static volatile int slot_cancel[KSP_SLOTS];
+static atomic_int slot_requested[KSP_SLOTS];
+static volatile int slot_worker[KSP_SLOTS]; /* 1: integrating outside the main thread */
+static unsigned char slot_used[KSP_SLOTS];
+
+/* Point self's flags at a free slot (else at its own fields). */
+static void slot_take(ksp_sim *self) {
+  self->slot = -1;
+  for (int k = 0; k < KSP_SLOTS && self->slot < 0; k++)
+    if (!slot_used[k]) self->slot = k;
+  if (self->slot >= 0) {
+    int k = self->slot;
+    slot_used[k] = 1;
+    slot_worker[k] = 0;
+    slot_cancel[k] = 0;
+    atomic_store(&slot_requested[k], 0);
+    self->cancel = &slot_cancel[k];
+    self->requested = &slot_requested[k];
+  } else {
+    self->cancel = &self->own_cancel;
+    self->requested = &self->own_requested;
+  }
+  *self->cancel = 0;
+  atomic_store(self->requested, 0);
+}
+
+/* Give self's slot back. */
+static void slot_give(ksp_sim *self) {
+  if (self->slot < 0) return;
+  slot_worker[self->slot] = 0;
+  slot_used[self->slot] = 0;
+  self->slot = -1;
+}
 
 /* ---- helpers ---- */
 
@@ -120,25 +166,36 @@ static PyObject *vector(const double *x, int n) {
   return a;
 }
 
-/* ---- Ctrl-C while integrating ----
+/* ---- Ctrl-C and cancel() while integrating ----
  * Python's C-level SIGINT handler only notes the signal; its Python handler
  * (KeyboardInterrupt) runs when the main thread holds the GIL again, which a
- * long ks_sim_advance would not give back before it ends. So while the main
- * thread integrates with the GIL released, SIGINT reaches on_sigint first: it
- * sets that Simulation's cancel flag (ks_sim_options.cancel: the integrator
- * returns before its next step, the state left at the last time reached, and
- * an advance after it goes on with the steps of a run without the stop) and
- * calls the handler it stands in for, so PyErr_CheckSignals then runs the
- * Python handler. Only the main thread, where Python runs signal handlers,
- * and only while Python's handler is the C-level one (not SIG_IGN / SIG_DFL). */
-static volatile int *volatile sigint_cancel = NULL; /* the integrating Simulation's flag */
+ * long ks_sim_advance would not give back before it ends. So while a
+ * Simulation integrates with the GIL released, SIGINT reaches on_sigint
+ * first. A call in the main thread: it sets that Simulation's cancel flag
+ * (ks_sim_options.cancel: the integrator returns before its next step, the
+ * state left at the last time reached, and an advance after it goes on with
+ * the steps of a run without the stop) and calls the handler it stands in
+ * for, so PyErr_CheckSignals then runs the Python handler. Calls in other
+ * threads (where Python runs no signal handler): while the Python handler is
+ * the default one (KeyboardInterrupt in the main thread), each is cancelled as
+ * by Simulation.cancel(), and raises kanesim.Cancelled. Only while Python's
+ * handler is the C-level one (not SIG_IGN / SIG_DFL). */
+static volatile int *volatile sigint_cancel = NULL; /* the main thread's integrating Simulation's flag */
 static PyOS_sighandler_t volatile sigint_prev = NULL; /* the handler on_sigint stands in for */
+static volatile int sigint_workers = 0; /* 1: cancel the other threads' calls too (Python's default handler) */
+static int sigint_calls = 0;           /* calls integrating now (GIL) */
+static int sigint_installed = 0;       /* on_sigint is installed for them */
 
-/* SIGINT while the main thread integrates: cancel, then the replaced handler. */
+/* SIGINT while Simulations integrate: cancel, then the replaced handler. */
 static void on_sigint(int sig) {
   volatile int *cancel = sigint_cancel;
   PyOS_sighandler_t prev = sigint_prev;
   if (cancel) *cancel = 1;
+  for (int k = 0; sigint_workers && k < KSP_SLOTS; k++)
+    if (slot_worker[k]) {
+      atomic_store(&slot_requested[k], 1);
+      slot_cancel[k] = 1;
+    }
   if (prev && prev != SIG_DFL && prev != SIG_IGN && prev != SIG_ERR) prev(sig);
 }
 
@@ -164,29 +221,51 @@ static int in_main_thread(void) {
   return PyThread_get_thread_ident() == main_id;
 }
 
-/* Clear self's cancel flag and, in the main thread, put on_sigint in front of
- * Python's SIGINT handler for self: 1 when it did (sigint_unwatch undoes it).
- * Once per call (advance, run), not per row: sigaction costs a system call. */
-static int sigint_watch(ksp_sim *self) {
-  self->cancel = 0;
-  if (!in_main_thread()) return 0;
-  PyOS_sighandler_t h = PyOS_getsig(SIGINT);
-  if (h == SIG_DFL || h == SIG_IGN || h == SIG_ERR || h == on_sigint) return 0;
-  sigint_prev = h;
-  sigint_cancel = &self->cancel;
-  if (PyOS_setsig(SIGINT, on_sigint) == SIG_ERR) {
-    sigint_cancel = NULL;
-    return 0;
-  }
-  return 1;
+/* 1 when Python's SIGINT handler is signal.default_int_handler (KeyboardInterrupt). */
+static int default_python_handler(void) {
+  PyObject *signal_mod = PyImport_ImportModule("signal");
+  PyObject *get = signal_mod ? PyObject_GetAttrString(signal_mod, "getsignal") : NULL;
+  PyObject *h = get ? PyObject_CallFunction(get, "i", SIGINT) : NULL;
+  PyObject *def = signal_mod ? PyObject_GetAttrString(signal_mod, "default_int_handler") : NULL;
+  int is_default = h && def && h == def;
+  Py_XDECREF(def);
+  Py_XDECREF(h);
+  Py_XDECREF(get);
+  Py_XDECREF(signal_mod);
+  PyErr_Clear();
+  return is_default;
 }
 
-/* Give SIGINT back to the handler sigint_watch stood in front of (unless a
- * Python handler run meanwhile, by PyErr_CheckSignals, set another). */
-static void sigint_unwatch(int watched) {
-  if (!watched) return;
-  if (PyOS_getsig(SIGINT) == on_sigint) PyOS_setsig(SIGINT, sigint_prev);
-  sigint_cancel = NULL;
+/* A call of self begins to integrate (GIL held): in the main thread its flag
+ * is the one on_sigint sets, in another its slot is marked; on_sigint is put
+ * in front of Python's SIGINT handler for the first such call. Returns
+ * whether the call is in the main thread (for sigint_unwatch). Once per call
+ * (advance, run), not per row: sigaction costs a system call. */
+static int sigint_watch(ksp_sim *self) {
+  int main = in_main_thread();
+  if (main) sigint_cancel = self->cancel;
+  else if (self->slot >= 0) slot_worker[self->slot] = 1;
+  if (sigint_calls++ == 0) {
+    PyOS_sighandler_t h = PyOS_getsig(SIGINT);
+    if (h != SIG_DFL && h != SIG_IGN && h != SIG_ERR && h != on_sigint) {
+      sigint_workers = default_python_handler();
+      sigint_prev = h;
+      sigint_installed = PyOS_setsig(SIGINT, on_sigint) != SIG_ERR;
+    }
+  }
+  return main;
+}
+
+/* The call of sigint_watch ends: give SIGINT back to the handler on_sigint
+ * stood in front of after the last call (unless a Python handler run
+ * meanwhile, by PyErr_CheckSignals, set another). */
+static void sigint_unwatch(ksp_sim *self, int main) {
+  if (main) sigint_cancel = NULL;
+  else if (self->slot >= 0) slot_worker[self->slot] = 0;
+  if (--sigint_calls == 0 && sigint_installed) {
+    if (PyOS_getsig(SIGINT) == on_sigint) PyOS_setsig(SIGINT, sigint_prev);
+    sigint_installed = 0;
+  }
 }
 
 /* Create the ks_sim of self->opt with the GIL released (the Simulation marked
@@ -218,7 +297,11 @@ static int integrate(ksp_sim *self, double t, double *row, int ncol, ks_error *e
   if (t > ks_sim_time(self->sim)) self->advanced = 1;
   for (;;) {
     int rc = 0, bad = -1;
-    self->cancel = 0; /* a signal before this was seen by Python's handler too: the caller checks it */
+    /* a signal before this was seen by Python's handler too (the caller checks it); a cancel()
+     * meanwhile is kept: the flag is cleared before the request is read (the fence orders them) */
+    *self->cancel = 0;
+    atomic_thread_fence(memory_order_seq_cst);
+    if (atomic_load(self->requested)) *self->cancel = 1;
     self->busy = 1;
     Py_BEGIN_ALLOW_THREADS
     if (t > ks_sim_time(self->sim)) rc = ks_sim_advance(self->sim, t, err);
@@ -230,7 +313,12 @@ static int integrate(ksp_sim *self, double t, double *row, int ncol, ks_error *e
     if (bad >= 0)
       return ks_error_set(err, KS_ERR_SOLVER, "%s: non-finite %s at t = %.9g; the integration diverged there",
                           self->model->scene->source, ks_sim_column_name(self->sim, bad), t);
-    if (!(rc && self->cancel && !strncmp(err->text, "interrupted at t = ", 19))) return rc;
+    if (!(rc && *self->cancel && !strncmp(err->text, "interrupted at t = ", 19))) return rc;
+    if (atomic_exchange(self->requested, 0)) {
+      ks_error_set(err, KS_ERR_SOLVER, "%s: cancelled at t = %.9g (Simulation.cancel(), or Ctrl-C while it ran "
+                   "outside the main thread)", self->model->scene->source, ks_sim_time(self->sim));
+      return KSP_CANCELLED;
+    }
     if (PyErr_CheckSignals()) return KSP_PYERR;
     *err = (ks_error){0};
   }
@@ -324,7 +412,8 @@ static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
   if (!self) return NULL;
   self->model = (ksp_model *)Py_NewRef(model);
   self->opt = o;
-  self->opt.cancel = &self->cancel; /* the object does not move: the library keeps the pointer */
+  slot_take(self);
+  self->opt.cancel = self->cancel; /* static, or in the object, which does not move: the library keeps it */
   self->t_stop_given = t_stop_given;
   if (create(self, &self->sim)) {
     Py_DECREF(self);
@@ -334,6 +423,7 @@ static PyObject *sim_new(PyTypeObject *type, PyObject *args, PyObject *kw) {
 }
 
 static void sim_dealloc(ksp_sim *self) {
+  slot_give(self);
   ks_sim_free(&self->sim); /* before the model it reads */
   Py_CLEAR(self->model);
   Py_TYPE(self)->tp_free((PyObject *)self);
@@ -341,16 +431,26 @@ static void sim_dealloc(ksp_sim *self) {
 
 /* ---- advancing and output ---- */
 
+/* Simulation.cancel(): may be called from any thread, the GIL held or not by
+ * the call it stops (no state of the Simulation but its two flags is read). */
+static PyObject *sim_cancel(ksp_sim *self, PyObject *unused) {
+  atomic_store(self->requested, 1);
+  atomic_thread_fence(memory_order_seq_cst);
+  *self->cancel = 1;
+  Py_RETURN_NONE;
+}
+
 /* Simulation.advance(t) */
 static PyObject *sim_advance(ksp_sim *self, PyObject *arg) {
   double t = PyFloat_AsDouble(arg);
   if (t == -1 && PyErr_Occurred()) return NULL;
   if (sim_busy(self) || check_target(self, t, "advance")) return NULL;
   ks_error err = {0};
-  int watched = sigint_watch(self);
+  int main = sigint_watch(self);
   int rc = integrate(self, t, NULL, 0, &err);
-  sigint_unwatch(watched);
+  sigint_unwatch(self, main);
   if (rc == KSP_PYERR) return NULL;
+  if (rc == KSP_CANCELLED) return ksp_raise_as(ksp_cancelled_type, &err);
   if (rc) return ksp_raise(&err);
   Py_RETURN_NONE;
 }
@@ -439,16 +539,18 @@ static PyObject *first_rows(PyArrayObject *a, long written, int ncol) {
   return b;
 }
 
-/* Give the pending exception (or, when err is set, a new kanesim.Error for it)
- * the attributes columns, rows (the first written rows of a), time and
- * result (a Result of those rows), and raise it. Returns NULL. */
-static PyObject *raise_with_rows(ksp_sim *self, const ks_error *err, PyObject *columns, PyArrayObject *a,
-                                 long written) {
+/* Give the pending exception (or, when err is set, a new kanesim.Error for it,
+ * kanesim.Cancelled when cancelled) the attributes columns, rows (the first
+ * written rows of a), time and result (a Result of those rows), and raise it.
+ * Returns NULL. */
+static PyObject *raise_with_rows(ksp_sim *self, const ks_error *err, int cancelled, PyObject *columns,
+                                 PyArrayObject *a, long written) {
   PyObject *type = NULL, *value = NULL, *tb = NULL;
   if (err) {
-    value = ksp_error_new(err);
+    type = cancelled ? ksp_cancelled_type : ksp_error_type;
+    value = ksp_error_new_as(type, err);
     if (!value) return NULL;
-    type = Py_NewRef(ksp_error_type);
+    Py_INCREF(type);
   } else {
     PyErr_Fetch(&type, &value, &tb);
     PyErr_NormalizeException(&type, &value, &tb);
@@ -521,24 +623,24 @@ static PyObject *sim_run(ksp_sim *self, PyObject *args, PyObject *kw) {
   double *data = PyArray_DATA(a);
   long written = 0;
   PyObject *result = NULL;
-  int watched = sigint_watch(self);
+  int main = sigint_watch(self);
   for (long k = k0; k < nrows; k++) {
     double t = ks_output_time(k, nrows, t_end, dt), *row = data + (size_t)written * (size_t)ncol;
     ks_error err = {0};
     int rc = integrate(self, t, row, ncol, &err);
     if (rc) { /* a failure, or Ctrl-C inside the interval: the rows so far kept */
-      raise_with_rows(self, rc == KSP_PYERR ? NULL : &err, columns, a, written);
+      raise_with_rows(self, rc == KSP_PYERR ? NULL : &err, rc == KSP_CANCELLED, columns, a, written);
       goto done;
     }
     written++;
     if (PyErr_CheckSignals()) { /* a signal between the calls: handled after the row, rows kept */
-      raise_with_rows(self, NULL, columns, a, written);
+      raise_with_rows(self, NULL, 0, columns, a, written);
       goto done;
     }
   }
   result = PyTuple_Pack(2, columns, (PyObject *)a);
 done:
-  sigint_unwatch(watched);
+  sigint_unwatch(self, main);
   Py_DECREF(columns);
   Py_DECREF(a);
   return result;
@@ -668,6 +770,16 @@ static PyGetSetDef sim_getset[] = {
     {NULL, NULL, NULL, NULL, NULL}};
 
 static PyMethodDef sim_methods[] = {
+    {"cancel", (PyCFunction)sim_cancel, METH_NOARGS,
+     "cancel()\n\n"
+     "Stop this Simulation's advance or run, from any thread (the one integrating, another\n"
+     "thread, a signal handler): the integrator stops before its next step and the call raises\n"
+     "kanesim.Cancelled (a kanesim.Error) with the state at the last time reached and, from run(),\n"
+     "the rows computed so far (e.result, .rows, .columns, .time). With no call running, the\n"
+     "next advance or run stops at once. Ctrl-C stops Sims integrating in other threads the same\n"
+     "way while Python's SIGINT handler is the default one (KeyboardInterrupt in the main\n"
+     "thread): catch it there, join the threads and collect their Cancelled. From your own\n"
+     "SIGINT handler call cancel() on the Sims you want stopped."},
     {"advance", (PyCFunction)sim_advance, METH_O,
      "advance(t)\n\n"
      "Integrate to time t (>= the current time; not past t_stop) and put the state there, with\n"
