@@ -10,9 +10,14 @@
  *     orthogonal in the metric W (1 on translations, L² on rotations) to
  *     every admissible speed (another projected one);
  *   rows off: with a loop row switched off, the enforced rows hold and the
- *     projection still succeeds.
+ *     projection still succeeds;
+ *   round-off: speeds whose J v is zero within the speeds' own round-off (16
+ *     ulps of the largest, angular ones times L) are left bitwise alone (no
+ *     factorisation); 1e-9 of the largest speed along a random direction
+ *     is projected away (J v back to the manifold bound).
  *
- *   test_projection manifold|idempotent|metric|rows_off SCENE_DIR */
+ *   test_projection manifold|idempotent|metric|rows_off|roundoff SCENE_DIR */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -222,6 +227,49 @@ static void test_rows_off(const char *dir) {
   }
 }
 
+/* The largest speed, angular ones times L (the velocity threshold's scale). */
+static double speed_scale(const ks_model *m, const double *v) {
+  double V = 0;
+  for (int b = 0; b < m->nbody; b++)
+    for (int i = 0; i < (m->body_particle[b] ? 3 : 6); i++)
+      V = fmax(V, fabs(v[m->body_vadr[b] + i]) * (i < 3 ? 1.0 : m->length_scale));
+  return V;
+}
+
+/* Speeds at round-off from the manifold kept; 1e-9 off projected. */
+static void test_roundoff(const char *dir) {
+  tu_rnd_seed(505);
+  for (int s = 0; s < NSCENE; s++) {
+    pcase c;
+    if (pcase_open(&c, dir, scenes[s])) continue;
+    const ks_model *m = c.m;
+    moved(m, 1e-2, c.q, c.v);
+    CHECK(!ks_project_state(&c.e, c.q, c.v), "%s: first projection", scenes[s]);
+    double V = speed_scale(m, c.v), pos, vel;
+    /* the projected speeds carry J v of their own round-off; scale them by 1 + 2⁻⁴⁰
+     * (exactly representable steps) so the row sums keep that size */
+    for (int i = 0; i < m->nv; i++) c.v2[i] = c.v[i] * (1 + ldexp(1.0, -40));
+    ks_maximal_violation(&c.e, c.q, c.v2, &pos, &vel);
+    memcpy(c.q2, c.q, sizeof(double) * (size_t)m->nq);
+    double *keep = malloc(sizeof(double) * (size_t)m->nv);
+    memcpy(keep, c.v2, sizeof(double) * (size_t)m->nv);
+    int small = vel <= 16 * DBL_EPSILON * V / fmax(1.0, m->length_scale);
+    CHECK(!ks_project_state(&c.e, c.q2, c.v2), "%s: projection at round-off", scenes[s]);
+    int same = !memcmp(keep, c.v2, sizeof(double) * (size_t)m->nv);
+    if (small) CHECK(same, "%s: |J v| %.3g within 16 ulps of |v| %.3g, yet the speeds moved", scenes[s], vel, V);
+    for (int i = 0; i < m->nv; i++) c.v2[i] = c.v[i] + 1e-9 * V * tu_rnd();
+    CHECK(!ks_project_state(&c.e, c.q2, c.v2), "%s: projection 1e-9 off", scenes[s]);
+    double vel2;
+    ks_maximal_violation(&c.e, c.q2, c.v2, &pos, &vel2);
+    CHECK(vel2 <= 1e-12 * m->length_scale * (1 + vmax(c.v2, m->nv)), "%s: |J v| %.3g after projecting 1e-9 off",
+          scenes[s], vel2);
+    printf("%-30s round-off |J v| %.2e (V %.2e): %s; 1e-9 off: |J v| %.2e after\n", scenes[s], vel, V,
+           small ? (same ? "kept" : "MOVED") : "above the threshold, projected", vel2);
+    free(keep);
+    pcase_close(&c);
+  }
+}
+
 int main(int argc, char **argv) {
   if (argc < 3) {
     fprintf(stderr, "usage: test_projection manifold|idempotent|metric|rows_off SCENE_DIR\n");
@@ -231,6 +279,7 @@ int main(int argc, char **argv) {
   else if (!strcmp(argv[1], "idempotent")) test_idempotent(argv[2]);
   else if (!strcmp(argv[1], "metric")) test_metric(argv[2]);
   else if (!strcmp(argv[1], "rows_off")) test_rows_off(argv[2]);
+  else if (!strcmp(argv[1], "roundoff")) test_roundoff(argv[2]);
   else {
     fprintf(stderr, "unknown case %s\n", argv[1]);
     return 2;

@@ -297,12 +297,20 @@ static int project(ks_maximal *e, double *q, double *v, hold_work *h) {
     }
   }
   if (!converged) return KS_ERR_ASSEMBLY;
-  /* velocities: J v exactly zero (a mechanism at rest) needs no change (the
-   * solve would give exactly zero), and then no factorisation either */
+  /* velocities: no change, and no factorisation, where every row's J v is
+   * zero within the round-off of the velocities themselves (16 ulps of the
+   * largest speed, angular rows times the length scale) — a mechanism at rest,
+   * or started on consistent rates whose zeros carry round-off (gen fourbars:
+   * cos(π/2) u) — as the minimum-change correction cannot make it smaller */
+  double V = 0;
+  for (int b = 0; b < m->nbody; b++)
+    for (int c = 0; c < (m->body_particle[b] ? 3 : 6); c++)
+      V = fmax(V, fabs(v[m->body_vadr[b] + c]) * (c < 3 ? 1.0 : m->length_scale));
   int moving = 0;
   for (int a = 0; a < m->nrow_active; a++) {
+    double s = m->row_kind[m->active_row[a]] == KS_ROW_ANGULAR ? m->length_scale : 1.0;
     e->rhs[m->nv + a] = e->row_on[a] ? -row_velocity(e, a, v) : 0.0;
-    if (e->rhs[m->nv + a] != 0.0) moving = 1;
+    if (fabs(e->rhs[m->nv + a]) * s > 16 * DBL_EPSILON * V) moving = 1;
   }
   if (h->nh) {
     hold_eval(h, m, q, v); /* r = u0 - u(v) */
