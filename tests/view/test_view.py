@@ -327,11 +327,15 @@ def check_controls(browser, page):
     """Without #t the page plays (the slider moves), Pause stops it, the slider sets the time."""
     browser.load(page, "")
     js = "document.getElementById('%s').%s"
-    v0 = int(browser.evaluate(js % ("slider", "value")))
-    time.sleep(0.6)
-    v1 = int(browser.evaluate(js % ("slider", "value")))
-    if not v1 > v0:
-        fail("controls: the page does not play (slider %d, then %d)" % (v0, v1))
+    # playing moves the slider (and wraps at the end, so any change counts:
+    # read every 50 ms for up to 10 s, as a loaded machine may be slow to draw)
+    v0 = v1 = int(browser.evaluate(js % ("slider", "value")))
+    deadline = time.monotonic() + 10
+    while v1 == v0 and time.monotonic() < deadline:
+        time.sleep(0.05)
+        v1 = int(browser.evaluate(js % ("slider", "value")))
+    if v1 == v0:
+        fail("controls: the page does not play (slider %d for 10 s)" % v0)
     if browser.evaluate(js % ("play", "textContent")) != "Pause":
         fail("controls: playing, the button does not offer Pause")
     browser.evaluate(js % ("play", "click()"))
