@@ -3,9 +3,9 @@
  * document's blocks when the container closes, strings decoded into the same
  * blocks. What jansson rejects is rejected here too (the loader then has
  * jansson say why, with its position). */
+#define _DEFAULT_SOURCE /* MAP_ANONYMOUS, MAP_POPULATE */
 #include "scene/json_dom.h"
 
-#define _DEFAULT_SOURCE /* MAP_ANONYMOUS, MAP_POPULATE */
 #include <errno.h>
 #include <locale.h>
 #include <math.h>
