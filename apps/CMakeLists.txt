@@ -17,7 +17,7 @@ add_custom_command(OUTPUT ${KANESIM_VIEW_C}
 file(GLOB KANESIM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 add_executable(kanesim_cli ${KANESIM_APP_SOURCES} ${KANESIM_EMBED_C} ${KANESIM_VIEW_C})
 # kanesim view: Debian libjs-three's folder (three.min.js, inlined into 3-D pages when they are written;
-# --three DIR at run time), and HDF5's headers and soname for reading runs (opened by dlopen, as the sink)
+# --three DIR at run time)
 find_path(KANESIM_THREE_DIR three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH
   DOC "folder of three.min.js (Debian libjs-three) for kanesim view")
 if(NOT KANESIM_THREE_DIR)
@@ -26,14 +26,11 @@ if(NOT KANESIM_THREE_DIR)
 else()
   set(_ks_three_dir ${KANESIM_THREE_DIR})
 endif()
-get_filename_component(_ks_view_hdf5_real ${KANESIM_HDF5_LIBRARY} REALPATH)
-get_filename_component(_ks_view_hdf5_name ${_ks_view_hdf5_real} NAME)
-string(REGEX REPLACE "^(.*\\.so\\.[0-9]+).*$" "\\1" _ks_view_hdf5_soname ${_ks_view_hdf5_name})
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/view_h5.c PROPERTIES
-  COMPILE_DEFINITIONS KS_HDF5_SONAME="${_ks_view_hdf5_soname}" INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}")
-# kanesim sweep --collect -o FILE.h5: the same headers and soname (HDF5 by dlopen)
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/sweep_h5.c PROPERTIES
-  COMPILE_DEFINITIONS KS_HDF5_SONAME="${_ks_view_hdf5_soname}" INCLUDE_DIRECTORIES "${HDF5_INCLUDE_DIRS}")
+# kanesim view (view_h5.c reads runs) and sweep --collect -o FILE.h5 (sweep_h5.c writes the table): HDF5
+# through the library's loader, lib/src/base/hdf5_load.h (dlopen by the soname lib/CMakeLists.txt sets; an
+# internal function, reached because the CLI links the static libkanesim.a), with HDF5's headers
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/view_h5.c ${CMAKE_CURRENT_SOURCE_DIR}/sweep_h5.c PROPERTIES
+  INCLUDE_DIRECTORIES "${PROJECT_SOURCE_DIR}/lib/src;${HDF5_INCLUDE_DIRS}")
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cmd_view.c PROPERTIES
   COMPILE_DEFINITIONS KS_THREE_DIR="${_ks_three_dir}")
 set_target_properties(kanesim_cli PROPERTIES OUTPUT_NAME kanesim)

@@ -1,58 +1,26 @@
 /* The summary table of a sweep as HDF5 (sweep_h5.h): HDF5 opened by dlopen on
- * first use, so that a sweep writing CSV never loads it. */
+ * first use through the library's loader (base/hdf5_load.h), so that a sweep
+ * writing CSV never loads it. */
 #include "sweep_h5.h"
 
-#include <dlfcn.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <hdf5.h>
+#include "base/hdf5_load.h"
 
-/* The HDF5 functions the table needs. */
-#define SW_H5_FUNCTIONS(X)                                                                                   \
-  X(H5open) X(H5Eset_auto2) X(H5Fcreate) X(H5Fclose) X(H5Screate) X(H5Screate_simple) X(H5Sclose)           \
-  X(H5Dcreate2) X(H5Dwrite) X(H5Dclose) X(H5Tcopy) X(H5Tset_size) X(H5Tclose) X(H5Acreate2) X(H5Awrite)    \
-  X(H5Aclose)
-#define SW_H5_FIELD(f) __typeof__(&f) f;
-
-typedef struct {
-  SW_H5_FUNCTIONS(SW_H5_FIELD)
-  hid_t *f64le_p, *c_s1_p; /* HDF5's predefined type ids, read after H5open */
-} sw_h5_api;
-
-/* Load HDF5 into h; 0, or -1 with why in msg. */
-static int h5_load(sw_h5_api *h, const char *path, char *msg, size_t n) {
-  void *lib = dlopen(KS_HDF5_SONAME, RTLD_NOW | RTLD_LOCAL);
-  if (!lib) {
-    snprintf(msg, n, "%s: cannot load HDF5 (%s; Debian libhdf5-103-1): %s", path, KS_HDF5_SONAME, dlerror());
-    return -1;
-  }
-  void *a;
-  const char *missing = NULL;
-#define SW_H5_LOAD(f)                          \
-  a = dlsym(lib, #f);                          \
-  if (!a && !missing) missing = #f;            \
-  memcpy(&h->f, &a, sizeof a);
-  SW_H5_FUNCTIONS(SW_H5_LOAD)
-#undef SW_H5_LOAD
-  a = dlsym(lib, "H5T_IEEE_F64LE_g");
-  if (!a && !missing) missing = "H5T_IEEE_F64LE_g";
-  h->f64le_p = a;
-  a = dlsym(lib, "H5T_C_S1_g");
-  if (!a && !missing) missing = "H5T_C_S1_g";
-  h->c_s1_p = a;
-  if (missing) {
-    snprintf(msg, n, "%s: HDF5 (%s) has no symbol %s", path, KS_HDF5_SONAME, missing);
-    return -1;
-  }
-  if (h->H5open() < 0) {
-    snprintf(msg, n, "%s: HDF5 (%s) did not start", path, KS_HDF5_SONAME);
-    return -1;
-  }
-  h->H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* our error line, not HDF5's prints */
-  return 0;
+/* HDF5 loaded (base/hdf5_load.h), its table into *h; 0, or -1 with why not in msg. */
+static int h5_load(const ks_hdf5_api **h, const char *path, char *msg, size_t n) {
+  int st = ks_hdf5_load(h);
+  const char *so = (*h)->soname;
+  if (st == KS_HDF5_NO_LIBRARY)
+    snprintf(msg, n, "%s: cannot load HDF5 (%s; Debian libhdf5-103-1): %s", path, so, (*h)->detail);
+  else if (st == KS_HDF5_NO_SYMBOL)
+    snprintf(msg, n, "%s: HDF5 (%s) has no symbol %s", path, so, (*h)->detail);
+  else if (st)
+    snprintf(msg, n, "%s: HDF5 (%s) did not start", path, so);
+  return st ? -1 : 0;
 }
 
 /* 1 if every data value of column c is a number or empty. */
@@ -68,7 +36,7 @@ static int numeric_column(json_t *table, size_t c) {
 }
 
 /* Attribute name = text (a fixed-length string) on obj; 0 or -1. */
-static int put_attr(const sw_h5_api *h, hid_t obj, const char *name, const char *text) {
+static int put_attr(const ks_hdf5_api *h, hid_t obj, const char *name, const char *text) {
   hid_t type = h->H5Tcopy(*h->c_s1_p), space = h->H5Screate(H5S_SCALAR), attr = -1;
   int ok = type >= 0 && space >= 0 && h->H5Tset_size(type, strlen(text) + 1) >= 0 &&
            (attr = h->H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT)) >= 0 &&
@@ -95,7 +63,7 @@ static char *column_names(json_t *table, const int *numeric, int want, size_t *n
 }
 
 /* One dataset name (rows x the columns with numeric == want) in file f; 0 or -1. */
-static int put_dataset(const sw_h5_api *h, hid_t f, const char *name, json_t *table, const int *numeric, int want) {
+static int put_dataset(const ks_hdf5_api *h, hid_t f, const char *name, json_t *table, const int *numeric, int want) {
   size_t nc = 0, nr = json_array_size(table) - 1, ncol = json_array_size(json_array_get(table, 0));
   char *names = column_names(table, numeric, want, &nc);
   if (!names) return -1;
@@ -135,12 +103,8 @@ static int put_dataset(const sw_h5_api *h, hid_t f, const char *name, json_t *ta
 
 /* Write the table as HDF5 (sweep_h5.h). */
 int sw_h5_write_table(const char *path, json_t *table, const char *spec, char *msg, size_t msgsize) {
-  static sw_h5_api h;
-  static int loaded = 0;
-  if (!loaded) {
-    if (h5_load(&h, path, msg, msgsize)) return -1;
-    loaded = 1;
-  }
+  const ks_hdf5_api *h;
+  if (h5_load(&h, path, msg, msgsize)) return -1;
   size_t ncol = json_array_size(json_array_get(table, 0));
   int *numeric = calloc(ncol + 1, sizeof *numeric);
   if (!numeric) {
@@ -148,10 +112,10 @@ int sw_h5_write_table(const char *path, json_t *table, const char *spec, char *m
     return -1;
   }
   for (size_t c = 0; c < ncol; c++) numeric[c] = numeric_column(table, c);
-  hid_t f = h.H5Fcreate(path, 0x0002u /* H5F_ACC_TRUNC, whose macro calls H5open */, H5P_DEFAULT, H5P_DEFAULT);
-  int ok = f >= 0 && put_dataset(&h, f, "data", table, numeric, 1) == 0 &&
-           put_dataset(&h, f, "text", table, numeric, 0) == 0 && put_attr(&h, f, "spec", spec) == 0;
-  if (f >= 0 && h.H5Fclose(f) < 0) ok = 0;
+  hid_t f = h->H5Fcreate(path, 0x0002u /* H5F_ACC_TRUNC, whose macro calls H5open */, H5P_DEFAULT, H5P_DEFAULT);
+  int ok = f >= 0 && put_dataset(h, f, "data", table, numeric, 1) == 0 &&
+           put_dataset(h, f, "text", table, numeric, 0) == 0 && put_attr(h, f, "spec", spec) == 0;
+  if (f >= 0 && h->H5Fclose(f) < 0) ok = 0;
   free(numeric);
   if (!ok) {
     snprintf(msg, msgsize, f < 0 ? "%s: cannot create the HDF5 file" : "%s: write failed (HDF5)", path);

@@ -11,8 +11,8 @@
  * (rows x columns, float64) with attribute `columns` (their names joined by
  * commas), the others in /text (rows x columns, strings) with its
  * `columns`; file attribute `spec` (the spec's path). HDF5 is opened by
- * dlopen, as the library's sink does. Returns 0, or -1 with the one-line
- * reason in msg ("PATH: ..."). */
+ * dlopen through the library's loader (base/hdf5_load.h), as its sink is.
+ * Returns 0, or -1 with the one-line reason in msg ("PATH: ..."). */
 int sw_h5_write_table(const char *path, json_t *table, const char *spec, char *msg, size_t msgsize);
 
 #endif

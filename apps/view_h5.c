@@ -1,60 +1,31 @@
 /* The HDF5 run reader of the viewer: dataset /data (rows x columns, read as
  * float64) and its attribute `columns` (the CSV header line), as the HDF5
- * sink writes them (README). HDF5 is opened by dlopen, as the library's sink
- * does, so that the CLI does not load it unless a command needs it. */
-#include <dlfcn.h>
+ * sink writes them (README). HDF5 is opened by dlopen through the library's
+ * loader (base/hdf5_load.h), so that the CLI does not load it unless a command
+ * needs it. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <hdf5.h>
-
+#include "base/hdf5_load.h"
 #include "commands.h"
 #include "view_run.h"
 
-/* The HDF5 functions the reader calls. */
-#define KS_H5R_FUNCTIONS(X)                                                                                  \
-  X(H5open) X(H5Eset_auto2) X(H5Fopen) X(H5Fclose) X(H5Dopen2) X(H5Dclose) X(H5Dget_space) X(H5Dread)       \
-  X(H5Sget_simple_extent_ndims) X(H5Sget_simple_extent_dims) X(H5Sclose) X(H5Aopen) X(H5Aclose)              \
-  X(H5Aget_type) X(H5Aread) X(H5Tget_class) X(H5Tget_size) X(H5Tis_variable_str) X(H5Tcopy) X(H5Tset_size)   \
-  X(H5Tclose) X(H5free_memory) X(H5Dget_type)
-#define KS_H5R_FIELD(f) __typeof__(&f) f;
-
-typedef struct {
-  KS_H5R_FUNCTIONS(KS_H5R_FIELD)
-  hid_t *f64le_p, *c_s1_p; /* HDF5's predefined type ids, read after H5open */
-} h5_reader_api;
-
-/* Load HDF5 into *h; 0, or 1 after an error line naming path. */
-static int h5_reader_load(h5_reader_api *h, const char *path) {
-  void *lib = dlopen(KS_HDF5_SONAME, RTLD_NOW | RTLD_LOCAL);
-  if (!lib)
-    return ks_cli_error("%s: cannot load HDF5 to read it (%s; Debian libhdf5-103-1): %s", path, KS_HDF5_SONAME,
-                        dlerror());
-  const char *missing = NULL;
-  void *a;
-#define KS_H5R_LOAD(f)                         \
-  a = dlsym(lib, #f);                          \
-  if (!a && !missing) missing = #f;            \
-  memcpy(&h->f, &a, sizeof a);
-  KS_H5R_FUNCTIONS(KS_H5R_LOAD)
-#undef KS_H5R_LOAD
-  a = dlsym(lib, "H5T_IEEE_F64LE_g");
-  if (!a && !missing) missing = "H5T_IEEE_F64LE_g";
-  memcpy(&h->f64le_p, &a, sizeof a);
-  a = dlsym(lib, "H5T_C_S1_g");
-  if (!a && !missing) missing = "H5T_C_S1_g";
-  memcpy(&h->c_s1_p, &a, sizeof a);
-  if (missing) return ks_cli_error("%s: cannot read HDF5: %s has no symbol %s", path, KS_HDF5_SONAME, missing);
-  if (h->H5open() < 0) return ks_cli_error("%s: cannot read HDF5: %s did not start", path, KS_HDF5_SONAME);
-  h->H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* our error lines, not HDF5's prints */
+/* HDF5 loaded (base/hdf5_load.h), its table into *h; 0, or 1 after an error line naming path. */
+static int h5_reader_load(const ks_hdf5_api **h, const char *path) {
+  int st = ks_hdf5_load(h);
+  const char *so = (*h)->soname;
+  if (st == KS_HDF5_NO_LIBRARY)
+    return ks_cli_error("%s: cannot load HDF5 to read it (%s; Debian libhdf5-103-1): %s", path, so, (*h)->detail);
+  if (st == KS_HDF5_NO_SYMBOL) return ks_cli_error("%s: cannot read HDF5: %s has no symbol %s", path, so, (*h)->detail);
+  if (st) return ks_cli_error("%s: cannot read HDF5: %s did not start", path, so);
   return 0;
 }
 
 /* The string attribute name of obj, fixed-length or variable (h5py's), as a malloc'd text; NULL if absent. */
-static char *read_string_attribute(h5_reader_api *h, hid_t obj, const char *name) {
+static char *read_string_attribute(const ks_hdf5_api *h, hid_t obj, const char *name) {
   hid_t attr = h->H5Aopen(obj, name, H5P_DEFAULT);
   if (attr < 0) return NULL;
   hid_t type = h->H5Aget_type(attr);
@@ -83,7 +54,7 @@ static char *read_string_attribute(h5_reader_api *h, hid_t obj, const char *name
 }
 
 /* Read /data of the open file into run; 0, or 1 after an error line. */
-static int read_data(h5_reader_api *h, hid_t file, ks_view_run *run) {
+static int read_data(const ks_hdf5_api *h, hid_t file, ks_view_run *run) {
   const char *path = run->path;
   hid_t data = h->H5Dopen2(file, "/data", H5P_DEFAULT);
   if (data < 0) return ks_cli_error("%s: no dataset /data: not a kanesim run", path);
@@ -128,12 +99,11 @@ static int read_data(h5_reader_api *h, hid_t file, ks_view_run *run) {
 int ks_view_run_read_hdf5(const char *path, ks_view_run *run) {
   _Static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__ && sizeof(double) == 8,
                  "the rows are read into memory as IEEE F64LE");
-  h5_reader_api h;
-  memset(&h, 0, sizeof h);
+  const ks_hdf5_api *h;
   if (h5_reader_load(&h, path)) return 1;
-  hid_t file = h.H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY without its H5check() call */, H5P_DEFAULT);
+  hid_t file = h->H5Fopen(path, 0x0000u /* H5F_ACC_RDONLY without its H5check() call */, H5P_DEFAULT);
   if (file < 0) return ks_cli_error("%s: cannot open as HDF5 (a damaged or unfinished file?)", path);
-  int rc = read_data(&h, file, run);
-  if (h.H5Fclose(file) < 0 && !rc) rc = ks_cli_error("%s: closing the HDF5 file failed", path);
+  int rc = read_data(h, file, run);
+  if (h->H5Fclose(file) < 0 && !rc) rc = ks_cli_error("%s: closing the HDF5 file failed", path);
   return rc;
 }

@@ -35,14 +35,15 @@ target_include_directories(kanesim_objects
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(kanesim_objects PUBLIC ${KANESIM_DEPENDENCIES})
 kanesim_warnings(kanesim_objects)
-# HDF5 (sim/sink_hdf5.c): its headers here, the library opened by dlopen on first use (by its soname, from
-# the pkg-config library's real file: libhdf5_serial.so.103.3.1 -> libhdf5_serial.so.103)
+# HDF5: its headers here, the library opened by dlopen on first use in base/hdf5_load.c alone (by its soname,
+# from the pkg-config library's real file: libhdf5_serial.so.103.3.1 -> libhdf5_serial.so.103), for the sink
+# (sim/sink_hdf5.c) and the CLI's view and sweep (apps/CMakeLists.txt gives them the header's folders)
 find_library(KANESIM_HDF5_LIBRARY NAMES hdf5 PATHS ${HDF5_LIBRARY_DIRS} NO_DEFAULT_PATH REQUIRED)
 get_filename_component(_ks_hdf5_real ${KANESIM_HDF5_LIBRARY} REALPATH)
 get_filename_component(_ks_hdf5_name ${_ks_hdf5_real} NAME)
 string(REGEX REPLACE "^(.*\\.so\\.[0-9]+).*$" "\\1" KANESIM_HDF5_SONAME ${_ks_hdf5_name})
 target_include_directories(kanesim_objects PRIVATE ${HDF5_INCLUDE_DIRS})
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/sim/sink_hdf5.c PROPERTIES
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/base/hdf5_load.c PROPERTIES
   COMPILE_DEFINITIONS KS_HDF5_SONAME="${KANESIM_HDF5_SONAME}")
 
 add_library(kanesim STATIC $<TARGET_OBJECTS:kanesim_objects>)
