@@ -67,3 +67,30 @@ def main():
     """unittest.main with verbose output and the exit status ctest reads."""
     import unittest
     unittest.main(module="__main__", verbosity=2, argv=[sys.argv[0]])
+
+
+def sigint_child(test, code, *args, delay=0.3, timeout=20.0):
+    """Run `python3 -c code args` (the module's interpreter and environment), send it SIGINT delay
+    seconds after it prints "ready": (its last stdout line as JSON, seconds from the signal to its
+    exit). Fails test when it does not answer within timeout or exits non-zero."""
+    import json
+    import signal
+    import time
+    p = subprocess.Popen([sys.executable, "-c", code, *map(str, args)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=os.environ)
+    try:
+        test.assertEqual(p.stdout.readline().strip(), "ready", p.stderr.read() if p.poll() is not None else "")
+        time.sleep(delay)
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        try:
+            out, err = p.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            test.fail(f"{' '.join(map(str, args))}: no answer {timeout:.0f} s after SIGINT")
+        latency = time.monotonic() - sent
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.communicate()
+    test.assertEqual(p.returncode, 0, err)
+    return json.loads(out.strip().splitlines()[-1]), latency

@@ -11,11 +11,6 @@ outside the main thread (Python runs signal handlers in the main thread only):
     gives the main thread KeyboardInterrupt and each worker kanesim.Cancelled
     within a few seconds (the calls would take a minute); with a SIGINT handler
     of the child's own that returns, the workers are left to finish."""
-import json
-import os
-import signal
-import subprocess
-import sys
 import threading
 import time
 import unittest
@@ -123,7 +118,7 @@ class TestCancel(unittest.TestCase):
     def test_cancel_before_a_call(self):
         sim = kanesim.Sim(kanesim.gen.chain(3))
         sim.cancel()
-        with self.assertRaises(kanesim.Cancelled) as cm:
+        with self.assertRaises(kanesim.Cancelled):
             sim.advance(0.1)
         self.assertEqual(sim.time, 0.0)
         sim.advance(0.1)  # the request was used up
@@ -133,24 +128,7 @@ class TestCancel(unittest.TestCase):
 class TestCtrlCWorkers(unittest.TestCase):
     def child(self, mode, t_end):
         """The child in mode ('default' or 'own' handler), SIGINT 0.5 s after it is ready: (answer, latency)."""
-        p = subprocess.Popen([sys.executable, "-c", CHILD, mode, str(t_end)], stdout=subprocess.PIPE,
-                             stderr=subprocess.PIPE, text=True, env=os.environ)
-        try:
-            self.assertEqual(p.stdout.readline().strip(), "ready", p.stderr.read() if p.poll() is not None else "")
-            time.sleep(0.5)
-            sent = time.monotonic()
-            p.send_signal(signal.SIGINT)
-            try:
-                out, err = p.communicate(timeout=120)
-            except subprocess.TimeoutExpired:
-                self.fail(f"{mode}: no answer 120 s after SIGINT")
-            latency = time.monotonic() - sent
-        finally:
-            if p.poll() is None:
-                p.kill()
-                p.communicate()
-        self.assertEqual(p.returncode, 0, err)
-        return json.loads(out.strip().splitlines()[-1]), latency
+        return support.sigint_child(self, CHILD, mode, t_end, delay=0.5, timeout=120.0)
 
     def test_ctrl_c_cancels_workers(self):
         ans, latency = self.child("default", 5000.0)

@@ -5,13 +5,9 @@ state at the last time reached and, from run(), the rows computed before it.
 In this process: an advance stopped so and called again takes the steps of
 an uninterrupted one (same row bit for bit, same step count), and a SIGINT
 handler of the caller's that returns, or SIG_IGN, lets the integration go on."""
-import json
 import os
 import signal
-import subprocess
-import sys
 import threading
-import time
 import unittest
 
 import numpy as np
@@ -48,24 +44,7 @@ LATENCY_S = 5.0  # SIGINT to the child's answer; the uninterrupted call takes ab
 class TestInterruptChild(unittest.TestCase):
     def interrupt(self, call):
         """Start the child on call, SIGINT it 0.3 s after it is ready: (its answer, seconds from the signal)."""
-        p = subprocess.Popen([sys.executable, "-c", CHILD, call], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True, env=os.environ)
-        try:
-            self.assertEqual(p.stdout.readline().strip(), "ready", p.stderr.read() if p.poll() is not None else "")
-            time.sleep(0.3)
-            sent = time.monotonic()
-            p.send_signal(signal.SIGINT)
-            try:
-                out, err = p.communicate(timeout=LATENCY_S * 4)
-            except subprocess.TimeoutExpired:
-                self.fail(f"{call}: no answer {LATENCY_S * 4:.0f} s after SIGINT")
-            latency = time.monotonic() - sent
-        finally:
-            if p.poll() is None:
-                p.kill()
-                p.communicate()
-        self.assertEqual(p.returncode, 0, err)
-        return json.loads(out.strip().splitlines()[-1]), latency
+        return support.sigint_child(self, CHILD, call, delay=0.3, timeout=LATENCY_S * 4)
 
     def test_advance(self):
         ans, latency = self.interrupt("advance")
