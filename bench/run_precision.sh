@@ -41,7 +41,7 @@ fi
                f["integrator"], f["rtol"], 1e3 * f["wall_s"], 1e3 * f["cpu_s"], f["reps"], f["steps"], f["res_evals"],
                f["jac_evals"], f["error"]
       else if (f["status"] == "failed") {
-        r = $0; sub(/.*reason="/, "", r); sub(/"$/, "", r); sub(/^[^:]*: /, "", r)
+        r = $0; sub(/.*reason="/, "", r); sub(/"$/, "", r); sub(/^[^ :]*\/[^ :]*: /, "", r) # the scene path
         why = r
         if (match(r, /(IDA|ARK)_[A-Z_]+/)) {
           why = substr(r, RSTART, RLENGTH)
@@ -52,7 +52,7 @@ fi
         printf "| %s | %s | %s | %s | **failed** at t = %s s after %s steps: %s | | | | | | |\n", f["case"],
                f["formulation"], f["integrator"], f["rtol"], f["t_fail"], f["steps"], why
       } else if (f["status"] == "declined") {
-        r = $0; sub(/.*reason="/, "", r); sub(/"$/, "", r); sub(/^[^:]*: /, "", r)
+        r = $0; sub(/.*reason="/, "", r); sub(/"$/, "", r); sub(/^[^ :]*\/[^ :]*: /, "", r) # the scene path
         printf "| %s | %s | %s | all | declined: %s | | | | | | |\n", f["case"], f["formulation"], f["integrator"], r
       }
     }' "$res/precision.log"
