@@ -339,6 +339,18 @@ static void print_stats(const ks_sim *s) {
   fprintf(stderr, "stat.t_end=%.17g\nstat.formulation=%s\n", st.t, ks_formulation_name(st.formulation));
   fprintf(stderr, "stat.planar=%d\n", st.planar);
   fprintf(stderr, "stat.integrator=%s\n", ks_integrator_name(st.integrator));
+  fprintf(stderr, "stat.singular_projections=%ld\n", st.singular_projections);
+}
+
+/* After an explicit run through a singular configuration of its loops: say so. */
+static void warn_singular(const ks_sim *s, const char *source) {
+  ks_sim_stats st;
+  ks_sim_get_stats(s, &st);
+  if (st.integrator == KS_INTEGRATOR_ERK && st.singular_projections > 0)
+    ks_cli_warning("%s: the explicit integrator passed a singular configuration of the loop closures (%ld "
+                   "projection%s found a row's conditioning below 1e-3): it may leave the motion's branch there "
+                   "(gen fourbars --n 40: its cranks part); --integrator bdf follows such passages",
+                   source, st.singular_projections, st.singular_projections == 1 ? "" : "s");
 }
 
 /* The short table on stdout, printed row by row: the paper's Table 1 for the
@@ -564,6 +576,7 @@ int ks_cmd_run(int argc, char **argv) {
   }
   if (a.stats) print_stats(sim);
 done:
+  if (sim && scene) warn_singular(sim, scene->source); /* also after a failure */
   if (ks_sink_close(&out, &err) && status == 0) status = ks_cli_error("%s", err.text);
   free(row);
   ks_sim_free(&sim);

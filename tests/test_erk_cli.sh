@@ -33,5 +33,16 @@ grep -q "^formulation_reason=" "$T/c1" || bad "check lost formulation_reason"
 "$K" check "$S/iftomm_flyball_governor.json" > "$T/c2"
 grep -qx "integrator=bdf" "$T/c2" || bad "check flyball: $(grep integrator "$T/c2")"
 grep -q "^integrator_reason=stiff" "$T/c2" || bad "check flyball reason: $(grep integrator_reason "$T/c2")"
+# a singular configuration of the loops on the explicit path: one warning line (gen fourbars: the cranks
+# pass the flat position at t = 0.71); none on BDF nor on the four-bar, which never nears one
+"$K" run gen:fourbars:n=2 --integrator erk --t-end 1 --stats -o /dev/null 2> "$T/s1" || bad "fourbars erk failed: $(cat "$T/s1")"
+[ "$(grep -c '^warning: <gen fourbars>: the explicit integrator passed a singular configuration' "$T/s1")" = 1 ] ||
+  bad "fourbars erk: no singular-passage warning: $(cat "$T/s1")"
+n=$(sed -n 's/^stat.singular_projections=//p' "$T/s1"); [ "${n:-0}" -gt 0 ] || bad "fourbars erk: stat.singular_projections=$n"
+"$K" run gen:fourbars:n=2 --integrator bdf --t-end 1 -o /dev/null 2> "$T/s2"
+[ ! -s "$T/s2" ] || bad "fourbars bdf: $(cat "$T/s2")"
+"$K" run "$S/four_bar.json" --integrator erk --stats -o /dev/null 2> "$T/s3"
+! grep -q "singular configuration" "$T/s3" || bad "four_bar erk warned: $(cat "$T/s3")"
+grep -qx "stat.singular_projections=0" "$T/s3" || bad "four_bar erk: $(grep singular "$T/s3")"
 [ $fail = 0 ] && echo "erk cli: ok"
 exit $fail

@@ -24,7 +24,9 @@
  *           test_joint_engine.c's energy case).
  * loops     the loop scenes at rtol 1e-10, atol 1e-12 on ERK over 1 s: the
  *           closure violations after every step's projection and at every
- *           output row (the engine's statistics) <= 1e-10 in lengths.
+ *           output row (the engine's statistics) <= 1e-10 in lengths; the
+ *           singular-configuration count zero on the app scenes, not on gen
+ *           fourbars 2 (its flat position at t = 0.71).
  * auto      auto says gen chain --n 100 is not stiff and the chain with a spring
  *           stiff, and runs bdf on both (the explicit path is not faster yet)
  *           (k 1e6 N/m, c 1e4 N s/m, rest length 0) from rod100's tip to the
@@ -169,6 +171,10 @@ static void loops_one(const char *label, const char *src, int is_path, double t_
   CHECK(st.t == t_end && st.steps > 0, "%s: ended at t = %g", label, st.t);
   CHECK(st.max_position_violation <= 1e-10, "%s: position violation %.3e", label, st.max_position_violation);
   CHECK(st.max_velocity_violation <= 1e-10, "%s: velocity violation %.3e", label, st.max_velocity_violation);
+  /* the app scenes' rows stay conditioned (Bricard's least ρ 2.7e-3, Andrews' 1.8e-2); gen fourbars
+   * passes its flat position at t = 0.71 */
+  int want = !strncmp(label, "gen fourbars", 12);
+  CHECK((st.singular_projections > 0) == want, "%s: %ld singular projections", label, st.singular_projections);
   tu_close(&r);
 }
 

@@ -728,6 +728,7 @@ static PyObject *sim_stats(ksp_sim *self, PyObject *unused) {
       ksp_dict_put(d, "wall_s", PyFloat_FromDouble(st.wall_s)) ||
       ksp_dict_put(d, "max_position_violation", PyFloat_FromDouble(st.max_position_violation)) ||
       ksp_dict_put(d, "max_velocity_violation", PyFloat_FromDouble(st.max_velocity_violation)) ||
+      ksp_dict_put(d, "singular_projections", PyLong_FromLong(st.singular_projections)) ||
       ksp_dict_put(d, "t", PyFloat_FromDouble(st.t)) ||
       ksp_dict_put(d, "formulation", ksp_str(ks_formulation_name(st.formulation))) ||
       ksp_dict_put(d, "planar", PyBool_FromLong(st.planar)) ||
@@ -803,7 +804,7 @@ static PyMethodDef sim_methods[] = {
      "The integrator's statistics so far (ks_sim_stats): steps, res_evals, jac_evals, lin_setups,\n"
      "newton_iters, newton_fails, error_test_fails, accel_solves, colours, rank_checks,\n"
      "rank_switches, tolerance_relaxations, wall_s, max_position_violation,\n"
-     "max_velocity_violation, t, formulation and integrator (the ones that ran, as names),\n"
+     "max_velocity_violation, singular_projections, t, formulation and integrator (the ones that ran, as names),\n"
      "planar, unknowns, newton_nnz, ordering (a name, \"-\": none), linsol (a dict: analyses,\n"
      "factors, refactors, rejected, solves, analyse_s, factor_s, refactor_s, solve_s, lu_nnz)."},
     {"body_point", (PyCFunction)(void (*)(void))sim_body_point, METH_VARARGS | METH_KEYWORDS,

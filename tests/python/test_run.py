@@ -15,7 +15,8 @@ import kanesim
 
 STATS_KEYS = {"steps", "res_evals", "jac_evals", "lin_setups", "newton_iters", "newton_fails", "error_test_fails",
               "accel_solves", "colours", "rank_checks", "rank_switches", "tolerance_relaxations", "wall_s",
-              "max_position_violation", "max_velocity_violation", "t", "formulation", "planar", "unknowns",
+              "max_position_violation", "max_velocity_violation", "singular_projections", "t", "formulation",
+              "planar", "unknowns",
               "newton_nnz", "ordering", "linsol", "integrator"}
 LINSOL_KEYS = {"analyses", "factors", "refactors", "rejected", "solves", "analyse_s", "factor_s", "refactor_s",
                "solve_s", "lu_nnz"}

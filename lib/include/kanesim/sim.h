@@ -74,6 +74,9 @@ typedef struct {
   int ordering;     /* the Newton matrix's KLU ordering (the option's values; -1: none or KLU's own) */
   ks_linsol_stats linsol;
   int integrator;   /* the one that ran: KS_INTEGRATOR_BDF or KS_INTEGRATOR_ERK */
+  long singular_projections; /* erk with loop closures: projections (after steps, at output rows) that found a
+                                closure row's conditioning below 1e-3, a singular configuration whose passage
+                                the explicit path may not follow (it can leave the motion's branch there) */
 } ks_sim_stats;
 
 /* The formulation `auto` picks for model m, and why (one line) into why. */

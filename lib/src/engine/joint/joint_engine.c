@@ -83,6 +83,7 @@ struct ks_joint_engine {
   long naccel;           /* forward-dynamics solves for output */
   /* explicit integration (project) */
   ks_jrank prk;          /* rank decisions of the projection's Schur complement */
+  long nsingular;        /* projections at a singular configuration (a row's ρ below KS_JOINT_RHO_SINGULAR) */
   double *s0;            /* (nc) free-body mobilities of the rows */
   double *pdu;           /* (nu) a correction in speed space */
   double *pdq;           /* (nq) its coordinate increment K(q) δ */
@@ -385,6 +386,12 @@ static int project(void *data, double *y) {
   closure_rates(je, u, je->pb);
   double pv = closure_violation(je, je->L.phi), vv = closure_violation(je, je->pb);
   if (!isfinite(vv)) return 1;
+  const double *rho = je->reduced ? je->E.rho : je->prk.rho; /* each row's conditioning (joint_rank.h) */
+  for (int k = 0; k < je->nc; k++)
+    if (rho[k] < KS_JOINT_RHO_SINGULAR) {
+      je->nsingular++;
+      break;
+    }
   je->max_pos = fmax(je->max_pos, pv);
   je->max_vel = fmax(je->max_vel, vv);
   ks_jlinsol_invalidate(&je->ls); /* the tree's factorisation now holds the projected state */
@@ -646,6 +653,7 @@ static void stats(const void *data, ks_sim_stats *st) {
   st->max_velocity_violation = je->max_vel;
   st->rank_checks = je->ls.rk.checks; /* conditioning checks of the closure rows (joint_rank.h) */
   st->formulation = je->reduced ? KS_FORMULATION_REDUCED : KS_FORMULATION_JOINT;
+  st->singular_projections = je->nsingular;
 }
 
 static void maximal_state(void *data, const double *y, const double **q, const double **v);
