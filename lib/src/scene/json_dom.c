@@ -346,7 +346,7 @@ static int parse_object(parser *p, ks_json *v) {
       if (c != ',') return -1;
     }
   size_t n = p->nmem - base;
-  if (n > UINT32_MAX || has_duplicate(p, p->mems + base, (unsigned)n)) return -1;
+  if (n > UINT32_MAX || (n && has_duplicate(p, p->mems + base, (unsigned)n))) return -1; /* no member yet: mems may be NULL */
   ks_json_member *members = n ? doc_alloc(p, n * sizeof *members) : NULL;
   if (n && !members) return -1;
   if (n) memcpy(members, p->mems + base, n * sizeof *members);
