@@ -8,8 +8,8 @@
 
 #include <arkode/arkode_erkstep.h>
 
-#include "integrate/driver_report.h"
 #include "base/tuning.h"
+#include "integrate/driver_report.h"
 #include "integrate/error_weights.h"
 #include "solver/parallel.h"
 

@@ -49,7 +49,8 @@ typedef struct ks_erk_driver {
 } ks_erk_driver;
 
 /* Create the driver of engine eng (copied; its ops must give rhs) at the
- * model's consistent initial state (t = 0); table < 0: ks_erk_default_table;
+ * model's consistent initial state (t = 0); table -1: KS_ERK_TABLE of the
+ * environment (tuning.h) when set, else ks_erk_default_table; KS_ERK_MERSON: Merson 4(5);
  * h_stab > 0: the explicit stability bound on the step. Returns 0 or an error. */
 int ks_erk_driver_create(const ks_engine *eng, const ks_sim_options *o, int table, double h_stab, ks_erk_driver **out,
                          ks_error *err);
